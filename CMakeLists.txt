@@ -1,0 +1,48 @@
+cmake_minimum_required(VERSION 3.20)
+project(tangle C)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(TG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(TG_OPENMP "Use OpenMP threads" ON)
+
+# -ffp-contract=off: no fused multiply-adds, so results are the same bits
+# whatever the compiler decides to fuse (restart and determinism tests).
+add_compile_options(-Wall -Wextra -Werror -ffp-contract=off)
+add_compile_definitions(_POSIX_C_SOURCE=200809L _DEFAULT_SOURCE)
+set(CMAKE_C_FLAGS_RELEASE "-O2 -g")
+if(TG_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(PkgConfig REQUIRED)
+
+add_library(tangle STATIC
+  src/body.c src/contact.c src/grid.c src/shape.c src/sim.c src/wall.c)
+target_include_directories(tangle PUBLIC include PRIVATE src)
+target_link_libraries(tangle PUBLIC m)
+if(TG_OPENMP)
+  find_package(OpenMP REQUIRED)
+  target_link_libraries(tangle PUBLIC OpenMP::OpenMP_C)
+endif()
+
+add_executable(tangle_cli cli/tangle.c)
+set_target_properties(tangle_cli PROPERTIES OUTPUT_NAME tangle)
+target_link_libraries(tangle_cli PRIVATE tangle)
+
+enable_testing()
+file(GLOB TG_TESTS ${CMAKE_SOURCE_DIR}/tests/test_*.c)
+foreach(src ${TG_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_include_directories(${name} PRIVATE src tests)
+  target_link_libraries(${name} PRIVATE tangle)
+  add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 600 ENVIRONMENT "TG_SOURCE_DIR=${CMAKE_SOURCE_DIR};TG_BINARY_DIR=${CMAKE_BINARY_DIR}")
+endforeach()

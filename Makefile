@@ -1,0 +1,58 @@
+# tangle: the two commands of the README do all the set-up.
+#   make run    build and run the default case (cases/quick.ini)
+#   make test   build, then run the test suite twice: optimised, and under
+#               AddressSanitizer + UndefinedBehaviorSanitizer
+# Also: make validate (long physics runs), make bench (speed), make fuzz.
+
+BUILD      ?= build
+BUILD_SAN  ?= build-san
+JOBS       ?= 2
+OUT        ?= out/quick
+CASE       ?= cases/quick.ini
+DEB_PKGS   := cmake gcc make pkg-config libinih-dev libcairo2-dev
+
+.PHONY: all deps build run test test-fast test-san validate bench fuzz clean
+
+all: build
+
+# Installs the Debian packages the build needs, where they are missing.
+deps:
+	@missing=""; for p in $(DEB_PKGS); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing:$$missing"; \
+	  SUDO=""; [ "$$(id -u)" -ne 0 ] && SUDO=sudo; \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$missing; \
+	fi
+
+$(BUILD)/CMakeCache.txt: | deps
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
+
+build: deps $(BUILD)/CMakeCache.txt
+	cmake --build $(BUILD) -j $(JOBS)
+
+run: build
+	./$(BUILD)/tangle run $(CASE) -o $(OUT)
+
+test-fast: build
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+$(BUILD_SAN)/CMakeCache.txt: | deps
+	cmake -S . -B $(BUILD_SAN) -DCMAKE_BUILD_TYPE=Debug -DTG_SANITIZE=ON -DCMAKE_C_FLAGS_DEBUG="-O1 -g"
+
+test-san: deps $(BUILD_SAN)/CMakeCache.txt
+	cmake --build $(BUILD_SAN) -j $(JOBS)
+	cd $(BUILD_SAN) && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	  TG_SANITIZED=1 ctest --output-on-failure -j $(JOBS)
+
+test: test-fast test-san
+
+validate: build
+	cd $(BUILD) && TG_VALIDATE=1 ctest --output-on-failure -j $(JOBS)
+
+bench: build
+	./$(BUILD)/tangle_bench
+
+clean:
+	rm -rf $(BUILD) $(BUILD_SAN)

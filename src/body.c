@@ -1,0 +1,211 @@
+/* body.c: rigid-cluster state and the integrator (SPEC §1.3).
+ *
+ * Velocity Verlet for translation; for rotation the NO_SQUISH splitting of
+ * Miller et al. (J. Chem. Phys. 116, 8649, 2002): the angular momentum is
+ * kicked by the torque, and the orientation advances by a Strang sequence of
+ * exact rotations about the body axes, R3(h/2) R2(h/2) R1(h) R2(h/2) R3(h/2).
+ * The free rotation keeps the world-frame angular momentum fixed, so it is
+ * stored in the world frame and the conjugate quaternion momentum
+ * p = 2 q (0, L_body) is formed only inside the drift.
+ */
+#include "sim.h"
+#include <stdlib.h>
+#include <string.h>
+
+#define GROW(ptr, n)                                                                          \
+    do {                                                                                      \
+        void *np_ = realloc((ptr), (size_t)(n) * sizeof *(ptr));                              \
+        if (!np_)                                                                             \
+            return -1;                                                                        \
+        (ptr) = np_;                                                                          \
+    } while (0)
+
+int tg_body_reserve(tg_bodies *b, int n)
+{
+    if (n <= b->cap)
+        return 0;
+    int cap = b->cap ? b->cap : 64;
+    while (cap < n)
+        cap *= 2;
+    GROW(b->id, cap); GROW(b->shape, cap); GROW(b->mat, cap); GROW(b->mass, cap);
+    GROW(b->inertia, cap); GROW(b->pos, cap); GROW(b->vel, cap); GROW(b->q, cap);
+    GROW(b->angmom, cap); GROW(b->force, cap); GROW(b->torque, cap); GROW(b->first, cap);
+    b->cap = cap;
+    return 0;
+}
+
+int tg_spheres_reserve(tg_spheres *s, int n)
+{
+    if (n <= s->cap)
+        return 0;
+    int cap = s->cap ? s->cap : 256;
+    while (cap < n)
+        cap *= 2;
+    GROW(s->pid, cap); GROW(s->body, cap); GROW(s->local, cap); GROW(s->mat, cap);
+    GROW(s->rad, cap); GROW(s->mass, cap);
+    GROW(s->x, cap); GROW(s->y, cap); GROW(s->z, cap);
+    GROW(s->vx, cap); GROW(s->vy, cap); GROW(s->vz, cap);
+    GROW(s->wx, cap); GROW(s->wy, cap); GROW(s->wz, cap);
+    GROW(s->fx, cap); GROW(s->fy, cap); GROW(s->fz, cap);
+    GROW(s->tx, cap); GROW(s->ty, cap); GROW(s->tz, cap);
+    GROW(s->x0, cap); GROW(s->y0, cap); GROW(s->z0, cap);
+    GROW(s->wkey, (size_t)cap * TG_WALL_SLOTS);
+    GROW(s->wxi, (size_t)cap * 3 * TG_WALL_SLOTS);
+    s->cap = cap;
+    return 0;
+}
+
+void tg_body_kick(tg_sim *sim, double h)
+{
+    tg_bodies *B = &sim->b;
+    const tg_vec3 g = v3(sim->par.gravity[0], sim->par.gravity[1], sim->par.gravity[2]);
+#pragma omp parallel for schedule(static)
+    for (int b = 0; b < B->n; b++) {
+        B->vel[b] = v3_axpy(B->vel[b], h, v3_axpy(g, 1.0 / B->mass[b], B->force[b]));
+        B->angmom[b] = v3_axpy(B->angmom[b], h, B->torque[b]);
+    }
+}
+
+/* q <- cos(a) q + sin(a) P_k q, p likewise, with a = h (p . P_k q) / (4 I_k).
+ * P_k q = q (x) e_k, the quaternion product with the k-th unit vector. */
+static void rotate_k(int k, double h, double I, tg_quat *q, tg_quat *p)
+{
+    tg_quat e = {0, k == 1, k == 2, k == 3};
+    tg_quat pq = quat_mul(*q, e), pp = quat_mul(*p, e);
+    double zeta = (p->w * pq.w + p->x * pq.x + p->y * pq.y + p->z * pq.z) / (4.0 * I);
+    double c = cos(zeta * h), s = sin(zeta * h);
+    tg_quat nq = {c * q->w + s * pq.w, c * q->x + s * pq.x, c * q->y + s * pq.y, c * q->z + s * pq.z};
+    tg_quat np = {c * p->w + s * pp.w, c * p->x + s * pp.x, c * p->y + s * pp.y, c * p->z + s * pp.z};
+    *q = nq;
+    *p = np;
+}
+
+void tg_body_drift(tg_sim *sim, double h)
+{
+    tg_bodies *B = &sim->b;
+#pragma omp parallel for schedule(static)
+    for (int b = 0; b < B->n; b++) {
+        B->pos[b] = v3_axpy(B->pos[b], h, B->vel[b]);
+        tg_vec3 L = B->angmom[b];
+        if (L.x == 0.0 && L.y == 0.0 && L.z == 0.0)
+            continue;
+        tg_quat q = B->q[b];
+        double m[9];
+        quat_to_mat(q, m);
+        tg_vec3 Lb = mat_tmul(m, L);
+        tg_quat lb = {0.0, 2.0 * Lb.x, 2.0 * Lb.y, 2.0 * Lb.z};
+        tg_quat p = quat_mul(q, lb);
+        const tg_vec3 I = B->inertia[b];
+        rotate_k(3, 0.5 * h, I.z, &q, &p);
+        rotate_k(2, 0.5 * h, I.y, &q, &p);
+        rotate_k(1, h, I.x, &q, &p);
+        rotate_k(2, 0.5 * h, I.y, &q, &p);
+        rotate_k(3, 0.5 * h, I.z, &q, &p);
+        B->q[b] = quat_normalize(q);
+    }
+}
+
+tg_vec3 tg_body_omega(const tg_sim *sim, int b)
+{
+    const tg_bodies *B = &sim->b;
+    double m[9];
+    quat_to_mat(B->q[b], m);
+    tg_vec3 Lb = mat_tmul(m, B->angmom[b]);
+    tg_vec3 I = B->inertia[b];
+    return mat_mul(m, v3(Lb.x / I.x, Lb.y / I.y, Lb.z / I.z));
+}
+
+void tg_body_update_spheres(tg_sim *sim)
+{
+    tg_bodies *B = &sim->b;
+    tg_spheres *S = &sim->s;
+#pragma omp parallel for schedule(static)
+    for (int b = 0; b < B->n; b++) {
+        const tg_shape *sh = sim->shapes[B->shape[b]];
+        double m[9];
+        quat_to_mat(B->q[b], m);
+        tg_vec3 Lb = mat_tmul(m, B->angmom[b]);
+        tg_vec3 I = B->inertia[b];
+        tg_vec3 w = mat_mul(m, v3(Lb.x / I.x, Lb.y / I.y, Lb.z / I.z));
+        tg_vec3 X = B->pos[b], V = B->vel[b];
+        for (int k = 0; k < sh->n; k++) {
+            int s = B->sph_of[B->first[b] + k];
+            tg_vec3 r = mat_mul(m, v3(sh->pos[3 * k], sh->pos[3 * k + 1], sh->pos[3 * k + 2]));
+            tg_vec3 v = v3_add(V, v3_cross(w, r));
+            S->x[s] = X.x + r.x; S->y[s] = X.y + r.y; S->z[s] = X.z + r.z;
+            S->vx[s] = v.x; S->vy[s] = v.y; S->vz[s] = v.z;
+            S->wx[s] = w.x; S->wy[s] = w.y; S->wz[s] = w.z;
+        }
+    }
+}
+
+void tg_body_sum_forces(tg_sim *sim)
+{
+    tg_bodies *B = &sim->b;
+    const tg_spheres *S = &sim->s;
+#pragma omp parallel for schedule(static)
+    for (int b = 0; b < B->n; b++) {
+        int n = sim->shapes[B->shape[b]]->n;
+        tg_vec3 F = v3(0, 0, 0), T = v3(0, 0, 0), X = B->pos[b];
+        for (int k = 0; k < n; k++) {
+            int s = B->sph_of[B->first[b] + k];
+            tg_vec3 f = v3(S->fx[s], S->fy[s], S->fz[s]);
+            tg_vec3 r = v3(S->x[s] - X.x, S->y[s] - X.y, S->z[s] - X.z);
+            F = v3_add(F, f);
+            T = v3_add(T, v3_add(v3_cross(r, f), v3(S->tx[s], S->ty[s], S->tz[s])));
+        }
+        B->force[b] = F;
+        B->torque[b] = T;
+    }
+}
+
+/* Recomputes first[] and sph_of[] from the spheres' (body, local) tags. */
+int tg_body_map_spheres(tg_sim *sim)
+{
+    tg_bodies *B = &sim->b;
+    int total = 0;
+    for (int b = 0; b < B->n; b++) {
+        B->first[b] = total;
+        total += sim->shapes[B->shape[b]]->n;
+    }
+    if (total > B->sph_cap) {
+        int cap = B->sph_cap ? B->sph_cap : 256;
+        while (cap < total)
+            cap *= 2;
+        GROW(B->sph_of, cap);
+        B->sph_cap = cap;
+    }
+    const tg_spheres *S = &sim->s;
+    for (int s = 0; s < S->n; s++)
+        B->sph_of[B->first[S->body[s]] + S->local[s]] = s;
+    return 0;
+}
+
+/* Removes bodies marked by mass <= 0 (their spheres are already gone),
+ * keeping the others in order. bmap gets old index -> new index or -1. */
+int tg_body_compact(tg_sim *sim, int32_t *bmap)
+{
+    tg_bodies *B = &sim->b;
+    int m = 0;
+    for (int b = 0; b < B->n; b++) {
+        if (B->mass[b] <= 0.0) {
+            bmap[b] = -1;
+            continue;
+        }
+        bmap[b] = m;
+        if (m != b) {
+            B->id[m] = B->id[b]; B->shape[m] = B->shape[b]; B->mat[m] = B->mat[b];
+            B->mass[m] = B->mass[b]; B->inertia[m] = B->inertia[b]; B->pos[m] = B->pos[b];
+            B->vel[m] = B->vel[b]; B->q[m] = B->q[b]; B->angmom[m] = B->angmom[b];
+            B->force[m] = B->force[b]; B->torque[m] = B->torque[b];
+        }
+        m++;
+    }
+    if (m == B->n)
+        return 0;
+    B->n = m;
+    tg_spheres *S = &sim->s;
+    for (int s = 0; s < S->n; s++)
+        S->body[s] = bmap[S->body[s]];
+    return 0;
+}

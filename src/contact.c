@@ -1,0 +1,176 @@
+/* contact.c: contact forces of all sphere pairs and sphere–wall contacts.
+ *
+ * Two passes keep the sums deterministic at any thread count: first every
+ * pair writes its force and torques into its own record; then every sphere
+ * adds its records (as owner, then as partner, each in list order) and its
+ * wall contacts. No sphere is written by two threads and no sum depends on
+ * the schedule.
+ */
+#include "contact.h"
+#include <string.h>
+
+void tg_pairconst_set(tg_pairconst *pc, const tg_material *a, const tg_material *b)
+{
+    double Ga = a->E / (2.0 * (1.0 + a->nu)), Gb = b->E / (2.0 * (1.0 + b->nu));
+    pc->Ystar = 1.0 / ((1.0 - a->nu * a->nu) / a->E + (1.0 - b->nu * b->nu) / b->E);
+    pc->Gstar = 1.0 / ((2.0 - a->nu) / Ga + (2.0 - b->nu) / Gb);
+    /* Mixed pairs (particle-wall of another material) take the mean of e and
+     * of mu: docs/model.md. */
+    double e = 0.5 * (a->e + b->e);
+    pc->mu = 0.5 * (a->mu + b->mu);
+    double le = log(e);
+    double beta = le / sqrt(le * le + M_PI * M_PI);
+    pc->damp = 2.0 * sqrt(5.0 / 6.0) * fabs(beta);
+}
+
+void tg_contact_pairs(tg_sim *sim)
+{
+    tg_spheres *S = &sim->s;
+    tg_pairs *P = &sim->p;
+    const double dt = sim->par.dt;
+    const int no_pull = sim->par.no_pull;
+    int contacts = 0;
+    double maxov = 0.0;
+
+#pragma omp parallel for schedule(static) reduction(+ : contacts) reduction(max : maxov)
+    for (int i = 0; i < S->n; i++) {
+        const double xi_ = S->x[i], yi = S->y[i], zi = S->z[i], ri = S->rad[i];
+        for (int p = P->start[i]; p < P->start[i + 1]; p++) {
+            int j = P->j[p];
+            double dx = S->x[j] - xi_, dy = S->y[j] - yi, dz = S->z[j] - zi;
+            double rs = ri + S->rad[j];
+            double d2 = dx * dx + dy * dy + dz * dz;
+            double *rec = P->rec + 9 * (size_t)p;
+            double *hist = P->xi + 3 * (size_t)p;
+            if (d2 >= rs * rs) {
+                /* Apart: the contact (and its history) ends. */
+                P->touch[p] = 0;
+                memset(rec, 0, 9 * sizeof *rec);
+                hist[0] = hist[1] = hist[2] = 0.0;
+                continue;
+            }
+            double d = sqrt(d2);
+            double delta = rs - d;
+            tg_vec3 n = v3(dx / d, dy / d, dz / d);
+            double ai = ri - 0.5 * delta, aj = S->rad[j] - 0.5 * delta;
+            tg_vec3 wi = v3(S->wx[i], S->wy[i], S->wz[i]);
+            tg_vec3 wj = v3(S->wx[j], S->wy[j], S->wz[j]);
+            tg_vec3 ci = v3_add(v3(S->vx[i], S->vy[i], S->vz[i]), v3_cross(wi, v3_scale(n, ai)));
+            tg_vec3 cj = v3_add(v3(S->vx[j], S->vy[j], S->vz[j]), v3_cross(wj, v3_scale(n, -aj)));
+            tg_vec3 vrel = v3_sub(ci, cj);
+            double Rstar = ri * S->rad[j] / rs;
+            double mstar = S->mass[i] * S->mass[j] / (S->mass[i] + S->mass[j]);
+            const tg_pairconst *pc = &sim->pc[S->mat[i]][S->mat[j]];
+            double fn;
+            tg_vec3 f = tg_hertz_mindlin(n, delta, vrel, Rstar, mstar, pc, hist, dt, no_pull, &fn);
+            /* Torques about each centre: the normal part has no lever. */
+            tg_vec3 nf = v3_cross(n, f);
+            rec[0] = f.x; rec[1] = f.y; rec[2] = f.z;
+            rec[3] = ai * nf.x; rec[4] = ai * nf.y; rec[5] = ai * nf.z;
+            rec[6] = aj * nf.x; rec[7] = aj * nf.y; rec[8] = aj * nf.z;
+            P->touch[p] = 1;
+            contacts++;
+            double ov = delta / (ri < S->rad[j] ? ri : S->rad[j]);
+            if (ov > maxov)
+                maxov = ov;
+        }
+    }
+    sim->contacts = contacts;
+    sim->max_overlap = maxov;
+}
+
+/* Wall contacts of sphere s, with history carried in its slots. Adds the
+ * force and torque to *f and *t. */
+static int sphere_walls(tg_sim *sim, int s, tg_vec3 *f, tg_vec3 *t, double *maxov)
+{
+    tg_spheres *S = &sim->s;
+    tg_wallhit hits[TG_WALL_SLOTS];
+    int nh = 0;
+    tg_vec3 c = v3(S->x[s], S->y[s], S->z[s]);
+    double r = S->rad[s];
+    for (int w = 0; w < sim->nwalls && nh < TG_WALL_SLOTS; w++)
+        if (sim->walls[w].enabled)
+            nh += tg_wall_hits(&sim->walls[w], w, c, r, hits + nh, TG_WALL_SLOTS - nh);
+
+    int32_t *okey = S->wkey + (size_t)s * TG_WALL_SLOTS;
+    double *oxi = S->wxi + (size_t)s * 3 * TG_WALL_SLOTS;
+    int32_t nkey[TG_WALL_SLOTS];
+    double nxi[3 * TG_WALL_SLOTS];
+    int used[TG_WALL_SLOTS] = {0};
+    /* Same feature first, then a neighbouring feature of the same wall, so
+     * a sphere rolling from a face over an edge keeps its spring. */
+    for (int h = 0; h < nh; h++) {
+        int from = -1;
+        for (int k = 0; k < TG_WALL_SLOTS; k++)
+            if (!used[k] && okey[k] == hits[h].key) { from = k; break; }
+        if (from < 0)
+            for (int k = 0; k < TG_WALL_SLOTS; k++) {
+                int32_t ok = okey[k];
+                if (used[k] || ok < 0 || ok / 256 != hits[h].key / 256)
+                    continue;
+                int df = ok % 256 - hits[h].key % 256;
+                int still = 0;
+                for (int g = 0; g < nh; g++)
+                    if (hits[g].key == ok) still = 1;
+                if ((df == 1 || df == -1) && !still) { from = k; break; }
+            }
+        nkey[h] = hits[h].key;
+        if (from >= 0) {
+            used[from] = 1;
+            memcpy(nxi + 3 * h, oxi + 3 * from, 3 * sizeof(double));
+        } else {
+            nxi[3 * h] = nxi[3 * h + 1] = nxi[3 * h + 2] = 0.0;
+        }
+    }
+
+    tg_vec3 v = v3(S->vx[s], S->vy[s], S->vz[s]);
+    tg_vec3 om = v3(S->wx[s], S->wy[s], S->wz[s]);
+    for (int h = 0; h < nh; h++) {
+        tg_vec3 n = v3_scale(hits[h].normal, -1.0); /* sphere -> wall */
+        double delta = hits[h].overlap;
+        double a = r - 0.5 * delta;
+        tg_vec3 vrel = v3_add(v, v3_cross(om, v3_scale(n, a)));
+        const tg_pairconst *pc = &sim->pc[S->mat[s]][sim->walls[hits[h].key / 256].mat];
+        double fn;
+        tg_vec3 fw = tg_hertz_mindlin(n, delta, vrel, r, S->mass[s], pc, nxi + 3 * h,
+                                      sim->par.dt, sim->par.no_pull, &fn);
+        *f = v3_add(*f, fw);
+        *t = v3_add(*t, v3_scale(v3_cross(n, fw), a));
+        if (delta / r > *maxov)
+            *maxov = delta / r;
+    }
+    for (int k = 0; k < TG_WALL_SLOTS; k++) {
+        okey[k] = k < nh ? nkey[k] : -1;
+        for (int d = 0; d < 3; d++)
+            oxi[3 * k + d] = k < nh ? nxi[3 * k + d] : 0.0;
+    }
+    return nh;
+}
+
+void tg_contact_walls_and_sum(tg_sim *sim)
+{
+    tg_spheres *S = &sim->s;
+    tg_pairs *P = &sim->p;
+    int wall_contacts = 0;
+    double maxov = sim->max_overlap;
+
+#pragma omp parallel for schedule(static) reduction(+ : wall_contacts) reduction(max : maxov)
+    for (int s = 0; s < S->n; s++) {
+        tg_vec3 f = v3(0, 0, 0), t = v3(0, 0, 0);
+        for (int p = P->start[s]; p < P->start[s + 1]; p++) {
+            const double *rec = P->rec + 9 * (size_t)p;
+            f = v3_add(f, v3(rec[0], rec[1], rec[2]));
+            t = v3_add(t, v3(rec[3], rec[4], rec[5]));
+        }
+        for (int k = P->rstart[s]; k < P->rstart[s + 1]; k++) {
+            const double *rec = P->rec + 9 * (size_t)P->rlist[k];
+            f = v3_sub(f, v3(rec[0], rec[1], rec[2]));
+            t = v3_add(t, v3(rec[6], rec[7], rec[8]));
+        }
+        wall_contacts += sphere_walls(sim, s, &f, &t, &maxov);
+        S->fx[s] = f.x; S->fy[s] = f.y; S->fz[s] = f.z;
+        S->tx[s] = t.x; S->ty[s] = t.y; S->tz[s] = t.z;
+    }
+    sim->wall_contacts = wall_contacts;
+    sim->max_overlap = maxov;
+}

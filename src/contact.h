@@ -1,0 +1,62 @@
+/* contact.h: the Hertz–Mindlin force law of one contact (SPEC §1.2), shared
+ * by sphere–sphere and sphere–wall contacts. docs/model.md gives the
+ * equations exactly as written here.
+ */
+#ifndef TG_CONTACT_H
+#define TG_CONTACT_H
+
+#include "sim.h"
+
+/* One contact, seen from sphere i.
+ *  n      unit normal from i towards the other body (sphere j or the wall)
+ *  delta  overlap > 0
+ *  vrel   velocity of i's contact point relative to the other's
+ *  xi     tangential spring of i relative to the other, updated in place
+ * Returns the force on i; *fn_out gets the (clamped) normal force magnitude.
+ */
+static inline tg_vec3 tg_hertz_mindlin(tg_vec3 n, double delta, tg_vec3 vrel, double Rstar,
+                                       double mstar, const tg_pairconst *pc, double xi[3],
+                                       double dt, int no_pull, double *fn_out)
+{
+    double sqrt_rd = sqrt(Rstar * delta);
+    double vn = v3_dot(vrel, n); /* > 0 while approaching */
+    double Sn = 2.0 * pc->Ystar * sqrt_rd;
+    double etan = pc->damp * sqrt(Sn * mstar);
+    /* (4/3) Y* sqrt(R*) delta^(3/2) == (2/3) Sn delta */
+    double fn = (2.0 / 3.0) * Sn * delta + etan * vn;
+    if (no_pull && fn < 0.0)
+        fn = 0.0;
+
+    tg_vec3 vt = v3_axpy(vrel, -vn, n);
+
+    /* Keep the spring in the tangent plane as the normal turns, at its length. */
+    tg_vec3 s = v3(xi[0], xi[1], xi[2]);
+    double s2old = v3_dot(s, s);
+    if (s2old > 0.0) {
+        s = v3_axpy(s, -v3_dot(s, n), n);
+        double s2new = v3_dot(s, s);
+        if (s2new > 0.0)
+            s = v3_scale(s, sqrt(s2old / s2new));
+    }
+    s = v3_axpy(s, dt, vt);
+
+    double St = 8.0 * pc->Gstar * sqrt_rd;
+    double etat = pc->damp * sqrt(St * mstar);
+    tg_vec3 ft = v3_add(v3_scale(s, -St), v3_scale(vt, -etat));
+    double ftmag2 = v3_dot(ft, ft);
+    double fmax = pc->mu * fn;
+    if (ftmag2 > fmax * fmax) {
+        /* Sliding: cap the force, and set the spring to what that force
+         * implies, so that unloading starts from the sliding state. */
+        double ratio = fmax / sqrt(ftmag2);
+        ft = v3_scale(ft, ratio);
+        s = v3_scale(v3_axpy(ft, etat, vt), -1.0 / St);
+    }
+    xi[0] = s.x;
+    xi[1] = s.y;
+    xi[2] = s.z;
+    *fn_out = fn;
+    return v3_axpy(ft, -fn, n);
+}
+
+#endif

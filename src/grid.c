@@ -1,0 +1,330 @@
+/* grid.c: cell grid, sphere reordering, Verlet half list and the contact
+ * history that must survive both.
+ *
+ * At a rebuild the spheres are counting-sorted by cell (stable, so the order
+ * is a function of the state alone), every per-sphere array is permuted, and
+ * the half list is built from the 27 neighbouring cells: a pair is kept under
+ * the sphere of lower persistent id, sorted by the partner's persistent id.
+ * The previous list is kept in the same canonical form, so the tangential
+ * springs are carried over by one merge per sphere, whatever the reordering
+ * did. Spheres of removed bodies are dropped here and the bodies compacted.
+ * Cost: linear in the number of spheres (the cell count is capped at a
+ * multiple of it).
+ */
+#include "sim.h"
+#include <stdlib.h>
+#include <string.h>
+
+int tg_grid_needs_rebuild(const tg_sim *sim)
+{
+    const tg_spheres *S = &sim->s;
+    double lim = 0.25 * sim->par.skin * sim->par.skin; /* (skin/2)^2 */
+    int need = 0;
+#pragma omp parallel for schedule(static) reduction(| : need)
+    for (int i = 0; i < S->n; i++) {
+        double dx = S->x[i] - S->x0[i], dy = S->y[i] - S->y0[i], dz = S->z[i] - S->z0[i];
+        if (dx * dx + dy * dy + dz * dz > lim)
+            need |= 1;
+    }
+    return need;
+}
+
+/* Grows *p to hold n elements of size sz (capacity in elements in *cap). */
+static int grow(void **p, size_t *cap, size_t n, size_t sz)
+{
+    if (n <= *cap)
+        return 0;
+    size_t c = *cap ? *cap : 1024;
+    while (c < n)
+        c *= 2;
+    void *np = realloc(*p, c * sz);
+    if (!np)
+        return -1;
+    *p = np;
+    *cap = c;
+    return 0;
+}
+
+static int pairs_reserve_spheres(tg_pairs *P, int n)
+{
+    size_t cap = (size_t)P->cap_s, cap2 = cap;
+    if (grow((void **)&P->start, &cap, (size_t)n + 1, sizeof *P->start) ||
+        grow((void **)&P->rstart, &cap2, (size_t)n + 1, sizeof *P->rstart))
+        return -1;
+    P->cap_s = (int)(cap < cap2 ? cap : cap2);
+    return 0;
+}
+
+static int pairs_reserve(tg_pairs *P, int np)
+{
+    if (np <= P->cap)
+        return 0;
+    size_t c = P->cap ? (size_t)P->cap : 4096;
+    while (c < (size_t)np)
+        c *= 2;
+#define RE(f, k)                                                                              \
+    do {                                                                                      \
+        void *q_ = realloc(P->f, c * (k) * sizeof *P->f);                                     \
+        if (!q_)                                                                              \
+            return -1;                                                                        \
+        P->f = q_;                                                                            \
+    } while (0)
+    RE(j, 1); RE(jpid, 1); RE(xi, 3); RE(rec, 9); RE(touch, 1); RE(rlist, 1);
+#undef RE
+    P->cap = (int)c;
+    return 0;
+}
+
+/* Bounding box, cell size, and a stable counting sort by cell that drops
+ * the spheres of removed bodies (mass <= 0). Fills perm (new -> old) and
+ * returns the number kept, or -1. */
+static int sort_spheres(tg_sim *sim)
+{
+    tg_spheres *S = &sim->s;
+    tg_grid *G = &sim->g;
+    int n = S->n;
+    if (grow((void **)&G->cellof, &G->sph_cap, (size_t)n + 1, sizeof(int32_t)))
+        return -1;
+    size_t pc = G->sph_cap > 0 ? 0 : 0;
+    (void)pc;
+    /* perm shares the capacity of cellof */
+    void *np = realloc(G->perm, (G->sph_cap) * sizeof(int32_t));
+    if (!np)
+        return -1;
+    G->perm = np;
+
+    double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+    for (int i = 0; i < n; i++) {
+        if (sim->b.mass[S->body[i]] <= 0.0)
+            continue;
+        double p[3] = {S->x[i], S->y[i], S->z[i]};
+        for (int d = 0; d < 3; d++) {
+            if (p[d] < lo[d]) lo[d] = p[d];
+            if (p[d] > hi[d]) hi[d] = p[d];
+        }
+    }
+    double cell = 2.0 * sim->rmax + sim->par.skin;
+    long limit = 8L * n + 1000, nc;
+    for (;;) {
+        nc = 1;
+        for (int d = 0; d < 3; d++) {
+            double ext = hi[d] > lo[d] ? hi[d] - lo[d] : 0.0;
+            G->dim[d] = (int)(ext / cell) + 1;
+            nc *= G->dim[d];
+        }
+        if (nc <= limit)
+            break;
+        cell *= 1.25; /* a sparse cloud: fewer, larger cells keep the cost linear */
+    }
+    memcpy(G->lo, lo, sizeof lo);
+    G->cell = cell;
+    G->ncells = nc;
+    if (grow((void **)&G->head, &G->head_cap, (size_t)nc + 1, sizeof(int32_t)))
+        return -1;
+
+    memset(G->head, 0, (size_t)(nc + 1) * sizeof(int32_t));
+    for (int i = 0; i < n; i++) {
+        if (sim->b.mass[S->body[i]] <= 0.0) {
+            G->cellof[i] = -1;
+            continue;
+        }
+        double p[3] = {S->x[i], S->y[i], S->z[i]};
+        int c[3];
+        for (int d = 0; d < 3; d++) {
+            c[d] = (int)((p[d] - lo[d]) / cell);
+            if (c[d] >= G->dim[d]) c[d] = G->dim[d] - 1;
+            if (c[d] < 0) c[d] = 0;
+        }
+        int id = (c[2] * G->dim[1] + c[1]) * G->dim[0] + c[0];
+        G->cellof[i] = id;
+        G->head[id + 1]++;
+    }
+    for (long c = 0; c < nc; c++)
+        G->head[c + 1] += G->head[c];
+    int m = 0;
+    for (int i = 0; i < n; i++)
+        if (G->cellof[i] >= 0) {
+            G->perm[G->head[G->cellof[i]]++] = i;
+            m++;
+        }
+    for (long c = nc; c > 0; c--)
+        G->head[c] = G->head[c - 1];
+    G->head[0] = 0;
+    return m;
+}
+
+static int permute_spheres(tg_sim *sim, int m)
+{
+    tg_spheres *S = &sim->s;
+    tg_grid *G = &sim->g;
+    size_t need = (size_t)m * 3 * TG_WALL_SLOTS * sizeof(double) + 64;
+    if (need > G->scratch_bytes) {
+        void *np = realloc(G->scratch, need);
+        if (!np)
+            return -1;
+        G->scratch = np;
+        G->scratch_bytes = need;
+    }
+    const int32_t *perm = G->perm;
+    double *td = G->scratch;
+    int32_t *ti = G->scratch;
+#define PD(a)                                                                                 \
+    do {                                                                                      \
+        for (int i = 0; i < m; i++) td[i] = S->a[perm[i]];                                   \
+        memcpy(S->a, td, (size_t)m * sizeof *td);                                             \
+    } while (0)
+#define PI(a)                                                                                 \
+    do {                                                                                      \
+        for (int i = 0; i < m; i++) ti[i] = (int32_t)S->a[perm[i]];                          \
+        memcpy(S->a, ti, (size_t)m * sizeof *ti);                                             \
+    } while (0)
+    PI(pid); PI(body); PI(local); PI(mat);
+    PD(rad); PD(mass); PD(x); PD(y); PD(z); PD(vx); PD(vy); PD(vz); PD(wx); PD(wy); PD(wz);
+    PD(fx); PD(fy); PD(fz); PD(tx); PD(ty); PD(tz);
+#undef PD
+#undef PI
+    for (int i = 0; i < m; i++)
+        memcpy(ti + (size_t)i * TG_WALL_SLOTS, S->wkey + (size_t)perm[i] * TG_WALL_SLOTS,
+               TG_WALL_SLOTS * sizeof *ti);
+    memcpy(S->wkey, ti, (size_t)m * TG_WALL_SLOTS * sizeof *ti);
+    for (int i = 0; i < m; i++)
+        memcpy(td + (size_t)i * 3 * TG_WALL_SLOTS, S->wxi + (size_t)perm[i] * 3 * TG_WALL_SLOTS,
+               3 * TG_WALL_SLOTS * sizeof *td);
+    memcpy(S->wxi, td, (size_t)m * 3 * TG_WALL_SLOTS * sizeof *td);
+    for (int i = 0; i < m; i++)
+        ti[i] = G->cellof[perm[i]];
+    memcpy(G->cellof, ti, (size_t)m * sizeof *ti);
+    S->n = m;
+    return 0;
+}
+
+/* Candidate partners of sphere i, in the 27 cells around it. With out NULL
+ * only counts. */
+static int scan_neighbours(const tg_sim *sim, int i, int32_t *out)
+{
+    const tg_spheres *S = &sim->s;
+    const tg_grid *G = &sim->g;
+    int c = G->cellof[i];
+    int cx = c % G->dim[0], cy = (c / G->dim[0]) % G->dim[1], cz = c / (G->dim[0] * G->dim[1]);
+    uint32_t pi = S->pid[i];
+    int bi = S->body[i];
+    double xi = S->x[i], yi = S->y[i], zi = S->z[i], ri = S->rad[i] + sim->par.skin;
+    int k = 0;
+    for (int z = cz - 1; z <= cz + 1; z++) {
+        if (z < 0 || z >= G->dim[2]) continue;
+        for (int y = cy - 1; y <= cy + 1; y++) {
+            if (y < 0 || y >= G->dim[1]) continue;
+            for (int x = cx - 1; x <= cx + 1; x++) {
+                if (x < 0 || x >= G->dim[0]) continue;
+                int cell = (z * G->dim[1] + y) * G->dim[0] + x;
+                for (int j = G->head[cell]; j < G->head[cell + 1]; j++) {
+                    if (S->pid[j] <= pi || S->body[j] == bi)
+                        continue;
+                    double dx = S->x[j] - xi, dy = S->y[j] - yi, dz = S->z[j] - zi;
+                    double rc = ri + S->rad[j];
+                    if (dx * dx + dy * dy + dz * dz < rc * rc) {
+                        if (out)
+                            out[k] = j;
+                        k++;
+                    }
+                }
+            }
+        }
+    }
+    return k;
+}
+
+int tg_grid_rebuild(tg_sim *sim)
+{
+    tg_spheres *S = &sim->s;
+    int n_old = S->n;
+    int m = sort_spheres(sim);
+    if (m < 0)
+        return -1;
+    /* the current list becomes the old one, indexed by pre-sort indices */
+    tg_pairs tmp = sim->p;
+    sim->p = sim->pold;
+    sim->pold = tmp;
+    const tg_pairs *O = &sim->pold;
+    int old_valid = O->start != NULL && O->cap_s > n_old;
+
+    if (permute_spheres(sim, m))
+        return -1;
+    if (grow((void **)&sim->g.bmap, &sim->g.body_cap, (size_t)sim->b.n + 1, sizeof(int32_t)))
+        return -1;
+    if (tg_body_compact(sim, sim->g.bmap) || tg_body_map_spheres(sim))
+        return -1;
+
+    tg_pairs *P = &sim->p;
+    if (pairs_reserve_spheres(P, m))
+        return -1;
+    P->start[0] = 0;
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < m; i++)
+        P->start[i + 1] = scan_neighbours(sim, i, NULL);
+    for (int i = 0; i < m; i++)
+        P->start[i + 1] += P->start[i];
+    int np = P->start[m];
+    if (pairs_reserve(P, np))
+        return -1;
+    P->n = np;
+    const int32_t *perm = sim->g.perm;
+
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < m; i++) {
+        int a = P->start[i], e = P->start[i + 1];
+        scan_neighbours(sim, i, P->j + a);
+        for (int p = a; p < e; p++)
+            P->jpid[p] = S->pid[P->j[p]];
+        /* insertion sort by partner pid: lists are short */
+        for (int p = a + 1; p < e; p++) {
+            uint32_t kp = P->jpid[p];
+            int32_t kj = P->j[p];
+            int q = p - 1;
+            while (q >= a && P->jpid[q] > kp) {
+                P->jpid[q + 1] = P->jpid[q];
+                P->j[q + 1] = P->j[q];
+                q--;
+            }
+            P->jpid[q + 1] = kp;
+            P->j[q + 1] = kj;
+        }
+        /* carry the springs over from the old list of the same sphere */
+        int o = perm[i];
+        int oa = 0, oe = 0;
+        if (old_valid && o < n_old) {
+            oa = O->start[o];
+            oe = O->start[o + 1];
+        }
+        for (int p = a; p < e; p++) {
+            while (oa < oe && O->jpid[oa] < P->jpid[p])
+                oa++;
+            if (oa < oe && O->jpid[oa] == P->jpid[p] && O->touch[oa]) {
+                memcpy(P->xi + 3 * (size_t)p, O->xi + 3 * (size_t)oa, 3 * sizeof(double));
+                P->touch[p] = 1;
+            } else {
+                P->xi[3 * (size_t)p] = P->xi[3 * (size_t)p + 1] = P->xi[3 * (size_t)p + 2] = 0.0;
+                P->touch[p] = 0;
+            }
+        }
+    }
+    /* reverse index: for each sphere the pairs in which it is the partner,
+     * in ascending pair order */
+    memset(P->rstart, 0, (size_t)(m + 1) * sizeof *P->rstart);
+    for (int p = 0; p < np; p++)
+        P->rstart[P->j[p] + 1]++;
+    for (int i = 0; i < m; i++)
+        P->rstart[i + 1] += P->rstart[i];
+    for (int p = 0; p < np; p++)
+        P->rlist[P->rstart[P->j[p]]++] = p;
+    for (int i = m; i > 0; i--)
+        P->rstart[i] = P->rstart[i - 1];
+    P->rstart[0] = 0;
+
+    memcpy(S->x0, S->x, (size_t)m * sizeof *S->x);
+    memcpy(S->y0, S->y, (size_t)m * sizeof *S->y);
+    memcpy(S->z0, S->z, (size_t)m * sizeof *S->z);
+    sim->rebuilds++;
+    sim->need_rebuild = 0;
+    return 0;
+}

@@ -1,0 +1,301 @@
+/* sim.c: the simulation object and the step loop.
+ *
+ * One step (velocity Verlet with the NO_SQUISH rotation of body.c):
+ *   kick(dt/2) -> drift(dt) -> sphere positions -> [rebuild] -> forces ->
+ *   kick(dt/2)
+ * Forces depend on the half-step velocities through damping, as in LAMMPS
+ * and LIGGGHTS.
+ */
+#include "sim.h"
+#include "contact.h"
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+tg_material tg_material_paper(void)
+{
+    tg_material m = {1e7, 0.35, 0.97, 0.3, 1760.0};
+    return m;
+}
+
+tg_sim_params tg_sim_params_default(void)
+{
+    tg_sim_params p;
+    memset(&p, 0, sizeof p);
+    p.dt = 5e-5;
+    p.gravity[2] = -9.81;
+    p.skin = 0.0;
+    p.threads = 0;
+    p.no_pull = 1;
+    return p;
+}
+
+tg_status tg_sim_create(const tg_sim_params *p, tg_sim **out, tg_error *err)
+{
+    *out = NULL;
+    if (!(p->dt > 0.0)) {
+        if (err) {
+            err->code = TG_EINPUT;
+            snprintf(err->msg, sizeof err->msg, "time step dt = %g must be > 0", p->dt);
+        }
+        return TG_EINPUT;
+    }
+    tg_sim *sim = calloc(1, sizeof *sim);
+    if (!sim) {
+        if (err) {
+            err->code = TG_ENOMEM;
+            snprintf(err->msg, sizeof err->msg, "out of memory");
+        }
+        return TG_ENOMEM;
+    }
+    sim->par = *p;
+    sim->need_rebuild = 1;
+    *out = sim;
+    return TG_OK;
+}
+
+static void free_pairs(tg_pairs *P)
+{
+    free(P->start); free(P->j); free(P->jpid); free(P->xi); free(P->rec);
+    free(P->touch); free(P->rstart); free(P->rlist);
+}
+
+void tg_sim_free(tg_sim *sim)
+{
+    if (!sim)
+        return;
+    tg_bodies *B = &sim->b;
+    free(B->id); free(B->shape); free(B->mat); free(B->mass); free(B->inertia);
+    free(B->pos); free(B->vel); free(B->q); free(B->angmom); free(B->force);
+    free(B->torque); free(B->first); free(B->sph_of);
+    tg_spheres *S = &sim->s;
+    free(S->pid); free(S->body); free(S->local); free(S->mat); free(S->rad); free(S->mass);
+    free(S->x); free(S->y); free(S->z); free(S->vx); free(S->vy); free(S->vz);
+    free(S->wx); free(S->wy); free(S->wz); free(S->fx); free(S->fy); free(S->fz);
+    free(S->tx); free(S->ty); free(S->tz); free(S->x0); free(S->y0); free(S->z0);
+    free(S->wkey); free(S->wxi);
+    free_pairs(&sim->p);
+    free_pairs(&sim->pold);
+    free(sim->g.head); free(sim->g.cellof); free(sim->g.perm); free(sim->g.bmap);
+    free(sim->g.scratch);
+    for (int w = 0; w < sim->nwalls; w++) {
+        free(sim->walls[w].r);
+        free(sim->walls[w].z);
+    }
+    free(sim->walls);
+    for (int k = 0; k < sim->nshapes; k++)
+        tg_shape_free(sim->shapes[k]);
+    free(sim->shapes);
+    free(sim);
+}
+
+int tg_sim_add_material(tg_sim *sim, const tg_material *m)
+{
+    if (sim->nmat >= TG_MAX_MAT)
+        return -1;
+    int k = sim->nmat++;
+    sim->mat[k] = *m;
+    for (int j = 0; j <= k; j++) {
+        tg_pairconst_set(&sim->pc[k][j], &sim->mat[k], &sim->mat[j]);
+        sim->pc[j][k] = sim->pc[k][j];
+    }
+    return k;
+}
+
+int tg_sim_add_shape(tg_sim *sim, tg_shape *shape)
+{
+    if (sim->nshapes == sim->shapes_cap) {
+        int cap = sim->shapes_cap ? 2 * sim->shapes_cap : 8;
+        tg_shape **ns = realloc(sim->shapes, (size_t)cap * sizeof *ns);
+        if (!ns)
+            return -1;
+        sim->shapes = ns;
+        sim->shapes_cap = cap;
+    }
+    sim->shapes[sim->nshapes] = shape;
+    for (int k = 0; k < shape->n; k++)
+        if (shape->rad[k] > sim->rmax)
+            sim->rmax = shape->rad[k];
+    return sim->nshapes++;
+}
+
+int64_t tg_sim_add_body(tg_sim *sim, int shape, int material, const double pos[3],
+                        const double q[4], const double vel[3], const double omega[3])
+{
+    if (shape < 0 || shape >= sim->nshapes || material < 0 || material >= sim->nmat)
+        return -1;
+    const tg_shape *sh = sim->shapes[shape];
+    tg_bodies *B = &sim->b;
+    tg_spheres *S = &sim->s;
+    if (tg_body_reserve(B, B->n + 1) || tg_spheres_reserve(S, S->n + sh->n))
+        return -1;
+    int b = B->n;
+    B->id[b] = sim->next_bid++;
+    B->shape[b] = shape;
+    B->mat[b] = material;
+    /* the cluster's mass follows its material's density */
+    double scale = sim->mat[material].density / sh->density;
+    B->mass[b] = sh->mass * scale;
+    B->inertia[b] = v3(sh->inertia[0] * scale, sh->inertia[1] * scale, sh->inertia[2] * scale);
+    B->pos[b] = v3(pos[0], pos[1], pos[2]);
+    B->vel[b] = v3(vel[0], vel[1], vel[2]);
+    tg_quat qq = {q[0], q[1], q[2], q[3]};
+    B->q[b] = quat_normalize(qq);
+    /* L = R I R^T omega */
+    double m[9];
+    quat_to_mat(B->q[b], m);
+    tg_vec3 wb = mat_tmul(m, v3(omega[0], omega[1], omega[2]));
+    B->angmom[b] = mat_mul(m, v3(wb.x * B->inertia[b].x, wb.y * B->inertia[b].y,
+                                 wb.z * B->inertia[b].z));
+    B->force[b] = v3(0, 0, 0);
+    B->torque[b] = v3(0, 0, 0);
+    B->n++;
+    for (int k = 0; k < sh->n; k++) {
+        int s = S->n++;
+        S->pid[s] = sim->next_pid++;
+        S->body[s] = b;
+        S->local[s] = k;
+        S->mat[s] = material;
+        S->rad[s] = sh->rad[k];
+        S->mass[s] = B->mass[b];
+        S->fx[s] = S->fy[s] = S->fz[s] = S->tx[s] = S->ty[s] = S->tz[s] = 0.0;
+        for (int w = 0; w < TG_WALL_SLOTS; w++) {
+            S->wkey[(size_t)s * TG_WALL_SLOTS + w] = -1;
+            for (int d = 0; d < 3; d++)
+                S->wxi[((size_t)s * TG_WALL_SLOTS + w) * 3 + d] = 0.0;
+        }
+    }
+    if (tg_body_map_spheres(sim))
+        return -1;
+    /* A new body feels only gravity until the next force evaluation, as in
+     * LAMMPS; the forces of the others stay valid. */
+    sim->need_rebuild = 1;
+    return B->id[b];
+}
+
+void tg_sim_request_rebuild(tg_sim *sim) { sim->need_rebuild = 1; }
+
+static tg_status health(tg_sim *sim, tg_error *err)
+{
+    const tg_bodies *B = &sim->b;
+    int bad = -1;
+    for (int b = 0; b < B->n && bad < 0; b++) {
+        double s = B->pos[b].x + B->pos[b].y + B->pos[b].z + B->vel[b].x + B->vel[b].y +
+                   B->vel[b].z + B->angmom[b].x + B->angmom[b].y + B->angmom[b].z;
+        if (!isfinite(s))
+            bad = b;
+    }
+    if (bad < 0)
+        return TG_OK;
+    if (err) {
+        err->code = TG_EHEALTH;
+        snprintf(err->msg, sizeof err->msg,
+                 "numerical blow-up: cluster %lld has a non-finite position, velocity or "
+                 "angular momentum at t = %.6f s (step %ld)",
+                 (long long)B->id[bad], sim->t, sim->step);
+    }
+    return TG_EHEALTH;
+}
+
+static tg_status forces(tg_sim *sim, tg_error *err)
+{
+    if (sim->need_rebuild || tg_grid_needs_rebuild(sim)) {
+        if (tg_grid_rebuild(sim)) {
+            if (err) {
+                err->code = TG_ENOMEM;
+                snprintf(err->msg, sizeof err->msg, "out of memory in the neighbour rebuild");
+            }
+            return TG_ENOMEM;
+        }
+    }
+    tg_contact_pairs(sim);
+    tg_contact_walls_and_sum(sim);
+    tg_body_sum_forces(sim);
+    return TG_OK;
+}
+
+tg_status tg_sim_step(tg_sim *sim, long nsteps, tg_error *err)
+{
+#ifdef _OPENMP
+    if (sim->par.threads > 0)
+        omp_set_num_threads(sim->par.threads);
+#endif
+    if (!(sim->par.skin > 0.0))
+        sim->par.skin = 0.2 * (sim->rmax > 0 ? sim->rmax : 1.0);
+    tg_status st;
+    if (!sim->forces_valid) {
+        tg_body_update_spheres(sim);
+        if ((st = forces(sim, err)) != TG_OK)
+            return st;
+        sim->forces_valid = 1;
+    }
+    const double dt = sim->par.dt;
+    for (long k = 0; k < nsteps; k++) {
+        tg_body_kick(sim, 0.5 * dt);
+        tg_body_drift(sim, dt);
+        tg_body_update_spheres(sim);
+        if ((st = forces(sim, err)) != TG_OK)
+            return st;
+        tg_body_kick(sim, 0.5 * dt);
+        sim->step++;
+        sim->t = sim->step * dt;
+        if ((st = health(sim, err)) != TG_OK)
+            return st;
+    }
+    return TG_OK;
+}
+
+double tg_sim_time(const tg_sim *sim) { return sim->t; }
+int tg_sim_body_count(const tg_sim *sim) { return sim->b.n; }
+
+void tg_sim_body_get(const tg_sim *sim, int b, tg_body_state *o)
+{
+    const tg_bodies *B = &sim->b;
+    o->id = B->id[b];
+    o->shape = B->shape[b];
+    tg_vec3 w = tg_body_omega(sim, b);
+    double v[5][3] = {{B->pos[b].x, B->pos[b].y, B->pos[b].z},
+                      {B->vel[b].x, B->vel[b].y, B->vel[b].z},
+                      {w.x, w.y, w.z},
+                      {B->angmom[b].x, B->angmom[b].y, B->angmom[b].z},
+                      {B->force[b].x, B->force[b].y, B->force[b].z}};
+    memcpy(o->pos, v[0], sizeof o->pos);
+    memcpy(o->vel, v[1], sizeof o->vel);
+    memcpy(o->omega, v[2], sizeof o->omega);
+    memcpy(o->angmom, v[3], sizeof o->angmom);
+    memcpy(o->force, v[4], sizeof o->force);
+    o->torque[0] = B->torque[b].x;
+    o->torque[1] = B->torque[b].y;
+    o->torque[2] = B->torque[b].z;
+    o->q[0] = B->q[b].w; o->q[1] = B->q[b].x; o->q[2] = B->q[b].y; o->q[3] = B->q[b].z;
+}
+
+void tg_sim_body_set_velocity(tg_sim *sim, int b, const double vel[3], const double omega[3])
+{
+    tg_bodies *B = &sim->b;
+    B->vel[b] = v3(vel[0], vel[1], vel[2]);
+    double m[9];
+    quat_to_mat(B->q[b], m);
+    tg_vec3 wb = mat_tmul(m, v3(omega[0], omega[1], omega[2]));
+    tg_vec3 I = B->inertia[b];
+    B->angmom[b] = mat_mul(m, v3(wb.x * I.x, wb.y * I.y, wb.z * I.z));
+}
+
+void tg_sim_get_stats(const tg_sim *sim, tg_sim_stats *o)
+{
+    o->steps = sim->step;
+    o->rebuilds = sim->rebuilds;
+    o->contacts = sim->contacts;
+    o->wall_contacts = sim->wall_contacts;
+    o->max_overlap = sim->max_overlap;
+    double ke = 0.0;
+    for (int b = 0; b < sim->b.n; b++) {
+        tg_vec3 v = sim->b.vel[b], w = tg_body_omega(sim, b);
+        ke += 0.5 * sim->b.mass[b] * v3_dot(v, v) + 0.5 * v3_dot(sim->b.angmom[b], w);
+    }
+    o->kinetic_energy = ke;
+}

@@ -1,0 +1,167 @@
+/* sim.h: the simulation struct and the internal interfaces between modules.
+ *
+ * Layout (see docs/architecture.md):
+ *  - bodies are kept in insertion order (compacted on removal);
+ *  - element spheres are kept in cell order, re-sorted at every neighbour
+ *    rebuild, and carry a persistent id (pid) so that contact histories can
+ *    follow them;
+ *  - a Verlet half list stores each candidate pair once, under the sphere of
+ *    lower pid, sorted by partner pid. Forces are computed per pair into a
+ *    record, then each sphere sums its records in a fixed order, so the result
+ *    is bitwise the same at any thread count.
+ */
+#ifndef TG_SIM_H
+#define TG_SIM_H
+
+#include "tangle.h"
+#include "vec.h"
+#include <stdint.h>
+
+#define TG_MAX_MAT 8
+#define TG_WALL_SLOTS 4 /* wall contacts remembered per sphere */
+
+/* Constants of a material pair, computed once (SPEC §1.2). */
+typedef struct tg_pairconst {
+    double Ystar; /* effective Young's modulus */
+    double Gstar; /* effective shear modulus */
+    double mu;
+    double damp;  /* 2 sqrt(5/6) |beta| */
+} tg_pairconst;
+
+/* Element spheres, structure of arrays, in cell order. */
+typedef struct tg_spheres {
+    int n, cap;
+    uint32_t *pid;   /* persistent id */
+    int32_t *body;   /* current body index */
+    int32_t *local;  /* index within the body's shape */
+    int32_t *mat;
+    double *rad;
+    double *mass;    /* mass of the whole cluster (SPEC §1.2) */
+    double *x, *y, *z;
+    double *vx, *vy, *vz;
+    double *wx, *wy, *wz;
+    double *fx, *fy, *fz; /* contact force */
+    double *tx, *ty, *tz; /* contact torque about the sphere's centre */
+    double *x0, *y0, *z0; /* position at the last rebuild */
+    /* wall-contact history: TG_WALL_SLOTS slots per sphere */
+    int32_t *wkey;   /* wall * 256 + feature, -1 when empty */
+    double *wxi;     /* 3 per slot */
+} tg_spheres;
+
+/* Rigid bodies, structure of arrays, in insertion order. */
+typedef struct tg_bodies {
+    int n, cap;
+    int64_t *id;
+    int32_t *shape;
+    int32_t *mat;
+    double *mass;
+    tg_vec3 *inertia;  /* principal moments */
+    tg_vec3 *pos, *vel;
+    tg_quat *q;
+    tg_vec3 *angmom;   /* world-frame angular momentum */
+    tg_vec3 *force, *torque;
+    int32_t *first;    /* spheres of body b: sph_of[first[b] + k] */
+    int32_t *sph_of;   /* current sphere index of (body, k) */
+    int sph_cap;       /* entries of sph_of */
+} tg_bodies;
+
+/* The Verlet half list with per-pair history and force records. */
+typedef struct tg_pairs {
+    int n, cap;
+    int32_t *start;    /* n_spheres + 1 offsets */
+    int32_t *j;        /* partner's current index */
+    uint32_t *jpid;    /* partner's pid (history lookup at rebuild) */
+    double *xi;        /* 3 per pair: tangential spring of i relative to j */
+    double *rec;       /* 9 per pair: force on i, torque on i, torque on j */
+    uint8_t *touch;    /* 1 while in contact */
+    int32_t *rstart;   /* reverse index: pairs in which a sphere is j */
+    int32_t *rlist;
+    int cap_s;         /* entries of start/rstart */
+} tg_pairs;
+
+typedef struct tg_grid {
+    double lo[3], cell;
+    int dim[3];
+    long ncells;
+    int32_t *head;        /* ncells + 1 offsets into the sorted spheres */
+    size_t head_cap;      /* entries */
+    int32_t *cellof;      /* per sphere: its cell */
+    int32_t *perm;        /* new index -> old index */
+    int32_t *bmap;        /* old body index -> new, -1 if removed */
+    size_t sph_cap, body_cap; /* entries of cellof/perm, of bmap */
+    void *scratch;        /* reorder buffer */
+    size_t scratch_bytes;
+} tg_grid;
+
+typedef enum { TG_WALL_PLANE = 1, TG_WALL_PROFILE = 2 } tg_wall_type;
+
+typedef struct tg_wall {
+    tg_wall_type type;
+    int mat;
+    int enabled;
+    tg_vec3 point, normal;  /* plane */
+    int npts;               /* profile */
+    double *r, *z;
+} tg_wall;
+
+/* One contact between a sphere and a wall feature. */
+typedef struct tg_wallhit {
+    int32_t key;       /* wall * 256 + feature */
+    double overlap;
+    tg_vec3 normal;    /* unit, from the wall towards the sphere centre */
+} tg_wallhit;
+
+struct tg_sim {
+    tg_sim_params par;
+    double t;
+    long step;
+    tg_shape **shapes;
+    int nshapes, shapes_cap;
+    tg_material mat[TG_MAX_MAT];
+    int nmat;
+    tg_pairconst pc[TG_MAX_MAT][TG_MAX_MAT];
+    tg_bodies b;
+    tg_spheres s;
+    tg_pairs p;           /* the current list */
+    tg_pairs pold;        /* the previous one, during a rebuild */
+    tg_grid g;
+    tg_wall *walls;
+    int nwalls;
+    double rmax;          /* largest element radius */
+    int need_rebuild;
+    int forces_valid;     /* forces of the current state are known */
+    uint32_t next_pid;
+    int64_t next_bid;
+    long rebuilds;
+    int contacts, wall_contacts;
+    double max_overlap;
+};
+
+/* contact.c */
+void tg_pairconst_set(tg_pairconst *pc, const tg_material *a, const tg_material *b);
+void tg_contact_pairs(tg_sim *sim);
+void tg_contact_walls_and_sum(tg_sim *sim);
+
+/* body.c */
+void tg_body_kick(tg_sim *sim, double h);
+void tg_body_drift(tg_sim *sim, double h);
+void tg_body_update_spheres(tg_sim *sim);
+void tg_body_sum_forces(tg_sim *sim);
+tg_vec3 tg_body_omega(const tg_sim *sim, int b);
+int tg_body_reserve(tg_bodies *b, int n);
+int tg_spheres_reserve(tg_spheres *s, int n);
+int tg_body_compact(tg_sim *sim, int32_t *bmap);
+int tg_body_map_spheres(tg_sim *sim);
+
+/* grid.c */
+int tg_grid_needs_rebuild(const tg_sim *sim);
+int tg_grid_rebuild(tg_sim *sim);
+
+/* wall.c */
+int tg_wall_hits(const tg_wall *w, int wall_index, tg_vec3 c, double rad, tg_wallhit *out, int max);
+
+/* shape.c */
+void tg_shape_mass_integrate(int n, const double *c, const double *r, double density, int res,
+                             double *vol, double com[3], double I[9]);
+
+#endif

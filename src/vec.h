@@ -1,0 +1,72 @@
+/* vec.h: 3-vectors, quaternions and 3x3 rotations, all inline.
+ *
+ * Quaternions are (w, x, y, z) with w the scalar part, and rotate body-frame
+ * vectors into the world frame: r_world = R(q) r_body.
+ */
+#ifndef TG_VEC_H
+#define TG_VEC_H
+
+#include <math.h>
+
+typedef struct { double x, y, z; } tg_vec3;
+typedef struct { double w, x, y, z; } tg_quat;
+
+static inline tg_vec3 v3(double x, double y, double z) { tg_vec3 r = {x, y, z}; return r; }
+static inline tg_vec3 v3_add(tg_vec3 a, tg_vec3 b) { return v3(a.x + b.x, a.y + b.y, a.z + b.z); }
+static inline tg_vec3 v3_sub(tg_vec3 a, tg_vec3 b) { return v3(a.x - b.x, a.y - b.y, a.z - b.z); }
+static inline tg_vec3 v3_scale(tg_vec3 a, double s) { return v3(a.x * s, a.y * s, a.z * s); }
+static inline tg_vec3 v3_axpy(tg_vec3 y, double a, tg_vec3 x) { return v3(y.x + a * x.x, y.y + a * x.y, y.z + a * x.z); }
+static inline double v3_dot(tg_vec3 a, tg_vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+static inline tg_vec3 v3_cross(tg_vec3 a, tg_vec3 b)
+{
+    return v3(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x);
+}
+static inline double v3_norm(tg_vec3 a) { return sqrt(v3_dot(a, a)); }
+
+static inline tg_quat quat_mul(tg_quat a, tg_quat b)
+{
+    tg_quat r = {a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z,
+                 a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
+                 a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
+                 a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
+    return r;
+}
+
+static inline tg_quat quat_normalize(tg_quat q)
+{
+    double n = sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
+    tg_quat r = {q.w / n, q.x / n, q.y / n, q.z / n};
+    return r;
+}
+
+/* Rotation matrix (row-major) of a unit quaternion. */
+static inline void quat_to_mat(tg_quat q, double m[9])
+{
+    double w = q.w, x = q.x, y = q.y, z = q.z;
+    m[0] = 1 - 2 * (y * y + z * z); m[1] = 2 * (x * y - w * z);     m[2] = 2 * (x * z + w * y);
+    m[3] = 2 * (x * y + w * z);     m[4] = 1 - 2 * (x * x + z * z); m[5] = 2 * (y * z - w * x);
+    m[6] = 2 * (x * z - w * y);     m[7] = 2 * (y * z + w * x);     m[8] = 1 - 2 * (x * x + y * y);
+}
+
+static inline tg_vec3 mat_mul(const double m[9], tg_vec3 v)
+{
+    return v3(m[0] * v.x + m[1] * v.y + m[2] * v.z,
+              m[3] * v.x + m[4] * v.y + m[5] * v.z,
+              m[6] * v.x + m[7] * v.y + m[8] * v.z);
+}
+
+static inline tg_vec3 mat_tmul(const double m[9], tg_vec3 v)
+{
+    return v3(m[0] * v.x + m[3] * v.y + m[6] * v.z,
+              m[1] * v.x + m[4] * v.y + m[7] * v.z,
+              m[2] * v.x + m[5] * v.y + m[8] * v.z);
+}
+
+static inline tg_vec3 quat_rotate(tg_quat q, tg_vec3 v)
+{
+    double m[9];
+    quat_to_mat(q, m);
+    return mat_mul(m, v);
+}
+
+#endif

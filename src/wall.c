@@ -1,0 +1,160 @@
+/* wall.c: analytic walls.
+ *
+ * Two kinds cover every vessel of SPEC §1.6:
+ *  - an infinite plane;
+ *  - a surface of revolution about the z axis, given by a polyline profile in
+ *    the (r, z) half-plane: a cylinder is a vertical segment, a cone frustum a
+ *    sloping one, a flat floor or a disc with a hole a horizontal one, the
+ *    shutter a horizontal segment from the axis to the outlet's rim.
+ * The closest point of a surface of revolution to a point lies in the
+ * point's meridian half-plane, so the 3D contact is a 2D closest-point
+ * problem on the profile. Each face (segment) and each vertex (edge circle)
+ * is a feature; a vertex counts only where the sphere lies beyond both of
+ * its faces, so a sphere on a convex rim gets exactly one force, along the
+ * shortest distance to the rim, and never one from each face.
+ */
+#include "sim.h"
+#include <stdlib.h>
+#include <string.h>
+
+static int hit_plane(const tg_wall *w, int wi, tg_vec3 c, double rad, tg_wallhit *out)
+{
+    double d = v3_dot(v3_sub(c, w->point), w->normal);
+    if (d >= rad)
+        return 0;
+    out->key = wi * 256;
+    out->overlap = rad - d;
+    out->normal = w->normal;
+    return 1;
+}
+
+/* 2D closest point: returns the distance from q to P and the unit direction
+ * from P to q in (dr, dz), falling back to (fr, fz) when q lies on P. */
+static double dir2(double qr, double qz, double pr, double pz, double fr, double fz,
+                   double *dr, double *dz)
+{
+    double ar = qr - pr, az = qz - pz;
+    double d = sqrt(ar * ar + az * az);
+    if (d > 1e-300) {
+        *dr = ar / d;
+        *dz = az / d;
+    } else {
+        *dr = fr;
+        *dz = fz;
+    }
+    return d;
+}
+
+static int hit_profile(const tg_wall *w, int wi, tg_vec3 c, double rad, tg_wallhit *out, int max)
+{
+    double rho = sqrt(c.x * c.x + c.y * c.y);
+    tg_vec3 er = rho > 1e-300 ? v3(c.x / rho, c.y / rho, 0.0) : v3(1.0, 0.0, 0.0);
+    int nseg = w->npts - 1, nh = 0;
+    double tpar[128];
+    for (int k = 0; k < nseg; k++) {
+        double ar = w->r[k], az = w->z[k];
+        double br = w->r[k + 1] - ar, bz = w->z[k + 1] - az;
+        double len2 = br * br + bz * bz;
+        double t = ((rho - ar) * br + (c.z - az) * bz) / len2;
+        tpar[k] = t;
+        if (t <= 0.0 || t >= 1.0 || nh >= max)
+            continue;
+        double len = sqrt(len2), dr, dz;
+        /* fallback normal: the segment's left normal */
+        double d = dir2(rho, c.z, ar + t * br, az + t * bz, -bz / len, br / len, &dr, &dz);
+        if (d >= rad)
+            continue;
+        out[nh].key = wi * 256 + 2 * k + 1;
+        out[nh].overlap = rad - d;
+        out[nh].normal = v3_axpy(v3_scale(er, dr), dz, v3(0, 0, 1));
+        nh++;
+    }
+    for (int v = 0; v <= nseg && nh < max; v++) {
+        if (v > 0 && tpar[v - 1] < 1.0)
+            continue;
+        if (v < nseg && tpar[v] > 0.0)
+            continue;
+        /* fallback: along the bisector of the adjacent faces' directions */
+        double fr = 0.0, fz = 1.0;
+        double dr, dz;
+        double d = dir2(rho, c.z, w->r[v], w->z[v], fr, fz, &dr, &dz);
+        if (d >= rad)
+            continue;
+        out[nh].key = wi * 256 + 2 * v;
+        out[nh].overlap = rad - d;
+        out[nh].normal = v3_axpy(v3_scale(er, dr), dz, v3(0, 0, 1));
+        nh++;
+    }
+    return nh;
+}
+
+int tg_wall_hits(const tg_wall *w, int wall_index, tg_vec3 c, double rad, tg_wallhit *out, int max)
+{
+    if (max <= 0)
+        return 0;
+    switch (w->type) {
+    case TG_WALL_PLANE: return hit_plane(w, wall_index, c, rad, out);
+    case TG_WALL_PROFILE: return hit_profile(w, wall_index, c, rad, out, max);
+    }
+    return 0;
+}
+
+static tg_wall *new_wall(tg_sim *sim)
+{
+    tg_wall *nw = realloc(sim->walls, (size_t)(sim->nwalls + 1) * sizeof *nw);
+    if (!nw)
+        return NULL;
+    sim->walls = nw;
+    tg_wall *w = &nw[sim->nwalls];
+    memset(w, 0, sizeof *w);
+    w->enabled = 1;
+    return w;
+}
+
+int tg_sim_add_plane(tg_sim *sim, const double point[3], const double normal[3], int material)
+{
+    double n = sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
+    if (!(n > 0.0) || sim->nwalls >= 255 || material < 0 || material >= sim->nmat)
+        return -1;
+    tg_wall *w = new_wall(sim);
+    if (!w)
+        return -1;
+    w->type = TG_WALL_PLANE;
+    w->mat = material;
+    w->point = v3(point[0], point[1], point[2]);
+    w->normal = v3(normal[0] / n, normal[1] / n, normal[2] / n);
+    return sim->nwalls++;
+}
+
+int tg_sim_add_profile(tg_sim *sim, int npts, const double *r, const double *z, int material)
+{
+    if (npts < 2 || npts > 128 || sim->nwalls >= 255 || material < 0 || material >= sim->nmat)
+        return -1;
+    for (int k = 0; k < npts; k++)
+        if (!(r[k] >= 0.0))
+            return -1;
+    for (int k = 0; k + 1 < npts; k++)
+        if (r[k] == r[k + 1] && z[k] == z[k + 1])
+            return -1;
+    double *rr = malloc((size_t)npts * sizeof *rr), *zz = malloc((size_t)npts * sizeof *zz);
+    tg_wall *w = rr && zz ? new_wall(sim) : NULL;
+    if (!w) {
+        free(rr);
+        free(zz);
+        return -1;
+    }
+    memcpy(rr, r, (size_t)npts * sizeof *rr);
+    memcpy(zz, z, (size_t)npts * sizeof *zz);
+    w->type = TG_WALL_PROFILE;
+    w->mat = material;
+    w->npts = npts;
+    w->r = rr;
+    w->z = zz;
+    return sim->nwalls++;
+}
+
+void tg_sim_wall_enable(tg_sim *sim, int wall, int on)
+{
+    if (wall >= 0 && wall < sim->nwalls)
+        sim->walls[wall].enabled = on != 0;
+}
