@@ -13,7 +13,8 @@ option(TG_OPENMP "Use OpenMP threads" ON)
 
 # -ffp-contract=off: no fused multiply-adds, so results are the same bits
 # whatever the compiler decides to fuse (restart and determinism tests).
-add_compile_options(-Wall -Wextra -Werror -ffp-contract=off)
+# snprintf truncation is how long names are cut safely, so that warning is off.
+add_compile_options(-Wall -Wextra -Werror -Wno-format-truncation -ffp-contract=off)
 add_compile_definitions(_POSIX_C_SOURCE=200809L _DEFAULT_SOURCE)
 set(CMAKE_C_FLAGS_RELEASE "-O2 -g")
 if(TG_SANITIZE)
@@ -23,10 +24,20 @@ endif()
 
 find_package(PkgConfig REQUIRED)
 
+pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
+
+# The default case is embedded in the library, so `tangle run` works anywhere.
+add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/quick_ini.c
+  COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_SOURCE_DIR}/cases/quick.ini
+          -DOUT=${CMAKE_BINARY_DIR}/quick_ini.c -DNAME=tg_quick_ini -P ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
+  DEPENDS ${CMAKE_SOURCE_DIR}/cases/quick.ini ${CMAKE_SOURCE_DIR}/cmake/embed.cmake)
+
 add_library(tangle STATIC
-  src/body.c src/contact.c src/grid.c src/shape.c src/sim.c src/wall.c)
+  src/bed.c src/body.c src/config.c src/contact.c src/grid.c src/insert.c src/output.c
+  src/run.c src/shape.c src/sim.c src/wall.c
+  ${CMAKE_BINARY_DIR}/quick_ini.c)
 target_include_directories(tangle PUBLIC include PRIVATE src)
-target_link_libraries(tangle PUBLIC m)
+target_link_libraries(tangle PUBLIC m PkgConfig::INIH)
 if(TG_OPENMP)
   find_package(OpenMP REQUIRED)
   target_link_libraries(tangle PUBLIC OpenMP::OpenMP_C)

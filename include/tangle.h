@@ -132,6 +132,9 @@ void tg_sim_body_get(const tg_sim *sim, int index, tg_body_state *out);
 /* Overwrites a body's velocity and angular velocity (world frame). */
 void tg_sim_body_set_velocity(tg_sim *sim, int index, const double vel[3], const double omega[3]);
 
+/* Removes a body (by current index) at the next rebuild, which it forces. */
+void tg_sim_remove_body(tg_sim *sim, int index);
+
 /* Forces an immediate neighbour-list rebuild (with reordering) before the
  * next force evaluation. */
 void tg_sim_request_rebuild(tg_sim *sim);
@@ -146,6 +149,101 @@ typedef struct tg_sim_stats {
     double kinetic_energy; /* J, translational + rotational */
 } tg_sim_stats;
 void tg_sim_get_stats(const tg_sim *sim, tg_sim_stats *out);
+
+
+/* ---- case files ---------------------------------------------------------- */
+
+#define TG_MAX_SHAPES 8
+
+/* Everything a run needs, read from an INI case file (docs/case-files.md).
+ * The table in config.c lists every key with its range and default. */
+typedef struct tg_case {
+    char path[1024];         /* the file it came from */
+    /* [run] */
+    char name[128];
+    long seed;
+    double end_time;         /* s, counted from the start of filling */
+    int threads;
+    double output_interval;  /* s between time-series rows */
+    double snapshot_interval;/* s between VTK snapshots, 0: none */
+    double checkpoint_interval; /* s of simulated time between checkpoints, 0: none */
+    double progress_interval;   /* s of wall time between progress lines */
+    /* [time] */
+    double dt;
+    double skin_factor;      /* skin / element radius */
+    double max_dt_rayleigh;  /* dt must not exceed this fraction of the Rayleigh time */
+    /* [material], [wall] */
+    tg_material particle, wall;
+    /* [vessel] */
+    double bed_diameter, bed_height, cone_angle_deg, outlet_diameter, remove_depth;
+    /* [particles] */
+    int nshapes;
+    char shape[TG_MAX_SHAPES][256];
+    double fraction[TG_MAX_SHAPES];
+    double radius;
+    int count;
+    /* [fill] */
+    int fill_follow;         /* 0: fixed entrance at the top, 1: follows the bed */
+    double drop_height;      /* follow: gap between the bed top and the region */
+    double region_height;    /* height of the insertion region */
+    int batch;               /* clusters per batch (0: as many as fit) */
+    double fill_interval;    /* s between batches */
+    double insert_speed;     /* initial downward speed of inserted clusters */
+    int max_attempts;        /* placement tries per cluster */
+    /* [settle] */
+    double rest_speed;       /* m/s */
+    double hold_time;        /* s */
+    double settle_max_time;  /* s after the fill ends */
+    /* [discharge] */
+    double arch_time;        /* s with nothing leaving before an arch is declared */
+    int layers;              /* horizontal layers of the settled bed, for colouring */
+    /* [health] */
+    double max_overlap;      /* of the radius */
+    double max_speed;        /* m/s */
+} tg_case;
+
+/* Reads and validates a case file, then applies overrides "section.key=value".
+ * path NULL reads the embedded default case (cases/quick.ini). On error the
+ * message names the file, line, key and allowed range. */
+tg_status tg_case_load(const char *path, int noverrides, char **overrides, tg_case *out,
+                       tg_error *err);
+/* Lists every case key with its default and range. */
+#include <stdio.h>
+void tg_case_print_keys(FILE *f);
+/* The text of the embedded default case. */
+const char *tg_case_default_text(void);
+
+/* ---- runs: fill -> settle -> discharge (SPEC §1.7) -------------------------- */
+
+typedef struct tg_run tg_run;
+
+typedef enum { TG_PHASE_FILL = 0, TG_PHASE_SETTLE = 1, TG_PHASE_DISCHARGE = 2, TG_PHASE_DONE = 3 } tg_phase;
+
+/* Builds the vessel and an empty bed for a validated case. outdir may be
+ * NULL (no files written: tests). */
+tg_status tg_run_create(const tg_case *c, const char *outdir, tg_run **out, tg_error *err);
+/* Runs until the case's end (or until simulated time t_stop if t_stop > 0). */
+tg_status tg_run_execute(tg_run *run, double t_stop, tg_error *err);
+void tg_run_free(tg_run *run);
+tg_sim *tg_run_sim(tg_run *run);
+tg_phase tg_run_phase(const tg_run *run);
+const char *tg_phase_name(tg_phase p);
+
+typedef struct tg_run_counts {
+    int inserted, resident, falling, removed, discharged;
+    double inserted_mass, resident_mass, falling_mass, removed_mass, discharged_mass;
+    double t_open;          /* s, -1 before opening */
+    int arched;
+    double max_overlap_fill;/* largest overlap / R seen while filling */
+    double bed_height;      /* m above the outlet plane, at opening */
+    double packing_fraction;/* away from the walls, at opening */
+} tg_run_counts;
+void tg_run_get_counts(const tg_run *run, tg_run_counts *out);
+
+/* Inserts up to n clusters in the box region [z_lo, z_hi] of the vessel
+ * (n <= 0: as many as fit). Returns the number placed; when fewer than asked,
+ * *why says why. */
+int tg_run_insert(tg_run *run, int n, double z_lo, double z_hi, char *why, size_t whylen);
 
 #ifdef __cplusplus
 }

@@ -179,6 +179,13 @@ int64_t tg_sim_add_body(tg_sim *sim, int shape, int material, const double pos[3
 
 void tg_sim_request_rebuild(tg_sim *sim) { sim->need_rebuild = 1; }
 
+void tg_sim_remove_body(tg_sim *sim, int index)
+{
+    /* mass 0 marks it; the rebuild drops its spheres and compacts */
+    sim->b.mass[index] = 0.0;
+    sim->need_rebuild = 1;
+}
+
 static tg_status health(tg_sim *sim, tg_error *err)
 {
     const tg_bodies *B = &sim->b;

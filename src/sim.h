@@ -102,6 +102,8 @@ typedef struct tg_wall {
     tg_vec3 point, normal;  /* plane */
     int npts;               /* profile */
     double *r, *z;
+    int first_seg;          /* profile segments before this one are gone (an
+                               opened shutter); feature numbers stay */
 } tg_wall;
 
 /* One contact between a sphere and a wall feature. */

@@ -51,7 +51,8 @@ static int hit_profile(const tg_wall *w, int wi, tg_vec3 c, double rad, tg_wallh
     tg_vec3 er = rho > 1e-300 ? v3(c.x / rho, c.y / rho, 0.0) : v3(1.0, 0.0, 0.0);
     int nseg = w->npts - 1, nh = 0;
     double tpar[128];
-    for (int k = 0; k < nseg; k++) {
+    int k0 = w->first_seg;
+    for (int k = k0; k < nseg; k++) {
         double ar = w->r[k], az = w->z[k];
         double br = w->r[k + 1] - ar, bz = w->z[k + 1] - az;
         double len2 = br * br + bz * bz;
@@ -69,8 +70,8 @@ static int hit_profile(const tg_wall *w, int wi, tg_vec3 c, double rad, tg_wallh
         out[nh].normal = v3_axpy(v3_scale(er, dr), dz, v3(0, 0, 1));
         nh++;
     }
-    for (int v = 0; v <= nseg && nh < max; v++) {
-        if (v > 0 && tpar[v - 1] < 1.0)
+    for (int v = k0; v <= nseg && nh < max; v++) {
+        if (v > k0 && tpar[v - 1] < 1.0)
             continue;
         if (v < nseg && tpar[v] > 0.0)
             continue;

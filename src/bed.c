@@ -1,0 +1,98 @@
+/* bed.c: measurements of the settled bed.
+ *
+ * Height: the bed's cross-section is cut into square bins about one cluster
+ * across; the height is the median over the bins of the highest sphere top
+ * in each, so a few clusters lying on top do not count as the surface.
+ * Packing fraction: the fraction of a regular lattice of probe points that
+ * lies inside some sphere, in a cylinder kept three element diameters clear
+ * of the cylinder wall, the cone and the surface.
+ */
+#include "run.h"
+#include <stdlib.h>
+#include <string.h>
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+double tg_bed_height(const tg_run *run)
+{
+    const tg_spheres *S = &run->sim->s;
+    double bin = 2.0 * run->bound;
+    int nb = (int)(2.0 * run->R / bin) + 1;
+    double *top = malloc((size_t)nb * nb * sizeof *top);
+    if (!top)
+        return NAN;
+    for (int k = 0; k < nb * nb; k++)
+        top[k] = -1.0;
+    for (int i = 0; i < S->n; i++) {
+        int bx = (int)((S->x[i] + run->R) / bin), by = (int)((S->y[i] + run->R) / bin);
+        if (bx < 0 || by < 0 || bx >= nb || by >= nb)
+            continue;
+        double t = S->z[i] + S->rad[i];
+        if (t > top[by * nb + bx])
+            top[by * nb + bx] = t;
+    }
+    int m = 0;
+    for (int k = 0; k < nb * nb; k++)
+        if (top[k] >= 0.0)
+            top[m++] = top[k];
+    double h = 0.0;
+    if (m > 0) {
+        qsort(top, (size_t)m, sizeof *top, cmp_double);
+        h = m % 2 ? top[m / 2] : 0.5 * (top[m / 2 - 1] + top[m / 2]);
+    }
+    free(top);
+    return h;
+}
+
+static int inside_any(const tg_sim *sim, double px, double py, double pz)
+{
+    const tg_grid *G = &sim->g;
+    const tg_spheres *S = &sim->s;
+    int c[3];
+    double p[3] = {px, py, pz};
+    for (int d = 0; d < 3; d++) {
+        c[d] = (int)((p[d] - G->lo[d]) / G->cell);
+        if (c[d] < 0) c[d] = 0;
+        if (c[d] >= G->dim[d]) c[d] = G->dim[d] - 1;
+    }
+    for (int z = c[2] - 1; z <= c[2] + 1; z++)
+        for (int y = c[1] - 1; y <= c[1] + 1; y++)
+            for (int x = c[0] - 1; x <= c[0] + 1; x++) {
+                if (x < 0 || y < 0 || z < 0 || x >= G->dim[0] || y >= G->dim[1] || z >= G->dim[2])
+                    continue;
+                int cell = (z * G->dim[1] + y) * G->dim[0] + x;
+                for (int j = G->head[cell]; j < G->head[cell + 1]; j++) {
+                    double dx = S->x[j] - px, dy = S->y[j] - py, dz = S->z[j] - pz;
+                    if (dx * dx + dy * dy + dz * dz < S->rad[j] * S->rad[j])
+                        return 1;
+                }
+            }
+    return 0;
+}
+
+double tg_bed_packing(const tg_run *run, double height)
+{
+    tg_sim *sim = run->sim;
+    if (sim->s.n == 0 || tg_grid_rebuild(sim)) /* the cell lists must hold every sphere */
+        return NAN;
+    double m = 6.0 * sim->rmax;
+    double rp = run->R - m, z0 = run->z_cone + m, z1 = height - m;
+    if (rp <= 0.0 || z1 <= z0)
+        return NAN;
+    /* about 64^3 probe points in the bounding box of the probe cylinder */
+    double h = cbrt(4.0 * rp * rp * (z1 - z0) / 262144.0);
+    long in = 0, all = 0;
+    for (double z = z0 + 0.5 * h; z < z1; z += h)
+        for (double y = -rp + 0.5 * h; y < rp; y += h)
+            for (double x = -rp + 0.5 * h; x < rp; x += h) {
+                if (x * x + y * y > rp * rp)
+                    continue;
+                all++;
+                in += inside_any(sim, x, y, z);
+            }
+    return all ? (double)in / (double)all : NAN;
+}

@@ -1,0 +1,238 @@
+/* output.c: what a run reports (SPEC §1.8).
+ *
+ *  timeseries.csv  one row per output interval, SI units in the header;
+ *  summary.txt     "key value" lines: the settled bed, the discharge, speed;
+ *  clusters.csv    per cluster: id, shape, settled position and layer, exit
+ *                  (residence) time since opening, empty if it never left.
+ * Files other than the time series are written whole to a temporary name
+ * and renamed, so a crash never leaves half a file.
+ */
+#include "run.h"
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+static const char *ts_header =
+    "time_s,phase,resident,inserted,falling,removed,discharged,discharged_mass_kg,"
+    "rate_clusters_per_s,rate_kg_per_s,kinetic_energy_J,contacts,wall_contacts,"
+    "max_overlap_per_radius,inserted_mass_kg,resident_mass_kg,falling_mass_kg,removed_mass_kg\n";
+
+tg_status tg_write_atomic(const char *path, const char *text, size_t len, tg_error *err)
+{
+    char tmp[2048];
+    snprintf(tmp, sizeof tmp, "%s.tmp", path);
+    FILE *f = fopen(tmp, "wb");
+    if (!f) {
+        err->code = TG_EIO;
+        snprintf(err->msg, sizeof err->msg, "cannot write %s: %s", tmp, strerror(errno));
+        return TG_EIO;
+    }
+    size_t w = fwrite(text, 1, len, f);
+    int bad = w != len || fflush(f) != 0 || fsync(fileno(f)) != 0;
+    if (fclose(f) != 0 || bad || rename(tmp, path) != 0) {
+        remove(tmp);
+        err->code = TG_EIO;
+        snprintf(err->msg, sizeof err->msg, "cannot write %s: %s", path, strerror(errno));
+        return TG_EIO;
+    }
+    return TG_OK;
+}
+
+static int mkdir_p(const char *dir)
+{
+    char buf[1024];
+    snprintf(buf, sizeof buf, "%s", dir);
+    for (char *p = buf + 1; *p; p++)
+        if (*p == '/') {
+            *p = '\0';
+            if (mkdir(buf, 0777) && errno != EEXIST)
+                return -1;
+            *p = '/';
+        }
+    return mkdir(buf, 0777) && errno != EEXIST ? -1 : 0;
+}
+
+tg_status tg_output_open(tg_run *run, tg_error *err)
+{
+    if (mkdir_p(run->outdir)) {
+        err->code = TG_EIO;
+        snprintf(err->msg, sizeof err->msg, "cannot create %s: %s", run->outdir, strerror(errno));
+        return TG_EIO;
+    }
+    char path[2048];
+    snprintf(path, sizeof path, "%s/timeseries.csv", run->outdir);
+    run->ts = fopen(path, "w");
+    if (!run->ts) {
+        err->code = TG_EIO;
+        snprintf(err->msg, sizeof err->msg, "cannot write %s: %s", path, strerror(errno));
+        return TG_EIO;
+    }
+    fputs(ts_header, run->ts);
+    run->tty = isatty(STDERR_FILENO);
+    return TG_OK;
+}
+
+void tg_output_close(tg_run *run)
+{
+    if (run->ts)
+        fclose(run->ts);
+    run->ts = NULL;
+}
+
+static void progress(tg_run *run, const tg_run_counts *k, int final)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    double now = (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+    if (!final && now < run->next_progress)
+        return;
+    run->next_progress = now + (run->tty ? 0.5 : run->c.progress_interval);
+    double wall = run->wall_time + (run->wall_start > 0 ? now - run->wall_start : 0.0);
+    double rate = wall > 0 ? (double)run->sphere_steps / wall : 0.0;
+    double t = run->sim->t, left = run->c.end_time - t;
+    double eta = t > 0 && wall > 0 ? left * wall / t : 0.0;
+    fprintf(stderr, "%s%-9s t = %7.3f s  clusters in bed %6d  %.3g sphere-steps/s  ~%.0f s left%s",
+            run->tty ? "\r" : "", tg_phase_name(run->phase), t, k->resident, rate, eta,
+            run->tty && !final ? "   " : "\n");
+    fflush(stderr);
+}
+
+void tg_output_row(tg_run *run)
+{
+    tg_run_counts k;
+    tg_run_get_counts(run, &k);
+    tg_sim_stats st;
+    tg_sim_get_stats(run->sim, &st);
+    double t = run->sim->t;
+    double dtw = t - run->last_output_time;
+    double rate = 0.0, rate_kg = 0.0;
+    if (dtw > 0.0) {
+        rate = (run->discharged - run->last_discharged) / dtw;
+        rate_kg = (run->discharged_mass - run->last_discharged_mass) / dtw;
+    }
+    run->last_discharged = run->discharged;
+    run->last_discharged_mass = run->discharged_mass;
+    run->last_output_time = t;
+    if (run->ts) {
+        fprintf(run->ts, "%.6f,%s,%d,%d,%d,%d,%d,%.9g,%.9g,%.9g,%.9g,%d,%d,%.6g,%.9g,%.9g,%.9g,%.9g\n", t,
+                tg_phase_name(run->phase), k.resident, k.inserted, k.falling, k.removed,
+                k.discharged, k.discharged_mass, rate, rate_kg, st.kinetic_energy, st.contacts,
+                st.wall_contacts, st.max_overlap, k.inserted_mass, k.resident_mass,
+                k.falling_mass, k.removed_mass);
+        fflush(run->ts);
+        progress(run, &k, run->phase == TG_PHASE_DONE);
+    }
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* Text buffer that grows. */
+typedef struct { char *s; size_t n, cap; int bad; } sbuf;
+
+static void sb_printf(sbuf *b, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+#include <stdarg.h>
+static void sb_printf(sbuf *b, const char *fmt, ...)
+{
+    for (;;) {
+        va_list ap;
+        va_start(ap, fmt);
+        int w = vsnprintf(b->s ? b->s + b->n : NULL, b->s ? b->cap - b->n : 0, fmt, ap);
+        va_end(ap);
+        if (w < 0) { b->bad = 1; return; }
+        if (b->s && b->n + (size_t)w < b->cap) { b->n += (size_t)w; return; }
+        size_t cap = b->cap ? b->cap : 4096;
+        while (cap < b->n + (size_t)w + 1) cap *= 2;
+        char *ns = realloc(b->s, cap);
+        if (!ns) { b->bad = 1; return; }
+        b->s = ns;
+        b->cap = cap;
+    }
+}
+
+tg_status tg_output_final(tg_run *run, tg_error *err)
+{
+    int N = run->settled_count;
+    double *ex = malloc((size_t)(N > 0 ? N : 1) * sizeof *ex);
+    if (!ex) {
+        err->code = TG_ENOMEM;
+        snprintf(err->msg, sizeof err->msg, "out of memory");
+        return TG_ENOMEM;
+    }
+    int ne = 0;
+    for (int i = 0; i < run->inserted; i++)
+        if (run->cl[i].exit_time >= 0.0)
+            ex[ne++] = run->cl[i].exit_time;
+    qsort(ex, (size_t)ne, sizeof *ex, cmp_double);
+    /* time for a fraction f of the settled bed to leave: the exit time of the
+     * ceil(f N)-th cluster */
+    double tf[3] = {NAN, NAN, NAN}, fr[3] = {0.2, 0.5, 0.9};
+    double t80 = NAN;
+    for (int k = 0; k < 3; k++) {
+        int idx = (int)ceil(fr[k] * N) - 1;
+        if (N > 0 && idx < ne && idx >= 0) tf[k] = ex[idx];
+    }
+    int i80 = (int)ceil(0.8 * N) - 1;
+    if (N > 0 && i80 < ne && i80 >= 0) t80 = ex[i80];
+    /* steady part: from 20% to 80% discharged */
+    double rate = NAN, rate_kg = NAN;
+    if (isfinite(tf[0]) && isfinite(t80) && t80 > tf[0]) {
+        rate = (i80 - (int)ceil(0.2 * N) + 1) / (t80 - tf[0]);
+        rate_kg = rate * (run->discharged > 0 ? run->discharged_mass / run->discharged : 0.0);
+    }
+    free(ex);
+
+    sbuf b = {0};
+    double wall = run->wall_time;
+    sb_printf(&b, "case %s\nname %s\n", run->c.path, run->c.name);
+    sb_printf(&b, "end_reason %s\n", run->end_reason);
+    sb_printf(&b, "clusters_inserted %d\n", run->inserted);
+    sb_printf(&b, "fill_mode %s\n", run->c.fill_follow ? "follow" : "top");
+    sb_printf(&b, "max_overlap_fill_per_radius %.6g\n", run->max_overlap_fill);
+    sb_printf(&b, "time_fill_end_s %.6f\n", run->t_fill_end);
+    sb_printf(&b, "time_open_s %.6f\n", run->t_open);
+    sb_printf(&b, "settled_clusters %d\n", run->settled_count);
+    sb_printf(&b, "settled_bed_height_m %.6g\n", run->bed_height);
+    sb_printf(&b, "settled_packing_fraction %.6g\n", run->packing_fraction);
+    sb_printf(&b, "discharged_clusters %d\n", run->discharged);
+    sb_printf(&b, "discharged_mass_kg %.9g\n", run->discharged_mass);
+    sb_printf(&b, "mean_discharge_rate_clusters_per_s %.6g\n", rate);
+    sb_printf(&b, "mean_discharge_rate_kg_per_s %.6g\n", rate_kg);
+    sb_printf(&b, "time_to_50pc_s %.6g\n", tf[1]);
+    sb_printf(&b, "time_to_90pc_s %.6g\n", tf[2]);
+    sb_printf(&b, "arched %s\n", run->arched ? "yes" : "no");
+    sb_printf(&b, "simulated_time_s %.6f\n", run->sim->t);
+    sb_printf(&b, "steps %ld\n", run->sim->step);
+    sb_printf(&b, "wall_time_s %.3f\n", wall);
+    sb_printf(&b, "sphere_steps %ld\n", run->sphere_steps);
+    sb_printf(&b, "sphere_steps_per_s %.4g\n", wall > 0 ? run->sphere_steps / wall : 0.0);
+    tg_status st = TG_OK;
+    char path[2048];
+    if (b.bad) st = TG_ENOMEM;
+    snprintf(path, sizeof path, "%s/summary.txt", run->outdir);
+    if (st == TG_OK) st = tg_write_atomic(path, b.s, b.n, err);
+
+    b.n = 0;
+    sb_printf(&b, "id,shape,x_settled_m,y_settled_m,z_settled_m,layer,exit_time_s\n");
+    for (int i = 0; i < run->inserted; i++) {
+        const tg_cluster_rec *c = &run->cl[i];
+        sb_printf(&b, "%d,\"%s\",", i, run->c.shape[c->shape]);
+        if (c->layer >= 0)
+            sb_printf(&b, "%.6f,%.6f,%.6f,%d,", c->settled[0], c->settled[1], c->settled[2], c->layer);
+        else
+            sb_printf(&b, ",,,,");
+        if (c->exit_time >= 0.0) sb_printf(&b, "%.6f\n", c->exit_time);
+        else sb_printf(&b, "\n");
+    }
+    snprintf(path, sizeof path, "%s/clusters.csv", run->outdir);
+    if (b.bad && st == TG_OK) st = TG_ENOMEM;
+    if (st == TG_OK) st = tg_write_atomic(path, b.s, b.n, err);
+    free(b.s);
+    return st;
+}

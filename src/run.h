@@ -1,0 +1,70 @@
+/* run.h: a run of the paper's protocol (fill -> settle -> discharge) on top
+ * of the engine, and what it reports. Internal to the library. */
+#ifndef TG_RUN_H
+#define TG_RUN_H
+
+#include "sim.h"
+#include <stdio.h>
+
+/* Per-cluster record, indexed by body id (ids are 0, 1, 2 ... in insertion
+ * order). */
+typedef struct tg_cluster_rec {
+    int shape;          /* index into the case's shapes */
+    double mass;
+    double settled[3];  /* COM when the outlet opened */
+    int layer;          /* settled layer, -1 if none */
+    double exit_time;   /* s since opening when its COM crossed the outlet plane; -1 */
+} tg_cluster_rec;
+
+struct tg_run {
+    tg_case c;
+    tg_sim *sim;
+    char outdir[1024];     /* "" when nothing is written */
+    int shape_id[TG_MAX_SHAPES];
+    int mat_p, mat_w;
+    int vessel;            /* wall index of the vessel profile (shutter first) */
+    double R, r_out, z_cone, z_top; /* geometry, z = 0 at the outlet plane */
+    double tan_cone;
+    double bound;          /* largest bounding radius of the shapes */
+    uint64_t rng[4];       /* xoshiro256** */
+    tg_phase phase;
+
+    tg_cluster_rec *cl;    /* count entries */
+    int inserted, removed, discharged;
+    double inserted_mass, removed_mass, discharged_mass;
+    double next_batch;     /* time of the next insertion batch */
+    double rest_since;     /* start of the current all-at-rest stretch, -1 */
+    double t_fill_end, t_open, t_last_exit;
+    int arched;
+    const char *end_reason;
+    double max_overlap_fill;
+    double bed_height, packing_fraction;
+    int settled_count;
+
+    /* time series */
+    FILE *ts;
+    double next_output;
+    int last_discharged;
+    double last_discharged_mass, last_output_time;
+    long sphere_steps;     /* sum over steps of the spheres present */
+    double wall_start, wall_time;
+    double next_progress;  /* wall-clock time of the next progress line */
+    int tty;
+};
+
+/* insert.c */
+double tg_rng_uniform(uint64_t s[4]);
+void tg_rng_seed(uint64_t s[4], uint64_t seed);
+
+/* bed.c: measurements of the settled bed */
+double tg_bed_height(const tg_run *run);
+double tg_bed_packing(const tg_run *run, double height);
+
+/* output.c */
+tg_status tg_output_open(tg_run *run, tg_error *err);
+void tg_output_row(tg_run *run);
+tg_status tg_output_final(tg_run *run, tg_error *err);
+void tg_output_close(tg_run *run);
+tg_status tg_write_atomic(const char *path, const char *text, size_t len, tg_error *err);
+
+#endif
