@@ -43,7 +43,8 @@ if(TG_OPENMP)
   target_link_libraries(tangle PUBLIC OpenMP::OpenMP_C)
 endif()
 
-add_executable(tangle_cli cli/tangle.c)
+file(GLOB TG_CLI_SOURCES ${CMAKE_SOURCE_DIR}/cli/*.c)
+add_executable(tangle_cli ${TG_CLI_SOURCES})
 set_target_properties(tangle_cli PROPERTIES OUTPUT_NAME tangle)
 target_link_libraries(tangle_cli PRIVATE tangle)
 

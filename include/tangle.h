@@ -132,6 +132,13 @@ void tg_sim_body_get(const tg_sim *sim, int index, tg_body_state *out);
 /* Overwrites a body's velocity and angular velocity (world frame). */
 void tg_sim_body_set_velocity(tg_sim *sim, int index, const double vel[3], const double omega[3]);
 
+/* From now on, keep each sphere's wall-contact forces, so that
+ * tg_sim_wall_forces can report them. Returns 0, or -1 without memory. */
+int tg_sim_record_wall_forces(tg_sim *sim);
+/* Total force each wall feels from the spheres (3 per wall), as of the last
+ * force evaluation; zeros unless recording is on. */
+void tg_sim_wall_forces(const tg_sim *sim, double *out);
+
 /* Removes a body (by current index) at the next rebuild, which it forces. */
 void tg_sim_remove_body(tg_sim *sim, int index);
 

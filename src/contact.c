@@ -136,9 +136,16 @@ static int sphere_walls(tg_sim *sim, int s, tg_vec3 *f, tg_vec3 *t, double *maxo
                                       sim->par.dt, sim->par.no_pull, &fn);
         *f = v3_add(*f, fw);
         *t = v3_add(*t, v3_scale(v3_cross(n, fw), a));
+        if (S->wf) {
+            double *o = S->wf + ((size_t)s * TG_WALL_SLOTS + h) * 3;
+            o[0] = fw.x; o[1] = fw.y; o[2] = fw.z;
+        }
         if (delta / r > *maxov)
             *maxov = delta / r;
     }
+    if (S->wf)
+        for (int k = nh; k < TG_WALL_SLOTS; k++)
+            memset(S->wf + ((size_t)s * TG_WALL_SLOTS + k) * 3, 0, 3 * sizeof(double));
     for (int k = 0; k < TG_WALL_SLOTS; k++) {
         okey[k] = k < nh ? nkey[k] : -1;
         for (int d = 0; d < 3; d++)
@@ -173,4 +180,22 @@ void tg_contact_walls_and_sum(tg_sim *sim)
     }
     sim->wall_contacts = wall_contacts;
     sim->max_overlap = maxov;
+}
+
+void tg_sim_wall_forces(const tg_sim *sim, double *out)
+{
+    const tg_spheres *S = &sim->s;
+    memset(out, 0, 3 * (size_t)sim->nwalls * sizeof *out);
+    if (!S->wf)
+        return;
+    /* in sphere order: a fixed-order sum */
+    for (int s = 0; s < S->n; s++)
+        for (int k = 0; k < TG_WALL_SLOTS; k++) {
+            int32_t key = S->wkey[(size_t)s * TG_WALL_SLOTS + k];
+            if (key < 0)
+                continue;
+            const double *f = S->wf + ((size_t)s * TG_WALL_SLOTS + k) * 3;
+            for (int d = 0; d < 3; d++)
+                out[3 * (key / 256) + d] -= f[d]; /* the wall feels the opposite */
+        }
 }

@@ -191,6 +191,12 @@ static int permute_spheres(tg_sim *sim, int m)
         memcpy(td + (size_t)i * 3 * TG_WALL_SLOTS, S->wxi + (size_t)perm[i] * 3 * TG_WALL_SLOTS,
                3 * TG_WALL_SLOTS * sizeof *td);
     memcpy(S->wxi, td, (size_t)m * 3 * TG_WALL_SLOTS * sizeof *td);
+    if (S->wf) {
+        for (int i = 0; i < m; i++)
+            memcpy(td + (size_t)i * 3 * TG_WALL_SLOTS, S->wf + (size_t)perm[i] * 3 * TG_WALL_SLOTS,
+                   3 * TG_WALL_SLOTS * sizeof *td);
+        memcpy(S->wf, td, (size_t)m * 3 * TG_WALL_SLOTS * sizeof *td);
+    }
     for (int i = 0; i < m; i++)
         ti[i] = G->cellof[perm[i]];
     memcpy(G->cellof, ti, (size_t)m * sizeof *ti);

@@ -77,7 +77,7 @@ void tg_sim_free(tg_sim *sim)
     free(S->x); free(S->y); free(S->z); free(S->vx); free(S->vy); free(S->vz);
     free(S->wx); free(S->wy); free(S->wz); free(S->fx); free(S->fy); free(S->fz);
     free(S->tx); free(S->ty); free(S->tz); free(S->x0); free(S->y0); free(S->z0);
-    free(S->wkey); free(S->wxi);
+    free(S->wkey); free(S->wxi); free(S->wf);
     free_pairs(&sim->p);
     free_pairs(&sim->pold);
     free(sim->g.head); free(sim->g.cellof); free(sim->g.perm); free(sim->g.bmap);
@@ -178,6 +178,16 @@ int64_t tg_sim_add_body(tg_sim *sim, int shape, int material, const double pos[3
 }
 
 void tg_sim_request_rebuild(tg_sim *sim) { sim->need_rebuild = 1; }
+
+int tg_sim_record_wall_forces(tg_sim *sim)
+{
+    tg_spheres *S = &sim->s;
+    if (S->wf)
+        return 0;
+    size_t n = (size_t)(S->cap > 0 ? S->cap : 1) * 3 * TG_WALL_SLOTS;
+    S->wf = calloc(n, sizeof *S->wf);
+    return S->wf ? 0 : -1;
+}
 
 void tg_sim_remove_body(tg_sim *sim, int index)
 {

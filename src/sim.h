@@ -46,6 +46,8 @@ typedef struct tg_spheres {
     /* wall-contact history: TG_WALL_SLOTS slots per sphere */
     int32_t *wkey;   /* wall * 256 + feature, -1 when empty */
     double *wxi;     /* 3 per slot */
+    double *wf;      /* 3 per slot: force on the sphere from that wall contact;
+                        kept only while sim->record_wall_forces is set */
 } tg_spheres;
 
 /* Rigid bodies, structure of arrays, in insertion order. */

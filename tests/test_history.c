@@ -1,1 +1,709 @@
-int main(void){return 0;}
+/* Tangential contact history (the Mindlin spring xi) survives neighbour-list
+ * rebuilds and the reordering of the spheres, and is removed when a contact
+ * ends.
+ *
+ * Each scenario runs identical simulations side by side:
+ *   A  bodies added in one order, only the rebuilds the skin criterion asks
+ *      for;
+ *   B  the same bodies added in another order, with extra far-away
+ *      bystanders (so pids, body indices and cell order all differ, and the
+ *      owner of the sphere pair flips, which exercises the sign convention of
+ *      xi: i relative to j, i the lower pid), and tg_sim_request_rebuild()
+ *      before every step;
+ *   C  as A, but every spring is zeroed before every step: what a rebuild
+ *      that lost the history would give.
+ * A and B must give the same force and torque on every body at every step,
+ * to 1e-12 of that body's force (torque) scale; C must differ clearly.
+ *
+ * 1. Sphere-sphere: an oblique impact with spin (no gravity) that sticks and
+ *    slides, then two re-impacts: one after a short separation (the pair
+ *    stays in the list) and one after a long one (the pair leaves the list).
+ *    At the first step of each re-impact the force must be that of a fresh
+ *    spring: xi = vt dt, |ft| = (St dt + eta_t) |vt|, reproduced from the
+ *    library's own state and force law, and far from the force the spring
+ *    left by the previous impact would give.
+ * 2. Sphere-wall, on a plane tilted 10 degrees (gravity tilted): a rod(2)
+ *    lying downhill that must stick (static friction carries m g sin(theta));
+ *    a sphere sliding with backspin; a sphere bouncing, whose every landing
+ *    must start from a fresh spring; bystanders rolling downhill, one of them
+ *    removed mid-run; and two touching spheres inserted mid-run, whose
+ *    contact must start fresh.
+ */
+#include "check.h"
+#include "contact.h"
+#include "tangle.h"
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+static uint64_t rng_state = 0x243f6a8885a308d3ULL;
+static uint64_t splitmix64(void)
+{
+    uint64_t z = (rng_state += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+}
+static double urand(double lo, double hi)
+{
+    return lo + (hi - lo) * ((double)(splitmix64() >> 11) * 0x1.0p-53);
+}
+
+static const double R = 0.015;
+
+static void die(const char *what, const tg_error *err)
+{
+    fprintf(stderr, "%s: %s\n", what, err ? err->msg : "failed");
+    exit(1);
+}
+
+static tg_sim *make_sim(double dt, const double g[3], int *mat, int *sph, int *rod2)
+{
+    tg_sim_params p = tg_sim_params_default();
+    p.dt = dt;
+    memcpy(p.gravity, g, sizeof p.gravity);
+    tg_sim *sim;
+    tg_error err;
+    if (tg_sim_create(&p, &sim, &err))
+        die("tg_sim_create", &err);
+    tg_material m = tg_material_paper();
+    *mat = tg_sim_add_material(sim, &m);
+    tg_shape *s;
+    if (tg_shape_create("sphere", R, m.density, &s, &err))
+        die("sphere", &err);
+    *sph = tg_sim_add_shape(sim, s);
+    if (tg_shape_create("rod(2)", R, m.density, &s, &err))
+        die("rod(2)", &err);
+    *rod2 = tg_sim_add_shape(sim, s);
+    return sim;
+}
+
+static int64_t add(tg_sim *sim, int shape, int mat, const double x[3], const double v[3],
+                   const double w[3])
+{
+    const double q[4] = {1, 0, 0, 0};
+    int64_t id = tg_sim_add_body(sim, shape, mat, x, q, v, w);
+    if (id < 0)
+        die("tg_sim_add_body", NULL);
+    return id;
+}
+
+static void step1(tg_sim *sim)
+{
+    tg_error err;
+    if (tg_sim_step(sim, 1, &err) != TG_OK)
+        die("tg_sim_step", &err);
+}
+
+static int body_index(const tg_sim *sim, int64_t id)
+{
+    for (int b = 0; b < sim->b.n; b++)
+        if (sim->b.id[b] == id)
+            return b;
+    return -1;
+}
+
+static tg_body_state state(const tg_sim *sim, int64_t id)
+{
+    tg_body_state s;
+    int b = body_index(sim, id);
+    if (b < 0) {
+        fprintf(stderr, "body %lld missing\n", (long long)id);
+        exit(1);
+    }
+    tg_sim_body_get(sim, b, &s);
+    return s;
+}
+
+/* Sphere index of a single-sphere body. */
+static int sphere_of(const tg_sim *sim, int64_t id)
+{
+    return sim->b.sph_of[sim->b.first[body_index(sim, id)]];
+}
+
+static void set_vel(tg_sim *sim, int64_t id, const double v[3], const double w[3])
+{
+    tg_sim_body_set_velocity(sim, body_index(sim, id), v, w);
+}
+
+/* Every spring of the simulation to zero (simulation C). */
+static void zero_history(tg_sim *sim)
+{
+    tg_pairs *P = &sim->p;
+    if (P->xi)
+        memset(P->xi, 0, 3 * (size_t)P->n * sizeof *P->xi);
+    memset(sim->s.wxi, 0, 3 * TG_WALL_SLOTS * (size_t)sim->s.n * sizeof *sim->s.wxi);
+}
+
+static double dnorm(const double a[3], const double b[3])
+{
+    double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+    return sqrt(dx * dx + dy * dy + dz * dz);
+}
+static double norm3(const double a[3]) { return sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); }
+
+/* Pair index of owner i and partner j in the current list, or -1. */
+static int find_pair(const tg_sim *sim, int i, int j)
+{
+    const tg_pairs *P = &sim->p;
+    for (int p = P->start[i]; p < P->start[i + 1]; p++)
+        if (P->j[p] == j)
+            return p;
+    return -1;
+}
+
+/* One contact re-evaluated from the library's state after a step (the
+ * sphere arrays still hold the positions and the half-step velocities the
+ * forces were computed from), with the given spring xi0. */
+typedef struct {
+    tg_vec3 f;          /* force on the owner / on the sphere */
+    double fn, ft, mufn;
+    double ft_fresh;    /* (St dt + eta_t) |vt|: a fresh spring's |ft| */
+    tg_vec3 vtdt;       /* vt dt: a fresh spring after one step */
+} contact_eval;
+
+static contact_eval eval_law(const tg_sim *sim, tg_vec3 n, double delta, tg_vec3 vrel,
+                             double Rstar, double mstar, const tg_pairconst *pc, const double xi0[3])
+{
+    contact_eval e;
+    double xi[3] = {xi0[0], xi0[1], xi0[2]};
+    double dt = sim->par.dt;
+    e.f = tg_hertz_mindlin(n, delta, vrel, Rstar, mstar, pc, xi, dt, sim->par.no_pull, &e.fn);
+    tg_vec3 ftv = v3_axpy(e.f, e.fn, n);
+    e.ft = v3_norm(ftv);
+    e.mufn = pc->mu * e.fn;
+    tg_vec3 vt = v3_axpy(vrel, -v3_dot(vrel, n), n);
+    double St = 8.0 * pc->Gstar * sqrt(Rstar * delta);
+    double etat = pc->damp * sqrt(St * mstar);
+    e.ft_fresh = (St * dt + etat) * v3_norm(vt);
+    e.vtdt = v3_scale(vt, dt);
+    return e;
+}
+
+/* Sphere pair (i owner), as contact.c evaluates it. */
+static contact_eval eval_pair(const tg_sim *sim, int i, int j, const double xi0[3])
+{
+    const tg_spheres *S = &sim->s;
+    double dx = S->x[j] - S->x[i], dy = S->y[j] - S->y[i], dz = S->z[j] - S->z[i];
+    double rs = S->rad[i] + S->rad[j];
+    double d = sqrt(dx * dx + dy * dy + dz * dz);
+    double delta = rs - d;
+    tg_vec3 n = v3(dx / d, dy / d, dz / d);
+    double ai = S->rad[i] - 0.5 * delta, aj = S->rad[j] - 0.5 * delta;
+    tg_vec3 wi = v3(S->wx[i], S->wy[i], S->wz[i]), wj = v3(S->wx[j], S->wy[j], S->wz[j]);
+    tg_vec3 ci = v3_add(v3(S->vx[i], S->vy[i], S->vz[i]), v3_cross(wi, v3_scale(n, ai)));
+    tg_vec3 cj = v3_add(v3(S->vx[j], S->vy[j], S->vz[j]), v3_cross(wj, v3_scale(n, -aj)));
+    double Rstar = S->rad[i] * S->rad[j] / rs;
+    double mstar = S->mass[i] * S->mass[j] / (S->mass[i] + S->mass[j]);
+    return eval_law(sim, n, delta, v3_sub(ci, cj), Rstar, mstar, &sim->pc[S->mat[i]][S->mat[j]],
+                    xi0);
+}
+
+/* Sphere s on wall 0, the plane z = 0 with normal +z, as contact.c does it. */
+static contact_eval eval_floor(const tg_sim *sim, int s, const double xi0[3])
+{
+    const tg_spheres *S = &sim->s;
+    const tg_wall *w = &sim->walls[0];
+    tg_vec3 c = v3(S->x[s], S->y[s], S->z[s]);
+    double delta = S->rad[s] - v3_dot(v3_sub(c, w->point), w->normal);
+    tg_vec3 n = v3_scale(w->normal, -1.0);
+    double a = S->rad[s] - 0.5 * delta;
+    tg_vec3 vrel = v3_add(v3(S->vx[s], S->vy[s], S->vz[s]),
+                          v3_cross(v3(S->wx[s], S->wy[s], S->wz[s]), v3_scale(n, a)));
+    return eval_law(sim, n, delta, vrel, S->rad[s], S->mass[s], &sim->pc[S->mat[s]][w->mat], xi0);
+}
+
+/* The checks of a fresh contact: the owner body's force is the force law
+ * with a zero spring, the spring is now vt dt, |ft| = (St dt + eta_t)|vt|,
+ * and the spring the previous contact left (stale) would give another force.
+ * xi_now is the library's spring of this contact now. */
+static void check_fresh(const char *label, const tg_body_state *owner, double sign,
+                        contact_eval fresh, const double *xi_now, const double stale[3],
+                        contact_eval with_stale, double ft_peak)
+{
+    char what[200];
+    double f[3] = {sign * fresh.f.x, sign * fresh.f.y, sign * fresh.f.z};
+    double fmag = norm3(f);
+    snprintf(what, sizeof what, "%s: body force = force law with a zero spring (|F| %.4g N)",
+             label, fmag);
+    CHECK_ABS(what, dnorm(owner->force, f), 0.0, 1e-12 * fmag);
+    double vtdt[3] = {fresh.vtdt.x, fresh.vtdt.y, fresh.vtdt.z};
+    snprintf(what, sizeof what, "%s: spring after the first step = vt dt (|vt dt| %.4g m)", label,
+             norm3(vtdt));
+    CHECK_ABS(what, xi_now ? dnorm(xi_now, vtdt) : 1e300, 0.0, 1e-12 * norm3(vtdt));
+    snprintf(what, sizeof what, "%s: below the Coulomb limit (|ft| %.4g N < mu fn %.4g N)", label,
+             fresh.ft, fresh.mufn);
+    CHECK(what, fresh.ft < fresh.mufn);
+    snprintf(what, sizeof what, "%s: |ft| = (St dt + eta_t)|vt|", label);
+    CHECK_REL(what, fresh.ft, fresh.ft_fresh, 1e-10);
+    snprintf(what, sizeof what, "%s: |ft| small against the previous contact's peak %.4g N", label,
+             ft_peak);
+    CHECK(what, fresh.ft < 0.1 * ft_peak);
+    double stale_mag = norm3(stale);
+    tg_vec3 d = v3_sub(with_stale.f, fresh.f);
+    snprintf(what, sizeof what,
+             "%s: the previous contact's spring (|xi| %.3g m) would give |dF| %.4g N "
+             "(> 0.5 |ft| %.4g N)",
+             label, stale_mag, v3_norm(d), fresh.ft);
+    CHECK(what, v3_norm(d) > 0.5 * fresh.ft);
+}
+
+/* ---- 1. sphere-sphere --------------------------------------------------- */
+
+#define NB1 48
+
+static void pair_test(void)
+{
+    printf("--- sphere-sphere: oblique impact, re-impacts ---\n");
+    const double dt = 5e-6, g0[3] = {0, 0, 0};
+    const double gap = 2e-4;
+    const double x1[3] = {-R - gap / 2, 0, 0}, x2[3] = {R + gap / 2, 0, 0};
+    const double v1[3] = {0.5, 0.05, 0.03}, v2[3] = {-0.5, -0.05, 0.0};
+    const double w1[3] = {3, 0, 2}, w2[3] = {0, -4, 1};
+    double byx[NB1 + 8][3], byv[NB1 + 8][3];
+    for (int k = 0; k < NB1 + 8; k++) {
+        /* a lattice 0.06 m apart, well away from the pair; B gets 8 more */
+        byx[k][0] = 0.3 + 0.06 * (k % 4) + (k >= NB1 ? -0.7 : 0.0);
+        byx[k][1] = 0.3 + 0.06 * ((k / 4) % 4);
+        byx[k][2] = -0.1 + 0.06 * (k / 16);
+        for (int d = 0; d < 3; d++)
+            byv[k][d] = urand(-0.17, 0.17);
+    }
+    const double zero[3] = {0, 0, 0};
+    tg_sim *sim[3];
+    int64_t id1[3], id2[3];
+    for (int v = 0; v < 3; v++) {
+        int mat, sph, rod2;
+        sim[v] = make_sim(dt, g0, &mat, &sph, &rod2);
+        if (v != 1) {
+            id1[v] = add(sim[v], sph, mat, x1, v1, w1);
+            id2[v] = add(sim[v], sph, mat, x2, v2, w2);
+            for (int k = 0; k < NB1; k++)
+                add(sim[v], sph, mat, byx[k], byv[k], zero);
+        } else {
+            for (int k = NB1 - 1; k >= NB1 / 2; k--)
+                add(sim[v], sph, mat, byx[k], byv[k], zero);
+            id2[v] = add(sim[v], sph, mat, x2, v2, w2);
+            for (int k = 0; k < NB1 / 2; k++)
+                add(sim[v], sph, mat, byx[k], byv[k], zero);
+            id1[v] = add(sim[v], sph, mat, x1, v1, w1);
+            for (int k = NB1; k < NB1 + 8; k++)
+                add(sim[v], sph, mat, byx[k], byv[k], zero);
+        }
+    }
+    tg_sim *A = sim[0], *B = sim[1], *C = sim[2];
+    step1(A);
+    step1(B);
+    step1(C);
+    {
+        uint32_t pa1 = A->s.pid[sphere_of(A, id1[0])], pa2 = A->s.pid[sphere_of(A, id2[0])];
+        uint32_t pb1 = B->s.pid[sphere_of(B, id1[1])], pb2 = B->s.pid[sphere_of(B, id2[1])];
+        CHECK("the pair's owner differs: sphere 1 in A, sphere 2 in B", pa1 < pa2 && pb2 < pb1);
+    }
+
+    double dF = 0, dT = 0, Fs = 0, Ts = 0, dFC = 0, ftpeak = 0, ftpeak_step = 0;
+    double ftC_at_peak = 0;
+    long stick = 0, slide = 0, contact_rebuildsA = 0, rbA = A->rebuilds;
+    int phase = 0, touched = 0, fresh_checks = 0;
+    double stale[2][3] = {{0, 0, 0}, {0, 0, 0}}; /* last spring of the previous impact, A and B */
+    double ft_prev_peak = 0;
+    long k;
+    for (k = 1; k < 20000 && phase < 5; k++) {
+        if (phase == 0) {
+            zero_history(C);
+            step1(C);
+        }
+        tg_sim_request_rebuild(B);
+        step1(A);
+        step1(B);
+        tg_body_state a1 = state(A, id1[0]), a2 = state(A, id2[0]);
+        tg_body_state b1 = state(B, id1[1]), b2 = state(B, id2[1]);
+        double d = dnorm(a1.pos, a2.pos);
+        int incontact = d < 2 * R;
+        if (incontact && A->rebuilds != rbA)
+            contact_rebuildsA++;
+        rbA = A->rebuilds;
+        const tg_body_state *as[2] = {&a1, &a2}, *bs[2] = {&b1, &b2};
+        for (int s = 0; s < 2; s++) {
+            double e = dnorm(as[s]->force, bs[s]->force);
+            if (e > dF) dF = e;
+            e = dnorm(as[s]->torque, bs[s]->torque);
+            if (e > dT) dT = e;
+            if (norm3(as[s]->force) > Fs) Fs = norm3(as[s]->force);
+            if (norm3(as[s]->torque) > Ts) Ts = norm3(as[s]->torque);
+        }
+        /* normal and tangential parts of the force on sphere 1 in A */
+        double n[3], fn = 0, ft[3], ftm;
+        for (int q = 0; q < 3; q++) {
+            n[q] = (a2.pos[q] - a1.pos[q]) / d;
+            fn -= a1.force[q] * n[q];
+        }
+        for (int q = 0; q < 3; q++)
+            ft[q] = a1.force[q] + fn * n[q];
+        ftm = norm3(ft);
+        const double mu = A->mat[0].mu;
+        if (phase == 0) {
+            tg_body_state c1 = state(C, id1[2]);
+            double e = dnorm(a1.force, c1.force);
+            if (e > dFC) dFC = e;
+            if (incontact) {
+                touched = 1;
+                if (ftm < (1 - 1e-9) * mu * fn) stick++;
+                else slide++;
+                if (ftm > ftpeak) {
+                    ftpeak = ftm;
+                    ftpeak_step = (double)k;
+                    double fc[3], fnc = 0;
+                    for (int q = 0; q < 3; q++) fnc -= c1.force[q] * n[q];
+                    for (int q = 0; q < 3; q++) fc[q] = c1.force[q] + fnc * n[q];
+                    ftC_at_peak = norm3(fc);
+                }
+            }
+        } else if (incontact && ftm > ft_prev_peak) {
+            ft_prev_peak = ftm;
+        }
+        if (incontact) {
+            /* remember the spring, oriented as the owner sees it */
+            tg_sim *X[2] = {A, B};
+            int64_t *i1s[2] = {&id1[0], &id1[1]}, *i2s[2] = {&id2[0], &id2[1]};
+            for (int v = 0; v < 2; v++) {
+                int s1 = sphere_of(X[v], *i1s[v]), s2 = sphere_of(X[v], *i2s[v]);
+                int i = X[v]->s.pid[s1] < X[v]->s.pid[s2] ? s1 : s2, j = i == s1 ? s2 : s1;
+                int p = find_pair(X[v], i, j);
+                if (p >= 0)
+                    memcpy(stale[v], X[v]->p.xi + 3 * (size_t)p, sizeof stale[v]);
+            }
+        }
+        if ((phase == 0 || phase == 2) && touched && !incontact &&
+            d - 2 * R >= (phase == 0 ? 1e-3 : 1e-2)) {
+            if (phase == 2) {
+                /* far apart: the pair has left both lists */
+                int in_list = 0;
+                tg_sim *X[2] = {A, B};
+                int64_t i1s[2] = {id1[0], id1[1]}, i2s[2] = {id2[0], id2[1]};
+                for (int v = 0; v < 2; v++) {
+                    int s1 = sphere_of(X[v], i1s[v]), s2 = sphere_of(X[v], i2s[v]);
+                    in_list += find_pair(X[v], s1, s2) >= 0 || find_pair(X[v], s2, s1) >= 0;
+                }
+                CHECK("after the long separation the pair is out of the lists of A and B",
+                      in_list == 0);
+            }
+            /* send them back at each other */
+            tg_sim *X[2] = {A, B};
+            int64_t i1s[2] = {id1[0], id1[1]}, i2s[2] = {id2[0], id2[1]};
+            for (int v = 0; v < 2; v++) {
+                int64_t ids[2] = {i1s[v], i2s[v]};
+                for (int s = 0; s < 2; s++) {
+                    tg_body_state st = state(X[v], ids[s]);
+                    double vv[3] = {-st.vel[0], -st.vel[1], -st.vel[2]};
+                    double ww[3] = {-st.omega[0], -st.omega[1], -st.omega[2]};
+                    set_vel(X[v], ids[s], vv, ww);
+                }
+            }
+            if (phase == 0)
+                ft_prev_peak = ftpeak;
+            phase++;
+            touched = 0;
+        } else if ((phase == 1 || phase == 3) && incontact) {
+            /* the first step of a re-impact */
+            tg_sim *X[2] = {A, B};
+            int64_t i1s[2] = {id1[0], id1[1]}, i2s[2] = {id2[0], id2[1]};
+            for (int v = 0; v < 2; v++) {
+                int s1 = sphere_of(X[v], i1s[v]), s2 = sphere_of(X[v], i2s[v]);
+                int owner1 = X[v]->s.pid[s1] < X[v]->s.pid[s2];
+                int i = owner1 ? s1 : s2, j = owner1 ? s2 : s1;
+                int p = find_pair(X[v], i, j);
+                const double zero3[3] = {0, 0, 0};
+                contact_eval fresh = eval_pair(X[v], i, j, zero3);
+                contact_eval old = eval_pair(X[v], i, j, stale[v]);
+                tg_body_state ow = state(X[v], owner1 ? i1s[v] : i2s[v]);
+                char label[80];
+                snprintf(label, sizeof label, "%s, re-impact %d (%s separation), step %ld",
+                         v ? "B" : "A", phase == 1 ? 1 : 2, phase == 1 ? "short" : "long", k);
+                check_fresh(label, &ow, 1.0, fresh, p >= 0 ? X[v]->p.xi + 3 * (size_t)p : NULL,
+                            stale[v], old, ft_prev_peak);
+                fresh_checks++;
+            }
+            ft_prev_peak = 0;
+            touched = 1;
+            phase++;
+        } else if (phase == 4 && !incontact) {
+            phase++;
+        }
+    }
+    printf("impact 1: %ld sticking and %ld sliding contact steps, peak |ft| %.4g N at step %.0f "
+           "(C, springs reset every step: %.4g N); force scale %.4g N, torque scale %.4g N m; "
+           "%ld natural rebuilds of A during contact; %ld steps\n",
+           stick, slide, ftpeak, ftpeak_step, ftC_at_peak, Fs, Ts, contact_rebuildsA, k);
+    CHECK("all phases ran (impact, 2 re-impacts)", phase == 5 && fresh_checks == 4);
+    CHECK("impact 1 sticks for a while", stick >= 20);
+    CHECK("impact 1 slides for a while", slide >= 20);
+    CHECK_ABS("A vs B: max |dF| over all steps / force scale", dF / Fs, 0.0, 1e-12);
+    CHECK_ABS("A vs B: max |dT| over all steps / torque scale", dT / Ts, 0.0, 1e-12);
+    char what[160];
+    snprintf(what, sizeof what, "A vs C (springs reset): max |dF| / force scale = %.3g > 0.05",
+             dFC / Fs);
+    CHECK(what, dFC / Fs > 0.05);
+    snprintf(what, sizeof what,
+             "peak |ft| with history %.4g N > 3 x the reset one at that step (%.4g N)", ftpeak,
+             ftC_at_peak);
+    CHECK(what, ftpeak > 3 * ftC_at_peak);
+    for (int v = 0; v < 3; v++)
+        tg_sim_free(sim[v]);
+}
+
+/* ---- 2. sphere-wall ------------------------------------------------------- */
+
+#define NB2 12
+#define NSTEP2 4000
+
+typedef struct {
+    int64_t id[3]; /* in A, B, C; -1 where absent */
+    double dF, dT, Fs, Ts;
+    const char *name;
+} tracked;
+
+static void wall_test(void)
+{
+    printf("--- sphere-wall: tilted plane ---\n");
+    const double th = 10.0 * M_PI / 180.0, gmag = 9.81;
+    const double g[3] = {gmag * sin(th), 0.0, -gmag * cos(th)};
+    const double dt = 5e-5;
+    tg_material m = tg_material_paper();
+    double Ystar = m.E / (2.0 * (1.0 - m.nu * m.nu));
+    double msph = m.density * 4.0 / 3.0 * M_PI * R * R * R;
+    /* Hertz equilibrium overlap under a normal load N: N = 4/3 Y* sqrt(R) d^1.5 */
+    double N1 = msph * gmag * cos(th);
+    double deq = pow(3.0 * N1 / (4.0 * Ystar * sqrt(R)), 2.0 / 3.0);
+    const double zero[3] = {0, 0, 0};
+    const double xrod[3] = {0, 0, R - deq};
+    const double xsl[3] = {0, 0.3, R - deq}, vsl[3] = {0, 0.5, 0}, wsl[3] = {20, 0, 0};
+    const double xbo[3] = {0, -0.3, R + 0.004}, vbo[3] = {0.05, 0.06, -0.3},
+                 wbo[3] = {2, -1, 10};
+    double byx[NB2 + 6][3];
+    for (int k = 0; k < NB2 + 6; k++) {
+        byx[k][0] = 0.4 + 0.1 * (k % 3);
+        byx[k][1] = -0.3 + 0.1 * (k / 3);
+        byx[k][2] = R - deq;
+    }
+    /* two touching spheres inserted mid-run, in free flight */
+    const double u[3] = {0.6, 0.0, 0.8};
+    const double xn1[3] = {-0.3, 0.6, 0.15};
+    double xn2[3];
+    for (int d = 0; d < 3; d++)
+        xn2[d] = xn1[d] + (2 * R - 2e-6) * u[d];
+    const double vn1[3] = {0, 0.01, 0}, vn2[3] = {0, -0.01, 0};
+    const double wn1[3] = {0, 0, 3}, wn2[3] = {1, 0, 0};
+
+    enum { T_ROD, T_SLIDE, T_BOUNCE, T_NEW1, T_NEW2, T_BY };
+    tracked tr[T_BY + NB2];
+    memset(tr, 0, sizeof tr);
+    for (int t = 0; t < T_BY + NB2; t++)
+        tr[t].id[0] = tr[t].id[1] = tr[t].id[2] = -1;
+    tr[T_ROD].name = "rod";
+    tr[T_SLIDE].name = "slider";
+    tr[T_BOUNCE].name = "bouncer";
+    tr[T_NEW1].name = "inserted 1";
+    tr[T_NEW2].name = "inserted 2";
+    for (int k = 0; k < NB2; k++)
+        tr[T_BY + k].name = "bystander";
+
+    tg_sim *sim[3];
+    int mat = 0, sph = 0, rod2 = 0;
+    for (int v = 0; v < 3; v++) {
+        sim[v] = make_sim(dt, g, &mat, &sph, &rod2);
+        const double pt[3] = {0, 0, 0}, nz[3] = {0, 0, 1};
+        tg_sim_add_plane(sim[v], pt, nz, mat);
+        if (v != 1) {
+            tr[T_ROD].id[v] = add(sim[v], rod2, mat, xrod, zero, zero);
+            tr[T_SLIDE].id[v] = add(sim[v], sph, mat, xsl, vsl, wsl);
+            tr[T_BOUNCE].id[v] = add(sim[v], sph, mat, xbo, vbo, wbo);
+            for (int k = 0; k < NB2; k++)
+                tr[T_BY + k].id[v] = add(sim[v], sph, mat, byx[k], zero, zero);
+        } else {
+            for (int k = NB2 + 5; k >= NB2; k--)
+                add(sim[v], sph, mat, byx[k], zero, zero);
+            for (int k = NB2 - 1; k >= NB2 / 2; k--)
+                tr[T_BY + k].id[v] = add(sim[v], sph, mat, byx[k], zero, zero);
+            tr[T_BOUNCE].id[v] = add(sim[v], sph, mat, xbo, vbo, wbo);
+            tr[T_SLIDE].id[v] = add(sim[v], sph, mat, xsl, vsl, wsl);
+            for (int k = NB2 / 2 - 1; k >= 0; k--)
+                tr[T_BY + k].id[v] = add(sim[v], sph, mat, byx[k], zero, zero);
+            tr[T_ROD].id[v] = add(sim[v], rod2, mat, xrod, zero, zero);
+        }
+    }
+    tg_sim *A = sim[0], *B = sim[1], *C = sim[2];
+    double mrod = A->b.mass[body_index(A, tr[T_ROD].id[0])];
+    double rod_x0 = xrod[0];
+
+    long slide_steps = 0, slide_bad = 0, bounces = 0, in_air_steps = 0;
+    int bo_contact_prev = 1;
+    double stale_bo[2][3] = {{0, 0, 0}, {0, 0, 0}};
+    double ft_bo_peak = 0, ft_bo_prev_peak = 0;
+    double sumFx = 0, sumFz = 0;
+    long nsum = 0;
+    const int removed = T_BY + 4;
+    for (long k = 1; k <= NSTEP2; k++) {
+        if (k == 1500) {
+            /* remove a bystander in all three */
+            for (int v = 0; v < 3; v++)
+                tg_sim_remove_body(sim[v], body_index(sim[v], tr[removed].id[v]));
+        }
+        if (k == 2500) {
+            /* insert two touching spheres; in B in the other order */
+            for (int v = 0; v < 3; v++) {
+                if (v != 1) {
+                    tr[T_NEW1].id[v] = add(sim[v], sph, mat, xn1, vn1, wn1);
+                    tr[T_NEW2].id[v] = add(sim[v], sph, mat, xn2, vn2, wn2);
+                } else {
+                    tr[T_NEW2].id[v] = add(sim[v], sph, mat, xn2, vn2, wn2);
+                    tr[T_NEW1].id[v] = add(sim[v], sph, mat, xn1, vn1, wn1);
+                }
+            }
+        }
+        zero_history(C);
+        tg_sim_request_rebuild(B);
+        step1(A);
+        step1(B);
+        step1(C);
+        if (k == 1500) {
+            CHECK("a bystander was removed from A, B and C",
+                  body_index(A, tr[removed].id[0]) < 0 && body_index(B, tr[removed].id[1]) < 0 &&
+                      body_index(C, tr[removed].id[2]) < 0);
+            for (int v = 0; v < 3; v++)
+                tr[removed].id[v] = -1;
+        }
+        /* A vs B, every tracked body */
+        for (int t = 0; t < T_BY + NB2; t++) {
+            if (tr[t].id[0] < 0)
+                continue;
+            tg_body_state a = state(A, tr[t].id[0]), b = state(B, tr[t].id[1]);
+            double e = dnorm(a.force, b.force);
+            if (e > tr[t].dF) tr[t].dF = e;
+            e = dnorm(a.torque, b.torque);
+            if (e > tr[t].dT) tr[t].dT = e;
+            if (norm3(a.force) > tr[t].Fs) tr[t].Fs = norm3(a.force);
+            if (norm3(a.torque) > tr[t].Ts) tr[t].Ts = norm3(a.torque);
+        }
+        /* the rod's tangential force over the second half */
+        if (k > NSTEP2 / 2) {
+            tg_body_state a = state(A, tr[T_ROD].id[0]);
+            sumFx += a.force[0];
+            sumFz += a.force[2];
+            nsum++;
+        }
+        /* slider: where it slips, |ft| = mu fn */
+        {
+            int s = sphere_of(A, tr[T_SLIDE].id[0]);
+            const double z3[3] = {0, 0, 0};
+            contact_eval e = eval_floor(A, s, z3);
+            tg_vec3 vt = v3_sub(e.vtdt, v3(0, 0, 0));
+            double slip = v3_norm(vt) / dt;
+            if (slip > 0.01) {
+                tg_body_state a = state(A, tr[T_SLIDE].id[0]);
+                double fn = a.force[2], ft = hypot(a.force[0], a.force[1]);
+                slide_steps++;
+                if (fabs(ft - A->mat[0].mu * fn) > 1e-12 * fn)
+                    slide_bad++;
+            }
+        }
+        /* bouncer: every landing starts from a fresh spring */
+        {
+            tg_sim *X[2] = {A, B};
+            int sA = sphere_of(A, tr[T_BOUNCE].id[0]);
+            int contact = A->s.z[sA] < A->s.rad[sA];
+            if (contact) {
+                tg_body_state a = state(A, tr[T_BOUNCE].id[0]);
+                double ft = hypot(a.force[0], a.force[1]);
+                if (ft > ft_bo_peak) ft_bo_peak = ft;
+            } else {
+                in_air_steps++;
+            }
+            if (contact && !bo_contact_prev && in_air_steps > 100) {
+                bounces++;
+                for (int v = 0; v < 2; v++) {
+                    int s = sphere_of(X[v], tr[T_BOUNCE].id[v]);
+                    const double z3[3] = {0, 0, 0};
+                    contact_eval fresh = eval_floor(X[v], s, z3);
+                    contact_eval old = eval_floor(X[v], s, stale_bo[v]);
+                    tg_body_state b = state(X[v], tr[T_BOUNCE].id[v]);
+                    const double *xi = NULL;
+                    for (int q = 0; q < TG_WALL_SLOTS; q++)
+                        if (X[v]->s.wkey[(size_t)s * TG_WALL_SLOTS + q] == 0)
+                            xi = X[v]->s.wxi + 3 * ((size_t)s * TG_WALL_SLOTS + q);
+                    char label[80];
+                    snprintf(label, sizeof label, "%s, landing %ld, step %ld", v ? "B" : "A",
+                             bounces, k);
+                    check_fresh(label, &b, 1.0, fresh, xi, stale_bo[v], old,
+                                bounces == 1 ? 1e300 : ft_bo_prev_peak);
+                }
+                ft_bo_prev_peak = ft_bo_peak;
+                ft_bo_peak = 0;
+                in_air_steps = 0;
+            }
+            if (contact)
+                for (int v = 0; v < 2; v++) {
+                    int s = sphere_of(X[v], tr[T_BOUNCE].id[v]);
+                    for (int q = 0; q < TG_WALL_SLOTS; q++)
+                        if (X[v]->s.wkey[(size_t)s * TG_WALL_SLOTS + q] == 0)
+                            memcpy(stale_bo[v], X[v]->s.wxi + 3 * ((size_t)s * TG_WALL_SLOTS + q),
+                                   sizeof stale_bo[v]);
+                }
+            bo_contact_prev = contact;
+        }
+        /* the inserted pair: fresh at its first force evaluation */
+        if (k == 2500) {
+            tg_sim *X[2] = {A, B};
+            for (int v = 0; v < 2; v++) {
+                int s1 = sphere_of(X[v], tr[T_NEW1].id[v]), s2 = sphere_of(X[v], tr[T_NEW2].id[v]);
+                int owner1 = X[v]->s.pid[s1] < X[v]->s.pid[s2];
+                int i = owner1 ? s1 : s2, j = owner1 ? s2 : s1;
+                int p = find_pair(X[v], i, j);
+                const double z3[3] = {0, 0, 0}, big[3] = {1e-5, -1e-5, 0};
+                contact_eval fresh = eval_pair(X[v], i, j, z3);
+                contact_eval old = eval_pair(X[v], i, j, big);
+                tg_body_state ow = state(X[v], owner1 ? tr[T_NEW1].id[v] : tr[T_NEW2].id[v]);
+                /* the body also feels nothing else: no wall, no other sphere */
+                char label[80];
+                snprintf(label, sizeof label, "%s, inserted pair, step %ld", v ? "B" : "A", k);
+                check_fresh(label, &ow, 1.0, fresh, p >= 0 ? X[v]->p.xi + 3 * (size_t)p : NULL,
+                            big, old, 1e300);
+            }
+        }
+    }
+    tg_body_state ra = state(A, tr[T_ROD].id[0]), rc = state(C, tr[T_ROD].id[2]);
+    double slipA = ra.pos[0] - rod_x0, slipC = rc.pos[0] - rod_x0;
+    printf("rod(2), mass %.4g kg, on a 10 degree slope, after %d steps: moved %.3g m downhill "
+           "with history, %.3g m with springs reset every step\n",
+           mrod, NSTEP2, slipA, slipC);
+    printf("slider: %ld slipping steps; bouncer: %ld landings\n", slide_steps, bounces);
+    CHECK("rod sticks with history: moved < 1e-4 m", fabs(slipA) < 1e-4);
+    CHECK("rod slides without history: moved > 1e-3 m", slipC > 1e-3);
+    CHECK_REL("rod: mean tangential wall force (2nd half) = m g sin(theta)", -sumFx / nsum,
+              mrod * g[0], 1e-2);
+    CHECK_REL("rod: mean normal wall force (2nd half) = m g cos(theta)", sumFz / nsum,
+              -mrod * g[2], 1e-2);
+    CHECK("slider slips for a while", slide_steps >= 100);
+    CHECK("slider: |ft| = mu fn at every slipping step (1e-12)", slide_bad == 0);
+    CHECK("bouncer landed at least twice", bounces >= 2);
+    for (int t = 0; t < T_BY + NB2; t++) {
+        if (t == removed)
+            continue;
+        char what[160];
+        snprintf(what, sizeof what, "A vs B: %s %d: max |dF| / force scale (%.3g N)", tr[t].name,
+                 t, tr[t].Fs);
+        CHECK_ABS(what, tr[t].Fs > 0 ? tr[t].dF / tr[t].Fs : tr[t].dF, 0.0, 1e-12);
+        snprintf(what, sizeof what, "A vs B: %s %d: max |dT| / torque scale (%.3g N m)",
+                 tr[t].name, t, tr[t].Ts);
+        CHECK_ABS(what, tr[t].Ts > 0 ? tr[t].dT / tr[t].Ts : tr[t].dT, 0.0, 1e-12);
+    }
+    for (int v = 0; v < 3; v++)
+        tg_sim_free(sim[v]);
+}
+
+int main(void)
+{
+    pair_test();
+    wall_test();
+    return check_done();
+}

@@ -52,14 +52,21 @@
  *     S_t = 8 G* sqrt(R delta) (Mindlin's no-slip stiffness), driven by the
  *     Hertz normal impact. This test integrates those equations (SPEC §1.2
  *     with the Coulomb cap removed) independently with RK4 at 40000 steps per
- *     contact, and checks beta and w' of the library against it within 1%
- *     at two angles (beta must not depend on the angle: the problem is
- *     linear in v_t).
+ *     contact, and checks beta and w' of the library (at dt = t_c/20000,
+ *     see below) against it within 1% at two angles. (beta hardly depends
+ *     on the angle: the problem is linear in v_t and self-similar in v_n up
+ *     to the lever arm R - delta/2.) The reference gives beta = -0.948:
+ *     with S_t/S_n = 0.87 and the contact point's mass 2m/7 the tangential
+ *     oscillation completes about one full period during the impact, so the
+ *     contact point leaves almost as fast as it came, in the same direction,
+ *     and w' is only ~5% of the rigid-stick value.
  * (4) Test 6 style (R = 0.1 m, V_n = 0.2 m/s, no tangential centre velocity,
  *     backspin w0 so that V_s = R w0, Al alloy E = 70 GPa, nu = 0.33, rho =
  *     2700, mu = 0.4, e = 0.5): with chi = 3.5 mu (1+e_n) V_n / V_s, sliding
  *     throughout gives beta = chi - 1 (checked within 1% of V_s for chi <=
- *     0.9), and the Coulomb bound beta <= chi - 1 holds for every chi.
+ *     0.9; the compliant sliding limit of (2) is chi ~ 1.09 here), and the
+ *     Coulomb bound beta <= chi - 1 holds for every chi. The normal
+ *     restitution is the clamped value 0.5503 of validation-notes §2.
  *
  * The time step is the Hertz contact time at 3.9 m/s (t_c = 8.05 us for this
  * elastic-on-elastic pair; 6.1 us is the rigid-wall value) over 2000.
@@ -284,7 +291,12 @@ static void test4(void)
         double th = ns_angles[i] * deg;
         double vn = V * cos(th), vt = V * sin(th);
         impact_out o;
-        impact(&ms, R, vn, vt, 0.0, dt, &o);
+        /* dt / 10 here: w' is now the small difference (5/7)(1 + beta) v_t/R
+         * with 1 + beta ~ 0.05, which magnifies ~20x the first-order error
+         * of the spring's start (the first step in contact adds v_c dt to
+         * xi however late in the step the touch came; measured: up to 2% of
+         * w' at t_c/2000, converging linearly in dt to the RK4 value) */
+        impact(&ms, R, vn, vt, 0.0, dt / 10.0, &o);
         double ref[3];
         ns_reference(&P, vn, vt, hertz_tc(&m, R, mass, vn) / 40000.0, ref);
         double beta = -(o.vel[0] - R * o.omega[1]) / vt;
@@ -322,6 +334,10 @@ static void test6(void)
         double chi = 3.5 * m.mu * (1 + en) * Vn / Vs;
         double beta = -(o.vel[0] - R * o.omega[1]) / Vs;
         printf("  %5.2f        %.5f  %.5f  %+.5f  %+.5f\n", chis[i], chi, en, beta, chi - 1);
+        /* e = 0.5 with the no-pull clamp comes out 0.5503 (validation-notes
+         * §2, RK4 of the same normal law) */
+        snprintf(what, sizeof what, "Test 6 chi=%.3f: clamped normal restitution", chi);
+        CHECK_REL(what, en, 0.5503, 1e-3);
         snprintf(what, sizeof what, "Test 6 chi=%.3f: Coulomb bound beta <= chi - 1", chi);
         CHECK(what, beta <= chi - 1 + 1e-9);
         if (chis[i] <= 0.9) {

@@ -233,6 +233,8 @@ static void generic(const char *what, const double wb0[3])
     Tm = measure_period(5e-5, wb0, 2.5, &T, &amp, &lo, &hi, &nc);
     printf("%s, w0 = (%g, %g, %g) rad/s: analytic T = %.9g s, measured %.9g s at dt = 5e-5 "
            "(%d zero crossings of w2)\n", what, wb0[0], wb0[1], wb0[2], T, Tm, nc);
+    snprintf(buf, sizeof buf, "%s: w2 crosses zero at least 4 times", what);
+    CHECK(buf, nc >= 4);
     snprintf(buf, sizeof buf, "%s: period at dt = 5e-5 vs 4K(k)/lambda", what);
     CHECK_REL(buf, Tm, T, 1e-5);
     snprintf(buf, sizeof buf, "%s: w2 amplitude", what);

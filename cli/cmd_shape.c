@@ -1,0 +1,68 @@
+/* tangle shape: a cluster's mass properties, sphere centres and pictures. */
+#include "cli.h"
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static int usage_shape(void)
+{
+    fprintf(stderr, "usage: tangle shape SHAPE [--radius R] [--density RHO] [--vtk FILE]\n"
+                    "  SHAPE: sphere | rod(n) | u(a:b,beta_deg) | z(a:b,theta_deg) | file:PATH\n"
+                    "  defaults: --radius 0.015 (m), --density 1760 (kg/m^3)\n");
+    return 2;
+}
+
+int cmd_shape(int argc, char **argv)
+{
+    const char *spec = NULL, *vtk = NULL;
+    double radius = 0.015, density = 1760.0;
+    for (int i = 0; i < argc; i++) {
+        if (!strcmp(argv[i], "--radius") && i + 1 < argc) {
+            if (cli_parse_double("--radius", argv[++i], &radius)) return 2;
+        } else if (!strcmp(argv[i], "--density") && i + 1 < argc) {
+            if (cli_parse_double("--density", argv[++i], &density)) return 2;
+        } else if (!strcmp(argv[i], "--vtk") && i + 1 < argc) {
+            vtk = argv[++i];
+        } else if (argv[i][0] == '-' && argv[i][1] == '-') {
+            fprintf(stderr, "tangle shape: unknown option %s\n", argv[i]);
+            return usage_shape();
+        } else if (!spec) {
+            spec = argv[i];
+        } else {
+            return usage_shape();
+        }
+    }
+    if (!spec)
+        return usage_shape();
+    tg_shape *s;
+    tg_error err = {0};
+    if (tg_shape_create(spec, radius, density, &s, &err) != TG_OK) {
+        fprintf(stderr, "tangle: %s\n", err.msg);
+        return 2;
+    }
+    printf("shape %s\n", s->name);
+    printf("spheres %d\n", s->n);
+    printf("density_kgm3 %.9g\n", s->density);
+    printf("mass_kg %.9g\n", s->mass);
+    printf("volume_m3 %.9g\n", s->volume);
+    printf("com_m %.9g %.9g %.9g\n", s->com_input[0], s->com_input[1], s->com_input[2]);
+    printf("principal_moments_kgm2 %.9g %.9g %.9g\n", s->inertia[0], s->inertia[1], s->inertia[2]);
+    for (int a = 0; a < 3; a++)
+        printf("principal_axis_%d %.9g %.9g %.9g\n", a + 1, s->axes[3 * a], s->axes[3 * a + 1],
+               s->axes[3 * a + 2]);
+    printf("mass_rel_error %.3g\n", s->rel_error);
+    printf("bounding_radius_m %.9g\n", s->bound_radius);
+    for (int k = 0; k < s->n; k++)
+        printf("sphere_body_m %d %.9g %.9g %.9g %.9g\n", k + 1, s->pos[3 * k], s->pos[3 * k + 1],
+               s->pos[3 * k + 2], s->rad[k]);
+    int rc = 0;
+    if (vtk) {
+        if (tg_shape_write_vtk(s, vtk, &err) != TG_OK) {
+            fprintf(stderr, "tangle: %s\n", err.msg);
+            rc = 1;
+        }
+    }
+    tg_shape_free(s);
+    return rc;
+}
+
