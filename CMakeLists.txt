@@ -33,7 +33,7 @@ add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/quick_ini.c
   DEPENDS ${CMAKE_SOURCE_DIR}/cases/quick.ini ${CMAKE_SOURCE_DIR}/cmake/embed.cmake)
 
 add_library(tangle STATIC
-  src/bed.c src/body.c src/config.c src/contact.c src/grid.c src/insert.c src/output.c
+  src/bed.c src/body.c src/checkpoint.c src/config.c src/contact.c src/grid.c src/insert.c src/output.c
   src/run.c src/shape.c src/sim.c src/wall.c
   ${CMAKE_BINARY_DIR}/quick_ini.c)
 target_include_directories(tangle PUBLIC include PRIVATE src)

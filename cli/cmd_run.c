@@ -2,7 +2,43 @@
 #include "cli.h"
 #include <stdio.h>
 #include <stdlib.h>
+#include <signal.h>
 #include <string.h>
+
+/* The one piece of process-wide state: set by SIGINT/SIGTERM, read by the
+ * run loop, which then writes a checkpoint and stops. */
+static volatile sig_atomic_t stop_requested = 0;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    stop_requested = 1;
+}
+
+/* Runs to the end or to an interrupt; the exit status of docs/restart.md. */
+static int execute(tg_run *run, const char *outdir)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    tg_run_set_stop_flag(run, &stop_requested);
+    tg_error err = {0};
+    tg_status st = tg_run_execute(run, 0.0, &err);
+    int rc = 0;
+    if (st != TG_OK) {
+        fprintf(stderr, "tangle: %s\n", err.msg);
+        rc = st == TG_EINPUT ? 2 : (st == TG_EHEALTH ? 3 : 1);
+    } else if (tg_run_interrupted(run)) {
+        fprintf(stderr, "\ntangle: interrupted at t = %.4f s; checkpoint written; continue with: tangle resume %s\n",
+                tg_sim_time(tg_run_sim(run)), outdir);
+    } else {
+        fprintf(stderr, "tangle: results in %s (summary.txt, timeseries.csv, clusters.csv)\n", outdir);
+    }
+    tg_run_free(run);
+    return rc;
+}
 
 static int usage_run(void)
 {
@@ -50,13 +86,35 @@ int cmd_run(int argc, char **argv)
         fprintf(stderr, "tangle: %s\n", err.msg);
         return st == TG_EINPUT ? 2 : 1;
     }
-    st = tg_run_execute(run, 0.0, &err);
-    if (st != TG_OK)
+    return execute(run, outdir);
+}
+
+int cmd_resume(int argc, char **argv)
+{
+    const char *dir = NULL;
+    int threads = -1;
+    for (int i = 0; i < argc; i++) {
+        if (!strcmp(argv[i], "--threads") && i + 1 < argc) threads = atoi(argv[++i]);
+        else if (!dir && argv[i][0] != '-') dir = argv[i];
+        else {
+            fprintf(stderr, "usage: tangle resume RUN_DIR [--threads N]\n");
+            return 2;
+        }
+    }
+    if (!dir) {
+        fprintf(stderr, "usage: tangle resume RUN_DIR [--threads N]\n");
+        return 2;
+    }
+    tg_run *run;
+    tg_error err = {0};
+    tg_status st = tg_run_resume(dir, &run, &err);
+    if (st != TG_OK) {
         fprintf(stderr, "tangle: %s\n", err.msg);
-    else
-        fprintf(stderr, "tangle: results in %s (summary.txt, timeseries.csv, clusters.csv)\n", outdir);
-    tg_run_free(run);
-    return st == TG_OK ? 0 : (st == TG_EINPUT ? 2 : 1);
+        return 2;
+    }
+    if (threads >= 0)
+        tg_run_set_threads(run, threads);
+    return execute(run, dir);
 }
 
 

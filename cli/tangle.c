@@ -24,6 +24,7 @@ typedef struct {
 
 static const command commands[] = {
     {"run", cmd_run, "run a case: fill, settle, discharge"},
+    {"resume", cmd_resume, "carry on a run from its checkpoint"},
     {"shape", cmd_shape, "print a cluster's mass properties and sphere centres"},
     {"keys", cmd_keys, "list every case-file key with its default and range"},
 };

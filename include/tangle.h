@@ -58,9 +58,10 @@ typedef struct tg_shape {
     double inertia[3];   /* principal moments, kg m^2, ascending */
     double com_input[3]; /* centre of mass in the frame the spheres were given in */
     double axes[9];      /* rows: principal axes in that input frame */
-    int overlapping;     /* 1 if some spheres overlap (numerical integration used) */
-    double rel_error;    /* bound on the relative error of volume and moments
-                            (0 where exact) */
+    int overlapping;     /* 1 if some spheres overlap */
+    double rel_error;    /* bound on the relative error of the volume and of the
+                            inertia tensor's entries relative to its trace;
+                            0 where exact (no overlap, or pairwise only) */
     double bound_radius; /* largest |centre| + radius: a bounding sphere */
 } tg_shape;
 
@@ -157,6 +158,10 @@ typedef struct tg_sim_stats {
 } tg_sim_stats;
 void tg_sim_get_stats(const tg_sim *sim, tg_sim_stats *out);
 
+/* FNV-1a hash of the whole dynamic state (bodies, spheres in their order,
+ * contact histories): equal hashes mean bitwise equal states. */
+uint64_t tg_sim_state_hash(const tg_sim *sim);
+
 
 /* ---- case files ---------------------------------------------------------- */
 
@@ -232,6 +237,17 @@ tg_status tg_run_create(const tg_case *c, const char *outdir, tg_run **out, tg_e
 /* Runs until the case's end (or until simulated time t_stop if t_stop > 0). */
 tg_status tg_run_execute(tg_run *run, double t_stop, tg_error *err);
 void tg_run_free(tg_run *run);
+/* Opens the run in outdir from its checkpoint (outdir/checkpoint.bin) so
+ * that tg_run_execute carries on exactly where it was written. */
+tg_status tg_run_resume(const char *outdir, tg_run **out, tg_error *err);
+/* While *flag is non-zero the run writes a checkpoint and returns TG_OK at
+ * the next step (signal handlers set it). */
+#include <signal.h>
+void tg_run_set_stop_flag(tg_run *run, volatile sig_atomic_t *flag);
+/* 1 if the last tg_run_execute stopped on the flag. */
+int tg_run_interrupted(const tg_run *run);
+/* Sets the OpenMP thread count for the rest of the run (0: default). */
+void tg_run_set_threads(tg_run *run, int threads);
 tg_sim *tg_run_sim(tg_run *run);
 tg_phase tg_run_phase(const tg_run *run);
 const char *tg_phase_name(tg_phase p);

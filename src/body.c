@@ -61,7 +61,7 @@ void tg_body_kick(tg_sim *sim, double h)
 {
     tg_bodies *B = &sim->b;
     const tg_vec3 g = v3(sim->par.gravity[0], sim->par.gravity[1], sim->par.gravity[2]);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (B->n > TG_OMP_MIN)
     for (int b = 0; b < B->n; b++) {
         B->vel[b] = v3_axpy(B->vel[b], h, v3_axpy(g, 1.0 / B->mass[b], B->force[b]));
         B->angmom[b] = v3_axpy(B->angmom[b], h, B->torque[b]);
@@ -85,7 +85,7 @@ static void rotate_k(int k, double h, double I, tg_quat *q, tg_quat *p)
 void tg_body_drift(tg_sim *sim, double h)
 {
     tg_bodies *B = &sim->b;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (B->n > TG_OMP_MIN)
     for (int b = 0; b < B->n; b++) {
         B->pos[b] = v3_axpy(B->pos[b], h, B->vel[b]);
         tg_vec3 L = B->angmom[b];
@@ -121,7 +121,7 @@ void tg_body_update_spheres(tg_sim *sim)
 {
     tg_bodies *B = &sim->b;
     tg_spheres *S = &sim->s;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (B->n > TG_OMP_MIN)
     for (int b = 0; b < B->n; b++) {
         const tg_shape *sh = sim->shapes[B->shape[b]];
         double m[9];
@@ -145,7 +145,7 @@ void tg_body_sum_forces(tg_sim *sim)
 {
     tg_bodies *B = &sim->b;
     const tg_spheres *S = &sim->s;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (B->n > TG_OMP_MIN)
     for (int b = 0; b < B->n; b++) {
         int n = sim->shapes[B->shape[b]]->n;
         tg_vec3 F = v3(0, 0, 0), T = v3(0, 0, 0), X = B->pos[b];

@@ -32,7 +32,7 @@ void tg_contact_pairs(tg_sim *sim)
     int contacts = 0;
     double maxov = 0.0;
 
-#pragma omp parallel for schedule(static) reduction(+ : contacts) reduction(max : maxov)
+#pragma omp parallel for schedule(static) if (S->n > TG_OMP_MIN) reduction(+ : contacts) reduction(max : maxov)
     for (int i = 0; i < S->n; i++) {
         const double xi_ = S->x[i], yi = S->y[i], zi = S->z[i], ri = S->rad[i];
         for (int p = P->start[i]; p < P->start[i + 1]; p++) {
@@ -161,7 +161,7 @@ void tg_contact_walls_and_sum(tg_sim *sim)
     int wall_contacts = 0;
     double maxov = sim->max_overlap;
 
-#pragma omp parallel for schedule(static) reduction(+ : wall_contacts) reduction(max : maxov)
+#pragma omp parallel for schedule(static) if (S->n > TG_OMP_MIN) reduction(+ : wall_contacts) reduction(max : maxov)
     for (int s = 0; s < S->n; s++) {
         tg_vec3 f = v3(0, 0, 0), t = v3(0, 0, 0);
         for (int p = P->start[s]; p < P->start[s + 1]; p++) {

@@ -20,7 +20,7 @@ int tg_grid_needs_rebuild(const tg_sim *sim)
     const tg_spheres *S = &sim->s;
     double lim = 0.25 * sim->par.skin * sim->par.skin; /* (skin/2)^2 */
     int need = 0;
-#pragma omp parallel for schedule(static) reduction(| : need)
+#pragma omp parallel for schedule(static) if (S->n > TG_OMP_MIN) reduction(| : need)
     for (int i = 0; i < S->n; i++) {
         double dx = S->x[i] - S->x0[i], dy = S->y[i] - S->y0[i], dz = S->z[i] - S->z0[i];
         if (dx * dx + dy * dy + dz * dz > lim)
@@ -265,7 +265,7 @@ int tg_grid_rebuild(tg_sim *sim)
     if (pairs_reserve_spheres(P, m))
         return -1;
     P->start[0] = 0;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (m > TG_OMP_MIN)
     for (int i = 0; i < m; i++)
         P->start[i + 1] = scan_neighbours(sim, i, NULL);
     for (int i = 0; i < m; i++)
@@ -276,7 +276,7 @@ int tg_grid_rebuild(tg_sim *sim)
     P->n = np;
     const int32_t *perm = sim->g.perm;
 
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (m > TG_OMP_MIN)
     for (int i = 0; i < m; i++) {
         int a = P->start[i], e = P->start[i + 1];
         scan_neighbours(sim, i, P->j + a);

@@ -173,8 +173,10 @@ int tg_run_insert(tg_run *run, int n, double z_lo, double z_hi, char *why, size_
 
     int placed = 0, fails = 0;
     double rc = run->R; /* COM radius: spheres are checked one by one below */
+    /* the shape is drawn once per cluster, not per try, or crowding would
+     * favour the shapes that fit more easily */
+    int k = pick_shape(run);
     while (placed < want && fails < run->c.max_attempts) {
-        int k = pick_shape(run);
         const tg_shape *sh = sim->shapes[run->shape_id[k]];
         double u = tg_rng_uniform(run->rng), ph = 2 * M_PI * tg_rng_uniform(run->rng);
         double rr = rc * sqrt(u);
@@ -211,6 +213,7 @@ int tg_run_insert(tg_run *run, int n, double z_lo, double z_hi, char *why, size_
         run->inserted++;
         run->inserted_mass += cr->mass;
         placed++;
+        k = pick_shape(run);
     }
     if (placed < want && why && !why[0])
         snprintf(why, whylen,

@@ -64,13 +64,20 @@ tg_status tg_output_open(tg_run *run, tg_error *err)
     }
     char path[2048];
     snprintf(path, sizeof path, "%s/timeseries.csv", run->outdir);
-    run->ts = fopen(path, "w");
+    if (run->resumed) {
+        /* cut back to the checkpoint: no row doubled, none lost */
+        if (truncate(path, run->ts_offset) == 0)
+            run->ts = fopen(path, "a");
+    } else {
+        run->ts = fopen(path, "w");
+        if (run->ts)
+            fputs(ts_header, run->ts);
+    }
     if (!run->ts) {
         err->code = TG_EIO;
         snprintf(err->msg, sizeof err->msg, "cannot write %s: %s", path, strerror(errno));
         return TG_EIO;
     }
-    fputs(ts_header, run->ts);
     run->tty = isatty(STDERR_FILENO);
     return TG_OK;
 }

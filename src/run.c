@@ -97,6 +97,30 @@ void tg_run_free(tg_run *run)
 }
 
 tg_sim *tg_run_sim(tg_run *run) { return run->sim; }
+void tg_run_set_stop_flag(tg_run *run, volatile sig_atomic_t *flag) { run->stop = flag; }
+int tg_run_interrupted(const tg_run *run) { return run->interrupted; }
+void tg_run_set_threads(tg_run *run, int threads) { run->sim->par.threads = threads; }
+
+tg_status tg_run_resume(const char *outdir, tg_run **out, tg_error *err)
+{
+    char path[2048];
+    snprintf(path, sizeof path, "%s/checkpoint.bin", outdir);
+    tg_status st = tg_checkpoint_read(path, outdir, out, err);
+    if (st == TG_OK)
+        (*out)->resumed = 1;
+    return st;
+}
+
+static tg_status write_checkpoint(tg_run *run, tg_error *err)
+{
+    if (run->ts) {
+        fflush(run->ts);
+        run->ts_offset = ftell(run->ts);
+    }
+    char path[2048];
+    snprintf(path, sizeof path, "%s/checkpoint.bin", run->outdir);
+    return tg_checkpoint_write(run, path, err);
+}
 tg_phase tg_run_phase(const tg_run *run) { return run->phase; }
 
 void tg_run_get_counts(const tg_run *run, tg_run_counts *o)
@@ -311,9 +335,27 @@ tg_status tg_run_execute(tg_run *run, double t_stop, tg_error *err)
         return st;
     double w0 = wall_clock();
     run->wall_start = w0;
+    run->interrupted = 0;
     while (run->phase != TG_PHASE_DONE) {
         if (t_stop > 0.0 && sim->t >= t_stop - 0.5 * run->c.dt)
             break;
+        /* Checkpoints are taken here, at the top of the loop, so that a
+         * resumed run re-enters the loop exactly where this one is. */
+        int due = run->c.checkpoint_interval > 0.0 &&
+                  sim->t >= run->next_checkpoint - 0.5 * run->c.dt;
+        int stop = run->stop && *run->stop;
+        if (due)
+            run->next_checkpoint += run->c.checkpoint_interval;
+        if ((due || stop) && run->outdir[0]) {
+            run->wall_time += wall_clock() - w0;
+            w0 = wall_clock();
+            if ((st = write_checkpoint(run, err)) != TG_OK)
+                break;
+        }
+        if (stop) {
+            run->interrupted = 1;
+            break;
+        }
         advance_phase(run);
         if (run->phase == TG_PHASE_DONE)
             break;

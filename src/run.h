@@ -4,6 +4,7 @@
 #define TG_RUN_H
 
 #include "sim.h"
+#include <signal.h>
 #include <stdio.h>
 
 /* Per-cluster record, indexed by body id (ids are 0, 1, 2 ... in insertion
@@ -50,7 +51,20 @@ struct tg_run {
     double wall_start, wall_time;
     double next_progress;  /* wall-clock time of the next progress line */
     int tty;
+
+    /* checkpoints and snapshots */
+    double next_checkpoint;
+    double next_snapshot;
+    int snapshots;         /* snapshots written so far */
+    long ts_offset;        /* bytes of timeseries.csv at the last checkpoint */
+    int resumed;           /* opened from a checkpoint: cut the time series back */
+    int interrupted;       /* stopped by the stop flag, checkpoint written */
+    volatile sig_atomic_t *stop;
 };
+
+/* checkpoint.c */
+tg_status tg_checkpoint_write(tg_run *run, const char *path, tg_error *err);
+tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out, tg_error *err);
 
 /* insert.c */
 double tg_rng_uniform(uint64_t s[4]);

@@ -1,11 +1,11 @@
 /* shape.c: cluster templates (SPEC §1.5) and their mass properties (§1.4).
  *
- * Mass properties are exact sums where no two spheres overlap. Where some do,
- * the union is the exact sum minus the excess of the overlapping lenses, and
- * that excess is integrated numerically: columns along z on an (x, y) grid,
- * with the union of each column's chords found exactly. Only the lenses carry
- * quadrature error; the error bound is the change between two grids (the
- * finer result is kept), see docs/model.md.
+ * Mass properties are exact sums where no two spheres overlap, and exact
+ * (sum minus closed-form lenses) where overlaps are only pairwise. Where
+ * three spheres overlap one another, the excess of the sum over the union is
+ * integrated numerically: columns along z on an (x, y) grid, with the union
+ * of each column's chords found exactly. Only the overlaps carry quadrature
+ * error; its stated bound is explained at the call, and in docs/model.md.
  */
 #include "sim.h"
 #include <ctype.h>
@@ -117,14 +117,99 @@ static void sum_moments(int n, const double *c, const double *r, double m[10])
     }
 }
 
+/* Moments of the lens where two spheres overlap, exactly: the lens is two
+ * caps on either side of the radical plane, integrated as discs along the
+ * axis with 4-point Gauss-Legendre, exact for these degree-4 polynomials.
+ * Returns -1 if one sphere contains the other. */
+static int lens_moments(const double *ci, double ri, const double *cj, double rj, double m[10])
+{
+    double u[3] = {cj[0] - ci[0], cj[1] - ci[1], cj[2] - ci[2]};
+    double d = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+    memset(m, 0, 10 * sizeof *m);
+    if (d >= ri + rj)
+        return 0;
+    if (d <= fabs(ri - rj))
+        return -1;
+    for (int k = 0; k < 3; k++) u[k] /= d;
+    double xp = (d * d + ri * ri - rj * rj) / (2.0 * d);
+    static const double gx[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563,
+                                 0.8611363115940526};
+    static const double gw[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461,
+                                 0.3478548451374538};
+    double V = 0, M1 = 0, Mxx = 0, Mt = 0;
+    /* piece 0: cap of sphere i, x in [xp, ri]; piece 1: cap of j, x in [d - rj, xp] */
+    double lo[2] = {xp, d - rj}, hi[2] = {ri, xp};
+    for (int piece = 0; piece < 2; piece++) {
+        double a = lo[piece], b = hi[piece], half = 0.5 * (b - a), mid = 0.5 * (a + b);
+        for (int q = 0; q < 4; q++) {
+            double x = mid + half * gx[q], w = half * gw[q];
+            double rho2 = piece == 0 ? ri * ri - x * x : rj * rj - (x - d) * (x - d);
+            double area = M_PI * rho2;
+            V += w * area;
+            M1 += w * x * area;
+            Mxx += w * x * x * area;
+            Mt += w * 0.25 * M_PI * rho2 * rho2;
+        }
+    }
+    double cv[3];
+    for (int k = 0; k < 3; k++) cv[k] = V * ci[k] + M1 * u[k];
+    m[0] = V;
+    m[1] = cv[0]; m[2] = cv[1]; m[3] = cv[2];
+    /* integral of r r^T = V c c^T + M1 (c u^T + u c^T) + Mxx u u^T + Mt (1 - u u^T) */
+    static const int ia[6] = {0, 1, 2, 0, 0, 1}, ib[6] = {0, 1, 2, 1, 2, 2};
+    for (int e = 0; e < 6; e++) {
+        int a = ia[e], b = ib[e];
+        double uu = u[a] * u[b];
+        m[4 + e] = V * ci[a] * ci[b] + M1 * (ci[a] * u[b] + u[a] * ci[b]) + Mxx * uu +
+                   Mt * ((a == b ? 1.0 : 0.0) - uu);
+    }
+    return 0;
+}
+
+static int overlaps(const double *c, const double *r, int i, int j)
+{
+    double dx = c[3 * i] - c[3 * j], dy = c[3 * i + 1] - c[3 * j + 1], dz = c[3 * i + 2] - c[3 * j + 2];
+    double rs = (r[i] + r[j]) * (1.0 - 1e-9);
+    return dx * dx + dy * dy + dz * dz < rs * rs;
+}
+
+/* Exact moments of the union when overlaps are only pairwise (no three
+ * spheres overlapping each other): sum minus lenses. Returns -1 otherwise. */
+static int pairwise_union(int n, const double *c, const double *r, double m[10])
+{
+    for (int i = 0; i < n; i++)
+        for (int j = i + 1; j < n; j++)
+            if (overlaps(c, r, i, j))
+                for (int k = j + 1; k < n; k++)
+                    if (overlaps(c, r, i, k) && overlaps(c, r, j, k))
+                        return -1;
+    sum_moments(n, c, r, m);
+    for (int i = 0; i < n; i++)
+        for (int j = i + 1; j < n; j++) {
+            if (!overlaps(c, r, i, j))
+                continue;
+            double l[10];
+            if (lens_moments(c + 3 * i, r[i], c + 3 * j, r[j], l))
+                return -1;
+            for (int k = 0; k < 10; k++)
+                m[k] -= l[k];
+        }
+    return 0;
+}
+
 /* Volume, centre and inertia tensor (about the centre, row-major) of the
- * union at the given grid resolution (res 0: exact, no overlap). */
+ * union: res 0 exact (no overlaps, or only pairwise ones), res > 0 on a
+ * res x res column grid. */
 void tg_shape_mass_integrate(int n, const double *c, const double *r, double density, int res,
                              double *vol, double com[3], double I[9])
 {
     double m[10], e[10];
-    sum_moments(n, c, r, m);
-    if (res > 0) {
+    if (res == 0 && pairwise_union(n, c, r, m) == 0) {
+        /* exact */
+    } else if (res == 0) {
+        sum_moments(n, c, r, m);
+    } else {
+        sum_moments(n, c, r, m);
         excess_moments(n, c, r, res, e);
         for (int k = 0; k < 10; k++)
             m[k] -= e[k];
@@ -270,20 +355,28 @@ tg_status tg_shape_from_spheres(const char *name, int n, const double *centres,
     s->density = density;
     s->overlapping = overlap;
 
-    double vol, com[3], I[9];
-    if (!overlap) {
+    double vol, com[3], I[9], mm[10];
+    if (!overlap || pairwise_union(n, centres, radii, mm) == 0) {
         tg_shape_mass_integrate(n, centres, radii, density, 0, &vol, com, I);
         s->rel_error = 0.0;
+        s->overlapping = overlap;
     } else {
-        double vol1, com1[3], I1[9];
-        tg_shape_mass_integrate(n, centres, radii, density, 600, &vol1, com1, I1);
-        tg_shape_mass_integrate(n, centres, radii, density, 1200, &vol, com, I);
-        double scale = fabs(I[0]) + fabs(I[4]) + fabs(I[8]);
-        double e = fabs(vol - vol1) / vol;
-        for (int k = 0; k < 9; k++)
-            if (fabs(I[k] - I1[k]) / scale > e)
-                e = fabs(I[k] - I1[k]) / scale;
-        s->rel_error = e;
+        /* Three or more spheres overlap one another: integrate the excess on
+         * grids of 400, 566 and 800 columns a side and keep the finest. The
+         * midpoint rule's error does not fall smoothly with the grid, so the
+         * bound is three times the largest change, relative to the volume
+         * and to the trace of the inertia tensor. */
+        static const int res[2] = {400, 566};
+        tg_shape_mass_integrate(n, centres, radii, density, 800, &vol, com, I);
+        double scale = fabs(I[0]) + fabs(I[4]) + fabs(I[8]), e = 0.0;
+        for (int g = 0; g < 2; g++) {
+            double v1, c1[3], I1[9];
+            tg_shape_mass_integrate(n, centres, radii, density, res[g], &v1, c1, I1);
+            if (fabs(vol - v1) / vol > e) e = fabs(vol - v1) / vol;
+            for (int k = 0; k < 9; k++)
+                if (fabs(I[k] - I1[k]) / scale > e) e = fabs(I[k] - I1[k]) / scale;
+        }
+        s->rel_error = 3.0 * e;
     }
     double val[3], vec[9];
     jacobi3(I, val, vec);

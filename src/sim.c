@@ -154,8 +154,17 @@ int64_t tg_sim_add_body(tg_sim *sim, int shape, int material, const double pos[3
     B->force[b] = v3(0, 0, 0);
     B->torque[b] = v3(0, 0, 0);
     B->n++;
+    tg_vec3 w = v3(omega[0], omega[1], omega[2]);
     for (int k = 0; k < sh->n; k++) {
         int s = S->n++;
+        /* world positions right away, so the body is seen by insertion and
+         * measurements before the next step */
+        tg_vec3 r = mat_mul(m, v3(sh->pos[3 * k], sh->pos[3 * k + 1], sh->pos[3 * k + 2]));
+        tg_vec3 v = v3_add(B->vel[b], v3_cross(w, r));
+        S->x[s] = pos[0] + r.x; S->y[s] = pos[1] + r.y; S->z[s] = pos[2] + r.z;
+        S->x0[s] = S->x[s]; S->y0[s] = S->y[s]; S->z0[s] = S->z[s];
+        S->vx[s] = v.x; S->vy[s] = v.y; S->vz[s] = v.z;
+        S->wx[s] = w.x; S->wy[s] = w.y; S->wz[s] = w.z;
         S->pid[s] = sim->next_pid++;
         S->body[s] = b;
         S->local[s] = k;
@@ -315,4 +324,39 @@ void tg_sim_get_stats(const tg_sim *sim, tg_sim_stats *o)
         ke += 0.5 * sim->b.mass[b] * v3_dot(v, v) + 0.5 * v3_dot(sim->b.angmom[b], w);
     }
     o->kinetic_energy = ke;
+}
+
+static uint64_t fnv(uint64_t h, const void *p, size_t n)
+{
+    const unsigned char *c = p;
+    for (size_t i = 0; i < n; i++) {
+        h ^= c[i];
+        h *= 0x100000001b3ULL;
+    }
+    return h;
+}
+
+uint64_t tg_sim_state_hash(const tg_sim *sim)
+{
+    const tg_bodies *B = &sim->b;
+    const tg_spheres *S = &sim->s;
+    const tg_pairs *P = &sim->p;
+    size_t nb = (size_t)B->n, ns = (size_t)S->n, np = (size_t)P->n;
+    uint64_t h = 0xcbf29ce484222325ULL;
+    h = fnv(h, &sim->t, sizeof sim->t);
+    h = fnv(h, B->id, nb * sizeof *B->id);
+    h = fnv(h, B->pos, nb * sizeof *B->pos);
+    h = fnv(h, B->vel, nb * sizeof *B->vel);
+    h = fnv(h, B->q, nb * sizeof *B->q);
+    h = fnv(h, B->angmom, nb * sizeof *B->angmom);
+    h = fnv(h, B->force, nb * sizeof *B->force);
+    h = fnv(h, B->torque, nb * sizeof *B->torque);
+    h = fnv(h, S->pid, ns * sizeof *S->pid);
+    h = fnv(h, S->wkey, ns * TG_WALL_SLOTS * sizeof *S->wkey);
+    h = fnv(h, S->wxi, ns * 3 * TG_WALL_SLOTS * sizeof *S->wxi);
+    if (np) {
+        h = fnv(h, P->jpid, np * sizeof *P->jpid);
+        h = fnv(h, P->xi, 3 * np * sizeof *P->xi);
+    }
+    return h;
 }

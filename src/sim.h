@@ -19,6 +19,8 @@
 
 #define TG_MAX_MAT 8
 #define TG_WALL_SLOTS 4 /* wall contacts remembered per sphere */
+/* Loops shorter than this run on one thread: forking costs more than they do. */
+#define TG_OMP_MIN 256
 
 /* Constants of a material pair, computed once (SPEC §1.2). */
 typedef struct tg_pairconst {

@@ -1,19 +1,24 @@
 /* Random insertion of clusters (src/insert.c, tg_run_insert).
  *
- * (1) No overlap at placement. The default vessel (D = 0.6 m, 30 degree cone
- *     to a 0.36 m outlet, shutter at z = 0) is filled "as many as fit" with a
- *     50/50 mix of u(2:6,90) and z(3:4,45) in z = 0.1 .. 0.6 m, then a second
- *     batch goes into the same region straight away (no step between). Every
- *     element sphere's world position is recomputed here from the body's
- *     position and quaternion (tg_sim_body_get) and the shape's body-frame
- *     centres, independently of the sim's sphere arrays. Brute force over all
- *     pairs: no two spheres of different clusters closer than the sum of
- *     their radii, no sphere closer to the vessel's profile (shutter, cone,
- *     cylinder) than its radius nor outside it, every COM inside the region.
- *     Tolerance 1e-12 m (rounding of the recomputed positions). The share
- *     of each shape is tested against its case fraction 0.5 by a two-sided
- *     binomial test at alpha = 0.001 (|z| < 3.29): in a sparse fill (where
- *     rejections do not depend on the shape) and in the dense one.
+ * (1) No overlap at placement, in the default vessel (D = 0.6 m, 30 degree
+ *     cone to a 0.36 m outlet, shutter at z = 0). Every element sphere's
+ *     world position is recomputed here from the body's position and
+ *     quaternion (tg_sim_body_get) and the shape's body-frame centres,
+ *     independently of the sim's sphere arrays. Brute force over all pairs:
+ *     no two spheres of different clusters closer than the sum of their
+ *     radii, no sphere centre outside the vessel, no sphere closer to the
+ *     profile (shutter, cone, cylinder) or the top than its radius, every COM
+ *     inside the region asked for. Tolerance 1e-12 m (rounding of the
+ *     recomputed positions). Cases:
+ *      (a) a 50/50 u(2:6,90) / z(3:4,45) mix filled "as many as fit" into
+ *          z = 0.1 .. 0.6 m;
+ *      (b) then a second batch of 200 into the same region with no step in
+ *          between: it must avoid the first batch;
+ *      (c) a 50/50 sphere / u(2:6,90) mix filled as many as fit;
+ *      (d) a sparse fill, 2000 clusters of a 0.3 / 0.7 mix in a 3 m vessel.
+ *     In (a), (c), (d) the number share of the first shape is tested against
+ *     its case fraction by a two-sided binomial test (normal approximation)
+ *     at alpha = 0.001: |z| < 3.29.
  * (2) Orientations are uniform on SO(3) (Haar). 20000 clusters of the shape
  *     "sphere" (so that accepting a candidate cannot depend on its
  *     orientation) are inserted into a 2 m wide vessel; from each quaternion:
@@ -25,7 +30,7 @@
  *     deterministic. The same statistics must accept a reference Haar sampler
  *     (normalised Gaussian 4-vectors) and must reject two biased samplers of
  *     the same size: normalised uniform-cube 4-vectors, and a uniform axis
- *     with a uniform angle on [0, pi] — so the test can fail.
+ *     with a uniform angle on [0, pi]: so the test can fail.
  * (3) A region too small: 5 clusters into z = 0 .. 0.01 m (every cluster
  *     would cut the shutter) places 0 and says "placed 0 of 5 clusters" and
  *     names the region; an over-full batch says "placed K of N" with the K
@@ -319,7 +324,7 @@ static const double Z_CRIT = 3.2905; /* two-sided alpha = 0.001 */
 /* Brute-force geometry of everything in the run, as checks. */
 static void check_run_geometry(const char *label, const tg_run *run)
 {
-    sphere_set s = world_spheres(((tg_run *)run)->sim);
+    sphere_set s = world_spheres(run->sim);
     geom_result g = check_geometry(run, &s);
     char what[256];
     printf("     %s: %d spheres of %d clusters; smallest gap between clusters %.3e m, "

@@ -22,9 +22,11 @@
  *     between the breakpoints where the largest disc changes (also exact).
  *     Two spheres at d = 1.2R (lens volume also against
  *     pi (4R + d)(2R - d)^2 / 12), a collinear chain of three unequal spheres
- *     and a bent chain of three: the library's volume, principal moments
- *     (relative) and COM (relative to its bounding radius) must be within its
- *     stated bound rel_error, which must be below 1e-3.
+ *     and a bent chain of three (pairwise overlaps only: the library is exact,
+ *     rel_error = 0, so within round-off 1e-12), and a chain of three that all
+ *     overlap one another (grid integration): the library's volume, principal
+ *     moments (relative) and COM (relative to its bounding radius) must be
+ *     within its stated bound rel_error, which must be below 1e-3.
  * (c) A disconnected cluster and two coinciding spheres are refused by
  *     tg_shape_from_spheres with TG_EINPUT and a message.
  */
@@ -394,7 +396,9 @@ static void against_library(const char *name, int n, const double *c, const doub
         CHECK(what, 0);
         return;
     }
-    double eb = sh->rel_error;
+    /* rel_error 0 states an exact (closed-form) result: then only round-off,
+     * 1e-12, is allowed */
+    double eb = sh->rel_error > 0.0 ? sh->rel_error : 1e-12;
     printf("%s: library volume %.12g m^3, moments %.12g %.12g %.12g, rel_error %.3g\n", name,
            sh->volume, sh->inertia[0], sh->inertia[1], sh->inertia[2], eb);
     printf("%s: exact   volume %.12g m^3, moments %.12g %.12g %.12g\n", name, ex->V,
@@ -402,7 +406,7 @@ static void against_library(const char *name, int n, const double *c, const doub
     snprintf(what, sizeof what, "%s: flagged overlapping", name);
     CHECK(what, sh->overlapping == 1);
     snprintf(what, sizeof what, "%s: stated error bound rel_error", name);
-    CHECK(what, eb > 0.0 && eb < 1e-3);
+    CHECK(what, sh->rel_error >= 0.0 && sh->rel_error < 1e-3);
     snprintf(what, sizeof what, "%s: volume within rel_error", name);
     CHECK_REL(what, sh->volume, ex->V, eb);
     snprintf(what, sizeof what, "%s: mass = density x volume", name);
@@ -491,6 +495,21 @@ static void overlapping(void)
         }
         CHECK_ABS("collinear chain: inclusion-exclusion vs discs, COM, m", dist3(pa.com, pb.com), 0.0, 1e-15);
         against_library("collinear chain R,0.8R,1.1R", 3, c, r, &pa);
+    }
+    /* three spheres in a line all overlapping one another (a triple
+     * overlap): the library integrates on a grid and states a bound; the
+     * reference is the collinear disc integration, exact here too */
+    {
+        double e[3] = {0.6, 0.0, 0.8}, c0[3] = {0.001, -0.002, 0.0};
+        double r[3] = {R, R, 0.9 * R}, u[3] = {0.0, 0.9 * R, 1.7 * R}, c[9];
+        for (int i = 0; i < 3; i++)
+            for (int k = 0; k < 3; k++)
+                c[3 * i + k] = c0[k] + u[i] * e[k];
+        CHECK("triple chain: outer spheres overlap too", u[2] - u[0] < r[0] + r[2]);
+        moments Mb;
+        union_collinear(3, c0, e, u, r, &Mb);
+        massprop pb = props(&Mb, rho);
+        against_library("triple-overlap chain R,R,0.9R", 3, c, r, &pb);
     }
     /* three equal spheres bent by 100 degrees at the middle one */
     {

@@ -1,0 +1,361 @@
+/* checkpoint.c: restart files that resume a run bit for bit.
+ *
+ * Format (docs/restart.md):
+ *   "TANGLECK"  8 bytes magic
+ *   uint32      format version (TG_CKPT_VERSION)
+ *   uint32      0
+ *   uint64      payload bytes
+ *   payload     fields: uint32 name length, uint64 data length, name, data
+ *   uint64      FNV-1a 64 of everything before it
+ * All integers little-endian as the machine writes them (x86-64, aarch64).
+ *
+ * One table (fields() below) names every piece of state that the step
+ * loop reads: the same table writes and reads, so nothing can be saved and
+ * not restored. What can be rebuilt from the case (shapes, materials, walls'
+ * geometry) is rebuilt; the case itself is saved whole.
+ */
+#include "run.h"
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#define TG_CKPT_VERSION 1u
+static const char magic[8] = {'T', 'A', 'N', 'G', 'L', 'E', 'C', 'K'};
+
+typedef struct {
+    const char *name;
+    void *ptr;
+    size_t bytes;
+} field;
+
+static uint64_t fnv1a(uint64_t h, const void *p, size_t n)
+{
+    const unsigned char *c = p;
+    for (size_t i = 0; i < n; i++) {
+        h ^= c[i];
+        h *= 0x100000001b3ULL;
+    }
+    return h;
+}
+#define FNV_START 0xcbf29ce484222325ULL
+
+/* Run-level scalars saved as one block. */
+typedef struct {
+    int phase, inserted, removed, discharged, arched, settled_count, last_discharged;
+    int pad;
+    double inserted_mass, removed_mass, discharged_mass, next_batch, rest_since, t_fill_end;
+    double t_open, t_last_exit, max_overlap_fill, bed_height, packing_fraction, next_output;
+    double last_discharged_mass, last_output_time, wall_time, next_checkpoint, next_snapshot;
+    long sphere_steps, ts_offset;
+    int snapshots, pad2;
+    uint64_t rng[4];
+} run_block;
+
+typedef struct {
+    double t, max_overlap, skin;
+    long step, rebuilds;
+    int64_t next_bid;
+    uint32_t next_pid;
+    int need_rebuild, contacts, wall_contacts;
+    int nb, ns, np, nwalls;
+} sim_block;
+
+/* The table: every field, pointing at live storage sized for nb, ns, np. */
+static int fields(tg_run *run, sim_block *sb, run_block *rb, int32_t *wall_state, field *f)
+{
+    tg_sim *sim = run->sim;
+    tg_bodies *B = &sim->b;
+    tg_spheres *S = &sim->s;
+    tg_pairs *P = &sim->p;
+    size_t nb = (size_t)sb->nb, ns = (size_t)sb->ns, np = (size_t)sb->np;
+    int k = 0;
+#define FLD(nm, p, n) f[k++] = (field){nm, (void *)(p), (n) * sizeof *(p)}
+    FLD("case", &run->c, 1);
+    FLD("sim", sb, 1);
+    FLD("params", &sim->par, 1);
+    FLD("run", rb, 1);
+    FLD("clusters", run->cl, (size_t)run->c.count);
+    FLD("walls", wall_state, 2 * (size_t)sb->nwalls);
+    FLD("body.id", B->id, nb); FLD("body.shape", B->shape, nb); FLD("body.mat", B->mat, nb);
+    FLD("body.mass", B->mass, nb); FLD("body.inertia", B->inertia, nb); FLD("body.pos", B->pos, nb);
+    FLD("body.vel", B->vel, nb); FLD("body.q", B->q, nb); FLD("body.angmom", B->angmom, nb);
+    FLD("body.force", B->force, nb); FLD("body.torque", B->torque, nb);
+    FLD("sph.pid", S->pid, ns); FLD("sph.body", S->body, ns); FLD("sph.local", S->local, ns);
+    FLD("sph.mat", S->mat, ns); FLD("sph.rad", S->rad, ns); FLD("sph.mass", S->mass, ns);
+    FLD("sph.x", S->x, ns); FLD("sph.y", S->y, ns); FLD("sph.z", S->z, ns);
+    FLD("sph.vx", S->vx, ns); FLD("sph.vy", S->vy, ns); FLD("sph.vz", S->vz, ns);
+    FLD("sph.wx", S->wx, ns); FLD("sph.wy", S->wy, ns); FLD("sph.wz", S->wz, ns);
+    FLD("sph.fx", S->fx, ns); FLD("sph.fy", S->fy, ns); FLD("sph.fz", S->fz, ns);
+    FLD("sph.tx", S->tx, ns); FLD("sph.ty", S->ty, ns); FLD("sph.tz", S->tz, ns);
+    FLD("sph.x0", S->x0, ns); FLD("sph.y0", S->y0, ns); FLD("sph.z0", S->z0, ns);
+    FLD("sph.wkey", S->wkey, ns * TG_WALL_SLOTS);
+    FLD("sph.wxi", S->wxi, ns * 3 * TG_WALL_SLOTS);
+    FLD("pair.start", P->start, ns + 1); FLD("pair.rstart", P->rstart, ns + 1);
+    FLD("pair.j", P->j, np); FLD("pair.jpid", P->jpid, np); FLD("pair.xi", P->xi, 3 * np);
+    FLD("pair.rec", P->rec, 9 * np); FLD("pair.touch", P->touch, np); FLD("pair.rlist", P->rlist, np);
+#undef FLD
+    return k;
+}
+#define MAX_FIELDS 64
+
+static void pack_blocks(tg_run *run, sim_block *sb, run_block *rb, int32_t *ws)
+{
+    tg_sim *sim = run->sim;
+    memset(sb, 0, sizeof *sb);
+    memset(rb, 0, sizeof *rb);
+    sb->t = sim->t; sb->max_overlap = sim->max_overlap; sb->skin = sim->par.skin;
+    sb->step = sim->step; sb->rebuilds = sim->rebuilds; sb->next_bid = sim->next_bid;
+    sb->next_pid = sim->next_pid; sb->need_rebuild = sim->need_rebuild;
+    sb->contacts = sim->contacts; sb->wall_contacts = sim->wall_contacts;
+    sb->nb = sim->b.n; sb->ns = sim->s.n; sb->np = sim->p.n; sb->nwalls = sim->nwalls;
+    rb->phase = run->phase; rb->inserted = run->inserted; rb->removed = run->removed;
+    rb->discharged = run->discharged; rb->arched = run->arched; rb->settled_count = run->settled_count;
+    rb->last_discharged = run->last_discharged; rb->inserted_mass = run->inserted_mass;
+    rb->removed_mass = run->removed_mass; rb->discharged_mass = run->discharged_mass;
+    rb->next_batch = run->next_batch; rb->rest_since = run->rest_since; rb->t_fill_end = run->t_fill_end;
+    rb->t_open = run->t_open; rb->t_last_exit = run->t_last_exit; rb->max_overlap_fill = run->max_overlap_fill;
+    rb->bed_height = run->bed_height; rb->packing_fraction = run->packing_fraction;
+    rb->next_output = run->next_output; rb->last_discharged_mass = run->last_discharged_mass;
+    rb->last_output_time = run->last_output_time; rb->wall_time = run->wall_time;
+    rb->next_checkpoint = run->next_checkpoint; rb->next_snapshot = run->next_snapshot;
+    rb->sphere_steps = run->sphere_steps; rb->ts_offset = run->ts_offset; rb->snapshots = run->snapshots;
+    memcpy(rb->rng, run->rng, sizeof rb->rng);
+    for (int w = 0; w < sim->nwalls; w++) {
+        ws[2 * w] = sim->walls[w].first_seg;
+        ws[2 * w + 1] = sim->walls[w].enabled;
+    }
+}
+
+static void unpack_blocks(tg_run *run, const sim_block *sb, const run_block *rb, const int32_t *ws)
+{
+    tg_sim *sim = run->sim;
+    sim->t = sb->t; sim->max_overlap = sb->max_overlap; sim->par.skin = sb->skin;
+    sim->step = sb->step; sim->rebuilds = sb->rebuilds; sim->next_bid = sb->next_bid;
+    sim->next_pid = sb->next_pid; sim->need_rebuild = sb->need_rebuild;
+    sim->contacts = sb->contacts; sim->wall_contacts = sb->wall_contacts;
+    sim->b.n = sb->nb; sim->s.n = sb->ns; sim->p.n = sb->np;
+    run->phase = (tg_phase)rb->phase; run->inserted = rb->inserted; run->removed = rb->removed;
+    run->discharged = rb->discharged; run->arched = rb->arched; run->settled_count = rb->settled_count;
+    run->last_discharged = rb->last_discharged; run->inserted_mass = rb->inserted_mass;
+    run->removed_mass = rb->removed_mass; run->discharged_mass = rb->discharged_mass;
+    run->next_batch = rb->next_batch; run->rest_since = rb->rest_since; run->t_fill_end = rb->t_fill_end;
+    run->t_open = rb->t_open; run->t_last_exit = rb->t_last_exit; run->max_overlap_fill = rb->max_overlap_fill;
+    run->bed_height = rb->bed_height; run->packing_fraction = rb->packing_fraction;
+    run->next_output = rb->next_output; run->last_discharged_mass = rb->last_discharged_mass;
+    run->last_output_time = rb->last_output_time; run->wall_time = rb->wall_time;
+    run->next_checkpoint = rb->next_checkpoint; run->next_snapshot = rb->next_snapshot;
+    run->sphere_steps = rb->sphere_steps; run->ts_offset = rb->ts_offset; run->snapshots = rb->snapshots;
+    memcpy(run->rng, rb->rng, sizeof run->rng);
+    for (int w = 0; w < sim->nwalls && w < sb->nwalls; w++) {
+        sim->walls[w].first_seg = ws[2 * w];
+        sim->walls[w].enabled = ws[2 * w + 1];
+    }
+}
+
+static tg_status io_fail(tg_error *err, tg_status code, const char *fmt, const char *a, const char *b)
+{
+    err->code = code;
+    snprintf(err->msg, sizeof err->msg, fmt, a, b);
+    return code;
+}
+
+tg_status tg_checkpoint_write(tg_run *run, const char *path, tg_error *err)
+{
+    sim_block sb;
+    run_block rb;
+    int32_t ws[2 * 256];
+    pack_blocks(run, &sb, &rb, ws);
+    field f[MAX_FIELDS];
+    int nf = fields(run, &sb, &rb, ws, f);
+    uint64_t payload = 0;
+    for (int k = 0; k < nf; k++)
+        payload += 4 + 8 + strlen(f[k].name) + f[k].bytes;
+
+    char tmp[2100];
+    snprintf(tmp, sizeof tmp, "%s.tmp", path);
+    FILE *fp = fopen(tmp, "wb");
+    if (!fp)
+        return io_fail(err, TG_EIO, "cannot write checkpoint %s: %s", tmp, strerror(errno));
+    uint64_t h = FNV_START;
+    uint32_t ver = TG_CKPT_VERSION, zero = 0;
+    int bad = 0;
+#define OUT(p, n)                                                                             \
+    do {                                                                                      \
+        if ((n) && fwrite((p), 1, (n), fp) != (n)) bad = 1;                                    \
+        h = fnv1a(h, (p), (n));                                                               \
+    } while (0)
+    OUT(magic, sizeof magic);
+    OUT(&ver, 4);
+    OUT(&zero, 4);
+    OUT(&payload, 8);
+    for (int k = 0; k < nf; k++) {
+        uint32_t nl = (uint32_t)strlen(f[k].name);
+        uint64_t dl = f[k].bytes;
+        OUT(&nl, 4);
+        OUT(&dl, 8);
+        OUT(f[k].name, nl);
+        if (f[k].ptr) {
+            OUT(f[k].ptr, (size_t)dl);
+        } else { /* nothing allocated yet (an empty bed): zeros */
+            static const unsigned char zeros[64];
+            for (uint64_t done = 0; done < dl; done += sizeof zeros) {
+                size_t n = dl - done < sizeof zeros ? (size_t)(dl - done) : sizeof zeros;
+                OUT(zeros, n);
+            }
+        }
+    }
+#undef OUT
+    if (fwrite(&h, 1, 8, fp) != 8) bad = 1;
+    if (fflush(fp) != 0 || fsync(fileno(fp)) != 0) bad = 1;
+    if (fclose(fp) != 0) bad = 1;
+    if (bad || rename(tmp, path) != 0) {
+        remove(tmp);
+        return io_fail(err, TG_EIO, "cannot write checkpoint %s: %s", path, strerror(errno));
+    }
+    return TG_OK;
+}
+
+typedef struct {
+    const char *name;
+    size_t nlen;
+    const unsigned char *data;
+    uint64_t len;
+} rawfield;
+
+static const rawfield *find(const rawfield *rf, int n, const char *name)
+{
+    size_t l = strlen(name);
+    for (int k = 0; k < n; k++)
+        if (rf[k].nlen == l && !memcmp(rf[k].name, name, l))
+            return &rf[k];
+    return NULL;
+}
+
+static tg_status refuse(tg_error *err, const char *path, const char *why)
+{
+    return io_fail(err, TG_EINPUT, "checkpoint %s refused: %s", path, why);
+}
+
+static int reserve_pairs(tg_pairs *P, int ns, int np)
+{
+#define RS(f, n)                                                                              \
+    do {                                                                                      \
+        void *q_ = realloc(P->f, ((size_t)(n) + 1) * sizeof *P->f);                           \
+        if (!q_) return -1;                                                                   \
+        P->f = q_;                                                                            \
+    } while (0)
+    RS(start, ns + 1); RS(rstart, ns + 1);
+    RS(j, np); RS(jpid, np); RS(xi, 3 * np); RS(rec, 9 * np); RS(touch, np); RS(rlist, np);
+#undef RS
+    P->cap = np + 1;
+    P->cap_s = ns + 2;
+    return 0;
+}
+
+tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out, tg_error *err)
+{
+    *out = NULL;
+    FILE *fp = fopen(path, "rb");
+    if (!fp)
+        return io_fail(err, TG_EINPUT, "cannot open checkpoint %s: %s", path, strerror(errno));
+    fseek(fp, 0, SEEK_END);
+    long size = ftell(fp);
+    fseek(fp, 0, SEEK_SET);
+    unsigned char *buf = size > 0 ? malloc((size_t)size) : NULL;
+    if (!buf || fread(buf, 1, (size_t)size, fp) != (size_t)size) {
+        fclose(fp);
+        free(buf);
+        return refuse(err, path, "cannot read it (empty or unreadable file)");
+    }
+    fclose(fp);
+    tg_status st = TG_OK;
+    rawfield rf[MAX_FIELDS + 8];
+    int nrf = 0;
+    uint32_t ver;
+    uint64_t payload, h_file;
+    if (size < 32 || memcmp(buf, magic, 8)) {
+        st = refuse(err, path, "not a tangle checkpoint (bad magic number)");
+        goto done;
+    }
+    memcpy(&ver, buf + 8, 4);
+    if (ver != TG_CKPT_VERSION) {
+        char why[200];
+        snprintf(why, sizeof why, "format version %u, this tangle reads version %u only", ver, TG_CKPT_VERSION);
+        st = refuse(err, path, why);
+        goto done;
+    }
+    memcpy(&payload, buf + 16, 8);
+    if ((uint64_t)size != 24 + payload + 8) {
+        st = refuse(err, path, "truncated or padded (its length does not match its header)");
+        goto done;
+    }
+    memcpy(&h_file, buf + size - 8, 8);
+    if (fnv1a(FNV_START, buf, (size_t)size - 8) != h_file) {
+        st = refuse(err, path, "checksum mismatch: the file is corrupted");
+        goto done;
+    }
+    for (size_t off = 24; off < 24 + payload;) {
+        uint32_t nl;
+        uint64_t dl;
+        if (nrf == MAX_FIELDS + 8 || off + 12 > 24 + payload) { st = refuse(err, path, "malformed field table"); goto done; }
+        memcpy(&nl, buf + off, 4);
+        memcpy(&dl, buf + off + 4, 8);
+        off += 12;
+        if (nl > 64 || off + nl + dl > 24 + payload) { st = refuse(err, path, "malformed field table"); goto done; }
+        rf[nrf].name = (const char *)buf + off;
+        rf[nrf].nlen = nl;
+        rf[nrf].data = buf + off + nl;
+        rf[nrf].len = dl;
+        nrf++;
+        off += nl + dl;
+    }
+    const rawfield *fc = find(rf, nrf, "case"), *fs = find(rf, nrf, "sim");
+    if (!fc || fc->len != sizeof(tg_case) || !fs || fs->len != sizeof(sim_block)) {
+        st = refuse(err, path, "the case or simulation record is missing or of another size");
+        goto done;
+    }
+    tg_case c;
+    memcpy(&c, fc->data, sizeof c);
+    sim_block sb;
+    memcpy(&sb, fs->data, sizeof sb);
+    tg_run *run;
+    if ((st = tg_run_create(&c, outdir, &run, err)) != TG_OK)
+        goto done;
+    tg_sim *sim = run->sim;
+    if (sb.nwalls != sim->nwalls || sb.nb < 0 || sb.ns < 0 || sb.np < 0 ||
+        tg_body_reserve(&sim->b, sb.nb + 1) || tg_spheres_reserve(&sim->s, sb.ns + 1) ||
+        reserve_pairs(&sim->p, sb.ns, sb.np)) {
+        tg_run_free(run);
+        st = refuse(err, path, "its sizes do not fit this case (or out of memory)");
+        goto done;
+    }
+    run_block rb;
+    int32_t ws[2 * 256];
+    field f[MAX_FIELDS];
+    int nf = fields(run, &sb, &rb, ws, f);
+    for (int k = 0; k < nf; k++) {
+        if (f[k].ptr == &run->c || f[k].ptr == &sb)
+            continue;
+        const rawfield *r = find(rf, nrf, f[k].name);
+        if (!r || r->len != f[k].bytes) {
+            char why[200];
+            snprintf(why, sizeof why, "field '%s' is %s", f[k].name, r ? "of the wrong size" : "missing");
+            tg_run_free(run);
+            st = refuse(err, path, why);
+            goto done;
+        }
+        memcpy(f[k].ptr, r->data, f[k].bytes);
+    }
+    unpack_blocks(run, &sb, &rb, ws);
+    if (tg_body_map_spheres(sim)) {
+        tg_run_free(run);
+        st = io_fail(err, TG_ENOMEM, "out of memory reading %s%s", path, "");
+        goto done;
+    }
+    sim->forces_valid = 1;
+    *out = run;
+done:
+    free(buf);
+    return st;
+}
