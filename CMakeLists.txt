@@ -25,6 +25,7 @@ endif()
 find_package(PkgConfig REQUIRED)
 
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 
 # The default case is embedded in the library, so `tangle run` works anywhere.
 add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/quick_ini.c
@@ -32,12 +33,10 @@ add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/quick_ini.c
           -DOUT=${CMAKE_BINARY_DIR}/quick_ini.c -DNAME=tg_quick_ini -P ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
   DEPENDS ${CMAKE_SOURCE_DIR}/cases/quick.ini ${CMAKE_SOURCE_DIR}/cmake/embed.cmake)
 
-add_library(tangle STATIC
-  src/bed.c src/body.c src/checkpoint.c src/config.c src/contact.c src/grid.c src/insert.c src/output.c
-  src/run.c src/shape.c src/sim.c src/wall.c
-  ${CMAKE_BINARY_DIR}/quick_ini.c)
+file(GLOB TG_LIB_SOURCES ${CMAKE_SOURCE_DIR}/src/*.c)
+add_library(tangle STATIC ${TG_LIB_SOURCES} ${CMAKE_BINARY_DIR}/quick_ini.c)
 target_include_directories(tangle PUBLIC include PRIVATE src)
-target_link_libraries(tangle PUBLIC m PkgConfig::INIH)
+target_link_libraries(tangle PUBLIC m PkgConfig::INIH PkgConfig::CAIRO)
 if(TG_OPENMP)
   find_package(OpenMP REQUIRED)
   target_link_libraries(tangle PUBLIC OpenMP::OpenMP_C)

@@ -16,7 +16,7 @@ static void on_signal(int sig)
 }
 
 /* Runs to the end or to an interrupt; the exit status of docs/restart.md. */
-static int execute(tg_run *run, const char *outdir)
+static int execute(tg_run *run, const char *outdir, int profile)
 {
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
@@ -36,6 +36,8 @@ static int execute(tg_run *run, const char *outdir)
     } else {
         fprintf(stderr, "tangle: results in %s (summary.txt, timeseries.csv, clusters.csv)\n", outdir);
     }
+    if (profile)
+        tg_run_print_profile(run, stderr);
     tg_run_free(run);
     return rc;
 }
@@ -45,19 +47,21 @@ static int usage_run(void)
     fprintf(stderr, "usage: tangle run CASE.ini [-o DIR] [--set section.key=value]... [--check]\n"
                     "  CASE.ini: a case file, or 'quick' for the embedded default case\n"
                     "  -o DIR:   output folder (default out/NAME)\n"
-                    "  --check:  validate the case only, write nothing\n");
+                    "  --check:  validate the case only, write nothing\n"
+                    "  --profile: print where the time went\n");
     return 2;
 }
 
 int cmd_run(int argc, char **argv)
 {
     const char *path = NULL, *outdir = NULL;
-    int check = 0, nset = 0;
+    int check = 0, nset = 0, profile = 0;
     char **sets = calloc((size_t)argc + 1, sizeof *sets);
     for (int i = 0; i < argc; i++) {
         if (!strcmp(argv[i], "-o") && i + 1 < argc) outdir = argv[++i];
         else if (!strcmp(argv[i], "--set") && i + 1 < argc) sets[nset++] = argv[++i];
         else if (!strcmp(argv[i], "--check")) check = 1;
+        else if (!strcmp(argv[i], "--profile")) profile = 1;
         else if (argv[i][0] == '-') { fprintf(stderr, "tangle run: unknown option %s\n", argv[i]); free(sets); return usage_run(); }
         else if (!path) path = argv[i];
         else { free(sets); return usage_run(); }
@@ -86,15 +90,16 @@ int cmd_run(int argc, char **argv)
         fprintf(stderr, "tangle: %s\n", err.msg);
         return st == TG_EINPUT ? 2 : 1;
     }
-    return execute(run, outdir);
+    return execute(run, outdir, profile);
 }
 
 int cmd_resume(int argc, char **argv)
 {
     const char *dir = NULL;
-    int threads = -1;
+    int threads = -1, profile = 0;
     for (int i = 0; i < argc; i++) {
         if (!strcmp(argv[i], "--threads") && i + 1 < argc) threads = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--profile")) profile = 1;
         else if (!dir && argv[i][0] != '-') dir = argv[i];
         else {
             fprintf(stderr, "usage: tangle resume RUN_DIR [--threads N]\n");
@@ -114,7 +119,7 @@ int cmd_resume(int argc, char **argv)
     }
     if (threads >= 0)
         tg_run_set_threads(run, threads);
-    return execute(run, dir);
+    return execute(run, dir, profile);
 }
 
 

@@ -10,6 +10,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 
 #ifdef __cplusplus
 extern "C" {
@@ -158,6 +159,9 @@ typedef struct tg_sim_stats {
 } tg_sim_stats;
 void tg_sim_get_stats(const tg_sim *sim, tg_sim_stats *out);
 
+/* Seconds spent so far in each part of the step; returns how many parts. */
+int tg_sim_get_profile(const tg_sim *sim, double *seconds, const char **names, int max);
+
 /* FNV-1a hash of the whole dynamic state (bodies, spheres in their order,
  * contact histories): equal hashes mean bitwise equal states. */
 uint64_t tg_sim_state_hash(const tg_sim *sim);
@@ -246,6 +250,8 @@ tg_status tg_run_resume(const char *outdir, tg_run **out, tg_error *err);
 void tg_run_set_stop_flag(tg_run *run, volatile sig_atomic_t *flag);
 /* 1 if the last tg_run_execute stopped on the flag. */
 int tg_run_interrupted(const tg_run *run);
+/* Prints where the wall time went (tangle run --profile). */
+void tg_run_print_profile(const tg_run *run, FILE *f);
 /* Sets the OpenMP thread count for the rest of the run (0: default). */
 void tg_run_set_threads(tg_run *run, int threads);
 tg_sim *tg_run_sim(tg_run *run);

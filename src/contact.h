@@ -44,7 +44,7 @@ static inline tg_vec3 tg_hertz_mindlin(tg_vec3 n, double delta, tg_vec3 vrel, do
     double etat = pc->damp * sqrt(St * mstar);
     tg_vec3 ft = v3_add(v3_scale(s, -St), v3_scale(vt, -etat));
     double ftmag2 = v3_dot(ft, ft);
-    double fmax = pc->mu * fn;
+    double fmax = pc->mu * fabs(fn); /* fn < 0 only without the no-pull clamp */
     if (ftmag2 > fmax * fmax) {
         /* Sliding: cap the force, and set the spring to what that force
          * implies, so that unloading starts from the sliding state. */

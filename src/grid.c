@@ -242,6 +242,7 @@ static int scan_neighbours(const tg_sim *sim, int i, int32_t *out)
 
 int tg_grid_rebuild(tg_sim *sim)
 {
+    double t_start = tg_now(), hist0 = sim->prof[TG_PROF_HISTORY];
     tg_spheres *S = &sim->s;
     int n_old = S->n;
     int m = sort_spheres(sim);
@@ -295,6 +296,11 @@ int tg_grid_rebuild(tg_sim *sim)
             P->jpid[q + 1] = kp;
             P->j[q + 1] = kj;
         }
+    }
+    double t_hist = tg_now();
+#pragma omp parallel for schedule(static) if (m > TG_OMP_MIN)
+    for (int i = 0; i < m; i++) {
+        int a = P->start[i], e = P->start[i + 1];
         /* carry the springs over from the old list of the same sphere */
         int o = perm[i];
         int oa = 0, oe = 0;
@@ -314,6 +320,7 @@ int tg_grid_rebuild(tg_sim *sim)
             }
         }
     }
+    sim->prof[TG_PROF_HISTORY] += tg_now() - t_hist;
     /* reverse index: for each sphere the pairs in which it is the partner,
      * in ascending pair order */
     memset(P->rstart, 0, (size_t)(m + 1) * sizeof *P->rstart);
@@ -332,5 +339,6 @@ int tg_grid_rebuild(tg_sim *sim)
     memcpy(S->z0, S->z, (size_t)m * sizeof *S->z);
     sim->rebuilds++;
     sim->need_rebuild = 0;
+    sim->prof[TG_PROF_NEIGH] += tg_now() - t_start - (sim->prof[TG_PROF_HISTORY] - hist0);
     return 0;
 }

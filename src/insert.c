@@ -189,7 +189,7 @@ int tg_run_insert(tg_run *run, int n, double z_lo, double z_hi, char *why, size_
         for (int s = 0; ok && s < sh->n; s++) {
             tg_vec3 r = mat_mul(m, v3(sh->pos[3 * s], sh->pos[3 * s + 1], sh->pos[3 * s + 2]));
             pos[s][0] = com[0] + r.x; pos[s][1] = com[1] + r.y; pos[s][2] = com[2] + r.z;
-            ok = pos[s][2] >= z_lo - run->bound && clear_of_walls(run, pos[s], sh->rad[s]) &&
+            ok = clear_of_walls(run, pos[s], sh->rad[s]) &&
                  !hgrid_overlaps(&g, pos[s], sh->rad[s]);
         }
         if (!ok) {

@@ -204,6 +204,7 @@ tg_status tg_output_final(tg_run *run, tg_error *err)
     sb_printf(&b, "max_overlap_fill_per_radius %.6g\n", run->max_overlap_fill);
     sb_printf(&b, "time_fill_end_s %.6f\n", run->t_fill_end);
     sb_printf(&b, "time_open_s %.6f\n", run->t_open);
+    sb_printf(&b, "settle_end %s\n", run->settle_end[0] ? run->settle_end : "-");
     sb_printf(&b, "settled_clusters %d\n", run->settled_count);
     sb_printf(&b, "settled_bed_height_m %.6g\n", run->bed_height);
     sb_printf(&b, "settled_packing_fraction %.6g\n", run->packing_fraction);

@@ -82,6 +82,7 @@ tg_status tg_run_create(const tg_case *c, const char *outdir, tg_run **out, tg_e
     run->next_batch = 0.0;
     run->next_output = 0.0;
     run->end_reason = "";
+    run->settle_end = "";
     *out = run;
     return TG_OK;
 }
@@ -128,6 +129,8 @@ void tg_run_get_counts(const tg_run *run, tg_run_counts *o)
     memset(o, 0, sizeof *o);
     const tg_bodies *B = &run->sim->b;
     for (int b = 0; b < B->n; b++) {
+        if (B->mass[b] <= 0.0)
+            continue; /* removed, gone at the next rebuild */
         double m = run->cl[B->id[b]].mass;
         if (B->pos[b].z > 0.0) {
             o->resident++;
@@ -230,6 +233,8 @@ static void account(tg_run *run)
     tg_sim *sim = run->sim;
     const tg_bodies *B = &sim->b;
     for (int b = 0; b < B->n; b++) {
+        if (B->mass[b] <= 0.0)
+            continue;
         tg_cluster_rec *cr = &run->cl[B->id[b]];
         double z = B->pos[b].z;
         if (z <= 0.0 && cr->exit_time < 0.0 && run->phase == TG_PHASE_DISCHARGE) {
@@ -265,17 +270,19 @@ static void advance_phase(tg_run *run)
         }
         break;
     case TG_PHASE_SETTLE:
-        if (sim->max_overlap > run->max_overlap_fill)
-            run->max_overlap_fill = sim->max_overlap;
         if (max_speed(run) < c->rest_speed) {
             if (run->rest_since < 0.0)
                 run->rest_since = t;
         } else {
             run->rest_since = -1.0;
         }
-        if ((run->rest_since >= 0.0 && t - run->rest_since >= c->hold_time) ||
-            t - run->t_fill_end >= c->settle_max_time)
+        if (run->rest_since >= 0.0 && t - run->rest_since >= c->hold_time) {
+            run->settle_end = "at rest";
             open_outlet(run);
+        } else if (t - run->t_fill_end >= c->settle_max_time) {
+            run->settle_end = "settle.max_time reached, not at rest";
+            open_outlet(run);
+        }
         break;
     case TG_PHASE_DISCHARGE: {
         int present = sim->b.n;
@@ -331,8 +338,12 @@ tg_status tg_run_execute(tg_run *run, double t_stop, tg_error *err)
 {
     tg_status st = TG_OK;
     tg_sim *sim = run->sim;
-    if (run->outdir[0] && !run->ts && (st = tg_output_open(run, err)) != TG_OK)
-        return st;
+    if (run->outdir[0] && !run->ts) {
+        if ((st = tg_output_open(run, err)) != TG_OK)
+            return st;
+        if (!run->resumed && (st = tg_snapshot_walls(run, err)) != TG_OK)
+            return st;
+    }
     double w0 = wall_clock();
     run->wall_start = w0;
     run->interrupted = 0;
@@ -359,10 +370,18 @@ tg_status tg_run_execute(tg_run *run, double t_stop, tg_error *err)
         advance_phase(run);
         if (run->phase == TG_PHASE_DONE)
             break;
+        double to = tg_now();
         if (sim->t >= run->next_output - 0.5 * run->c.dt) {
             tg_output_row(run);
             run->next_output += run->c.output_interval;
         }
+        if (run->c.snapshot_interval > 0.0 && run->outdir[0] &&
+            sim->t >= run->next_snapshot - 0.5 * run->c.dt) {
+            run->next_snapshot += run->c.snapshot_interval;
+            if ((st = tg_snapshot_write(run, err)) != TG_OK)
+                break;
+        }
+        run->output_time += tg_now() - to;
         run->sphere_steps += sim->s.n;
         if ((st = tg_sim_step(sim, 1, err)) != TG_OK)
             break;
@@ -378,4 +397,22 @@ tg_status tg_run_execute(tg_run *run, double t_stop, tg_error *err)
             st = tg_output_final(run, err);
     }
     return st;
+}
+
+void tg_run_print_profile(const tg_run *run, FILE *f)
+{
+    double sec[8];
+    const char *names[8];
+    int n = tg_sim_get_profile(run->sim, sec, names, 8);
+    double total = run->wall_time, known = run->output_time;
+    for (int k = 0; k < n; k++)
+        known += sec[k];
+    fprintf(f, "profile: %.3f s wall, %ld steps, %.4g sphere-steps/s\n", total, run->sim->step,
+            total > 0 ? run->sphere_steps / total : 0.0);
+    for (int k = 0; k < n; k++)
+        fprintf(f, "  %-24s %9.3f s %6.1f %%\n", names[k], sec[k], total > 0 ? 100 * sec[k] / total : 0.0);
+    fprintf(f, "  %-24s %9.3f s %6.1f %%\n", "output (rows, snapshots)", run->output_time,
+            total > 0 ? 100 * run->output_time / total : 0.0);
+    fprintf(f, "  %-24s %9.3f s %6.1f %%\n", "protocol and the rest", total - known,
+            total > 0 ? 100 * (total - known) / total : 0.0);
 }

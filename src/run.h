@@ -38,6 +38,7 @@ struct tg_run {
     double t_fill_end, t_open, t_last_exit;
     int arched;
     const char *end_reason;
+    const char *settle_end; /* why settling ended */
     double max_overlap_fill;
     double bed_height, packing_fraction;
     int settled_count;
@@ -49,6 +50,7 @@ struct tg_run {
     double last_discharged_mass, last_output_time;
     long sphere_steps;     /* sum over steps of the spheres present */
     double wall_start, wall_time;
+    double output_time;    /* wall seconds spent writing outputs */
     double next_progress;  /* wall-clock time of the next progress line */
     int tty;
 
@@ -61,6 +63,10 @@ struct tg_run {
     int interrupted;       /* stopped by the stop flag, checkpoint written */
     volatile sig_atomic_t *stop;
 };
+
+/* snapshot.c: VTK XML PolyData snapshots with a .pvd collection */
+tg_status tg_snapshot_walls(tg_run *run, tg_error *err);  /* outdir/vessel.vtp */
+tg_status tg_snapshot_write(tg_run *run, tg_error *err);  /* outdir/snapshots/... */
 
 /* checkpoint.c */
 tg_status tg_checkpoint_write(tg_run *run, const char *path, tg_error *err);

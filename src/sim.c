@@ -238,9 +238,15 @@ static tg_status forces(tg_sim *sim, tg_error *err)
             return TG_ENOMEM;
         }
     }
+    double t0 = tg_now();
     tg_contact_pairs(sim);
+    double t1 = tg_now();
     tg_contact_walls_and_sum(sim);
+    double t2 = tg_now();
     tg_body_sum_forces(sim);
+    sim->prof[TG_PROF_PAIRS] += t1 - t0;
+    sim->prof[TG_PROF_WALLS] += t2 - t1;
+    sim->prof[TG_PROF_INTEGRATE] += tg_now() - t2;
     return TG_OK;
 }
 
@@ -261,12 +267,16 @@ tg_status tg_sim_step(tg_sim *sim, long nsteps, tg_error *err)
     }
     const double dt = sim->par.dt;
     for (long k = 0; k < nsteps; k++) {
+        double t0 = tg_now();
         tg_body_kick(sim, 0.5 * dt);
         tg_body_drift(sim, dt);
         tg_body_update_spheres(sim);
+        sim->prof[TG_PROF_INTEGRATE] += tg_now() - t0;
         if ((st = forces(sim, err)) != TG_OK)
             return st;
+        t0 = tg_now();
         tg_body_kick(sim, 0.5 * dt);
+        sim->prof[TG_PROF_INTEGRATE] += tg_now() - t0;
         sim->step++;
         sim->t = sim->step * dt;
         if ((st = health(sim, err)) != TG_OK)
@@ -359,4 +369,16 @@ uint64_t tg_sim_state_hash(const tg_sim *sim)
         h = fnv(h, P->xi, 3 * np * sizeof *P->xi);
     }
     return h;
+}
+
+int tg_sim_get_profile(const tg_sim *sim, double *seconds, const char **names, int max)
+{
+    static const char *nm[TG_PROF_N] = {"contact forces (pairs)", "walls and force sums",
+                                         "neighbour build", "history carry-over", "integration"};
+    int n = max < TG_PROF_N ? max : TG_PROF_N;
+    for (int k = 0; k < n; k++) {
+        seconds[k] = sim->prof[k];
+        names[k] = nm[k];
+    }
+    return n;
 }

@@ -117,6 +117,18 @@ typedef struct tg_wallhit {
     tg_vec3 normal;    /* unit, from the wall towards the sphere centre */
 } tg_wallhit;
 
+/* Where the time goes (tangle run --profile). */
+enum { TG_PROF_PAIRS, TG_PROF_WALLS, TG_PROF_NEIGH, TG_PROF_HISTORY, TG_PROF_INTEGRATE,
+       TG_PROF_N };
+
+#include <time.h>
+static inline double tg_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 struct tg_sim {
     tg_sim_params par;
     double t;
@@ -141,6 +153,7 @@ struct tg_sim {
     long rebuilds;
     int contacts, wall_contacts;
     double max_overlap;
+    double prof[TG_PROF_N]; /* seconds */
 };
 
 /* contact.c */

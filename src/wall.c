@@ -75,7 +75,7 @@ static int hit_profile(const tg_wall *w, int wi, tg_vec3 c, double rad, tg_wallh
             continue;
         if (v < nseg && tpar[v] > 0.0)
             continue;
-        /* fallback: along the bisector of the adjacent faces' directions */
+        /* fallback for a centre exactly on the edge: straight up */
         double fr = 0.0, fz = 1.0;
         double dr, dz;
         double d = dir2(rho, c.z, w->r[v], w->z[v], fr, fz, &dr, &dz);
