@@ -199,6 +199,13 @@ tg_status tg_output_final(tg_run *run, tg_error *err)
     double wall = run->wall_time;
     sb_printf(&b, "case %s\nname %s\n", run->c.path, run->c.name);
     sb_printf(&b, "end_reason %s\n", run->end_reason);
+    sb_printf(&b, "shapes");
+    for (int k = 0; k < run->c.nshapes; k++)
+        sb_printf(&b, "%s %s %.6g", k ? "," : "", run->c.shape[k], run->c.fraction[k]);
+    sb_printf(&b, "\n");
+    sb_printf(&b, "bed_diameter_m %.6g\n", run->c.bed_diameter);
+    sb_printf(&b, "outlet_diameter_m %.6g\n", run->c.outlet_diameter);
+    sb_printf(&b, "element_radius_m %.6g\n", run->c.radius);
     sb_printf(&b, "clusters_inserted %d\n", run->inserted);
     sb_printf(&b, "fill_mode %s\n", run->c.fill_follow ? "follow" : "top");
     sb_printf(&b, "max_overlap_fill_per_radius %.6g\n", run->max_overlap_fill);

@@ -312,11 +312,35 @@ static tg_status health(tg_run *run, tg_error *err)
 {
     tg_sim *sim = run->sim;
     if (sim->max_overlap > run->c.max_overlap) {
+        /* rare: find the culprit by a second look at the contacts */
+        const tg_spheres *S = &sim->s;
+        const tg_pairs *P = &sim->p;
+        double worst = -1.0;
+        long long a = -1, b = -1;
+        for (int i = 0; i < S->n; i++)
+            for (int p = P->start[i]; p < P->start[i + 1]; p++) {
+                int j = P->j[p];
+                double dx = S->x[j] - S->x[i], dy = S->y[j] - S->y[i], dz = S->z[j] - S->z[i];
+                double ov = (S->rad[i] + S->rad[j] - sqrt(dx * dx + dy * dy + dz * dz)) /
+                            fmin(S->rad[i], S->rad[j]);
+                if (ov > worst) {
+                    worst = ov;
+                    a = sim->b.id[S->body[i]];
+                    b = sim->b.id[S->body[j]];
+                }
+            }
         err->code = TG_EHEALTH;
-        snprintf(err->msg, sizeof err->msg,
-                 "runaway overlap at t = %.6f s: %.3g of the radius, above health.max_overlap = %g "
-                 "(dt too large, or clusters inserted too fast?)",
-                 sim->t, sim->max_overlap, run->c.max_overlap);
+        if (worst >= sim->max_overlap * (1.0 - 1e-9))
+            snprintf(err->msg, sizeof err->msg,
+                     "runaway overlap at t = %.6f s: clusters %lld and %lld overlap by %.3g of the "
+                     "radius, above health.max_overlap = %g (dt too large, or clusters dropped "
+                     "too fast?)",
+                     sim->t, a, b, sim->max_overlap, run->c.max_overlap);
+        else
+            snprintf(err->msg, sizeof err->msg,
+                     "runaway overlap at t = %.6f s: a cluster overlaps a wall by %.3g of the "
+                     "radius, above health.max_overlap = %g (dt too large?)",
+                     sim->t, sim->max_overlap, run->c.max_overlap);
         return TG_EHEALTH;
     }
     const tg_bodies *B = &sim->b;

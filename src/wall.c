@@ -9,9 +9,11 @@
  * The closest point of a surface of revolution to a point lies in the
  * point's meridian half-plane, so the 3D contact is a 2D closest-point
  * problem on the profile. Each face (segment) and each vertex (edge circle)
- * is a feature; a vertex counts only where the sphere lies beyond both of
- * its faces, so a sphere on a convex rim gets exactly one force, along the
- * shortest distance to the rim, and never one from each face.
+ * is a feature. On a convex edge a vertex counts only where the sphere lies
+ * beyond both of its faces, so a sphere on a rim gets exactly one force,
+ * along the shortest distance to the rim, never one from each face; in a
+ * concave corner each face keeps its own contact, the vertex standing in
+ * for a face whose end the centre has passed.
  */
 #include "sim.h"
 #include <stdlib.h>
@@ -71,9 +73,22 @@ static int hit_profile(const tg_wall *w, int wi, tg_vec3 c, double rad, tg_wallh
         nh++;
     }
     for (int v = k0; v <= nseg && nh < max; v++) {
-        if (v > k0 && tpar[v - 1] < 1.0)
-            continue;
-        if (v < nseg && tpar[v] > 0.0)
+        /* Beyond a face's end its nearest point is this vertex. On the convex
+         * side of an edge (a rim) the vertex is the contact only where the
+         * centre is beyond both faces; on the concave side (a corner) it
+         * stands for the face whose end the centre has passed. */
+        int beyond_a = v == k0 || tpar[v - 1] >= 1.0;
+        int beyond_b = v == nseg || tpar[v] <= 0.0;
+        int concave = 0;
+        if (v > k0 && v < nseg) {
+            double ar = w->r[v] - w->r[v - 1], az = w->z[v] - w->z[v - 1];
+            double br = w->r[v + 1] - w->r[v], bz = w->z[v + 1] - w->z[v];
+            double la = sqrt(ar * ar + az * az), lb = sqrt(br * br + bz * bz);
+            double turn = ar * bz - az * br; /* > 0: the profile turns left here */
+            double side = (rho - w->r[v]) * (-az / la - bz / lb) + (c.z - w->z[v]) * (ar / la + br / lb);
+            concave = turn * side > 0.0;
+        }
+        if (concave ? !(beyond_a || beyond_b) : !(beyond_a && beyond_b))
             continue;
         /* fallback for a centre exactly on the edge: straight up */
         double fr = 0.0, fz = 1.0;
