@@ -34,6 +34,9 @@ build: deps $(BUILD)/CMakeCache.txt
 
 run: build
 	./$(BUILD)/tangle run $(CASE) -o $(OUT)
+	./$(BUILD)/tangle plot $(OUT) -o $(OUT)/plot.png
+	./$(BUILD)/tangle render $(OUT) --time $$(awk '$$1=="time_open_s"{print $$2}' $(OUT)/summary.txt) -o $(OUT)/render.png
+	@echo "results in $(OUT): summary.txt timeseries.csv clusters.csv snapshots.pvd plot.png render.png"
 
 test-fast: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
@@ -52,7 +55,9 @@ validate: build
 	cd $(BUILD) && TG_VALIDATE=1 ctest --output-on-failure -j $(JOBS)
 
 bench: build
-	./$(BUILD)/tangle_bench
+	./$(BUILD)/tangle_bench $(BENCH_ARGS)
+
+-include tests/fuzz/fuzz.mk
 
 clean:
 	rm -rf $(BUILD) $(BUILD_SAN)
