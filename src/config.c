@@ -96,6 +96,8 @@ typedef struct {
     int cur;            /* handler calls come in file order: index into lines */
     int failed;
     tg_error *err;
+    char **overrides;   /* --set entries, which win over the file's lines */
+    int noverrides;
 } parse_ctx;
 
 static void trim(char *s)
@@ -151,8 +153,14 @@ static int scan_lines(const char *text, keyline **out)
     return kl ? n : -1;
 }
 
+/* The line of a key, 0 if it is not in the file, -1 if --set gave it. */
 static int line_of(const parse_ctx *x, const char *section, const char *key)
 {
+    char want[160];
+    snprintf(want, sizeof want, "%s.%s=", section, key);
+    for (int k = 0; k < x->noverrides; k++)
+        if (!strncmp(x->overrides[k], want, strlen(want)))
+            return -1;
     for (int k = x->nlines - 1; k >= 0; k--)
         if (!strcmp(x->lines[k].section, section) && !strcmp(x->lines[k].key, key))
             return x->lines[k].line;
@@ -197,7 +205,8 @@ static void fail_at(parse_ctx *x, int line, const char *fmt, ...)
         return;
     x->failed = 1;
     char where[1100];
-    if (line > 0) snprintf(where, sizeof where, "%s:%d: ", x->file, line);
+    if (line < 0) snprintf(where, sizeof where, "--set: ");
+    else if (line > 0) snprintf(where, sizeof where, "%s:%d: ", x->file, line);
     else snprintf(where, sizeof where, "%s: ", x->file);
     char msg[900];
     va_list ap;
@@ -454,7 +463,7 @@ static char *read_all(const char *path, tg_error *err)
 tg_status tg_case_load(const char *path, int noverrides, char **overrides, tg_case *out, tg_error *err)
 {
     memset(out, 0, sizeof *out);
-    parse_ctx x = {out, "(defaults)", NULL, 0, 0, 0, err};
+    parse_ctx x = {out, "(defaults)", NULL, 0, 0, 0, err, overrides, noverrides};
     for (size_t i = 0; i < NKEYS; i++)
         set_value(&x, &keys[i], keys[i].def, 0);
     if (x.failed) return TG_EINPUT; /* a bad default is a bug; the message says which */
