@@ -43,9 +43,9 @@ void tg_contact_pairs(tg_sim *sim)
             double *rec = P->rec + 9 * (size_t)p;
             double *hist = P->xi + 3 * (size_t)p;
             if (d2 >= rs * rs) {
-                /* Apart: the contact (and its history) ends. */
+                /* Apart: the contact (and its history) ends; the sums skip
+                 * the record. */
                 P->touch[p] = 0;
-                memset(rec, 0, 9 * sizeof *rec);
                 hist[0] = hist[1] = hist[2] = 0.0;
                 continue;
             }
@@ -165,16 +165,21 @@ void tg_contact_walls_and_sum(tg_sim *sim)
     for (int s = 0; s < S->n; s++) {
         tg_vec3 f = v3(0, 0, 0), t = v3(0, 0, 0);
         for (int p = P->start[s]; p < P->start[s + 1]; p++) {
+            if (!P->touch[p])
+                continue;
             const double *rec = P->rec + 9 * (size_t)p;
             f = v3_add(f, v3(rec[0], rec[1], rec[2]));
             t = v3_add(t, v3(rec[3], rec[4], rec[5]));
         }
         for (int k = P->rstart[s]; k < P->rstart[s + 1]; k++) {
+            if (!P->touch[P->rlist[k]])
+                continue;
             const double *rec = P->rec + 9 * (size_t)P->rlist[k];
             f = v3_sub(f, v3(rec[0], rec[1], rec[2]));
             t = v3_add(t, v3(rec[6], rec[7], rec[8]));
         }
-        wall_contacts += sphere_walls(sim, s, &f, &t, &maxov);
+        if (S->near[s])
+            wall_contacts += sphere_walls(sim, s, &f, &t, &maxov);
         S->fx[s] = f.x; S->fy[s] = f.y; S->fz[s] = f.z;
         S->tx[s] = t.x; S->ty[s] = t.y; S->tz[s] = t.z;
     }

@@ -337,6 +337,7 @@ int tg_grid_rebuild(tg_sim *sim)
     memcpy(S->x0, S->x, (size_t)m * sizeof *S->x);
     memcpy(S->y0, S->y, (size_t)m * sizeof *S->y);
     memcpy(S->z0, S->z, (size_t)m * sizeof *S->z);
+    tg_grid_mark_near_walls(sim);
     sim->rebuilds++;
     sim->need_rebuild = 0;
     sim->prof[TG_PROF_NEIGH] += tg_now() - t_start - (sim->prof[TG_PROF_HISTORY] - hist0);

@@ -77,7 +77,7 @@ void tg_sim_free(tg_sim *sim)
     free(S->x); free(S->y); free(S->z); free(S->vx); free(S->vy); free(S->vz);
     free(S->wx); free(S->wy); free(S->wz); free(S->fx); free(S->fy); free(S->fz);
     free(S->tx); free(S->ty); free(S->tz); free(S->x0); free(S->y0); free(S->z0);
-    free(S->wkey); free(S->wxi); free(S->wf);
+    free(S->wkey); free(S->wxi); free(S->wf); free(S->near);
     free_pairs(&sim->p);
     free_pairs(&sim->pold);
     free(sim->g.head); free(sim->g.cellof); free(sim->g.perm); free(sim->g.bmap);

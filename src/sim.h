@@ -48,6 +48,8 @@ typedef struct tg_spheres {
     /* wall-contact history: TG_WALL_SLOTS slots per sphere */
     int32_t *wkey;   /* wall * 256 + feature, -1 when empty */
     double *wxi;     /* 3 per slot */
+    uint8_t *near;   /* 1 if within radius + skin of a wall at the last rebuild:
+                        only these can touch a wall before the next one */
     double *wf;      /* 3 per slot: force on the sphere from that wall contact;
                         kept only while sim->record_wall_forces is set */
 } tg_spheres;
@@ -175,6 +177,7 @@ int tg_body_map_spheres(tg_sim *sim);
 /* grid.c */
 int tg_grid_needs_rebuild(const tg_sim *sim);
 int tg_grid_rebuild(tg_sim *sim);
+void tg_grid_mark_near_walls(tg_sim *sim);
 
 /* wall.c */
 int tg_wall_hits(const tg_wall *w, int wall_index, tg_vec3 c, double rad, tg_wallhit *out, int max);

@@ -127,6 +127,27 @@ static tg_wall *new_wall(tg_sim *sim)
     return w;
 }
 
+/* Marks the spheres that may touch a wall before the next rebuild: those
+ * within radius + skin of one, measured from their positions at the rebuild
+ * (x0), which they leave by less than skin/2. Removing a profile's leading
+ * segment (opening the shutter) only moves walls away, so the marks stay
+ * safe; enabling a wall forces a rebuild. */
+void tg_grid_mark_near_walls(tg_sim *sim)
+{
+    tg_spheres *S = &sim->s;
+    const double skin = sim->par.skin;
+#pragma omp parallel for schedule(static) if (S->n > TG_OMP_MIN)
+    for (int s = 0; s < S->n; s++) {
+        tg_wallhit h[TG_WALL_SLOTS];
+        tg_vec3 c = v3(S->x0[s], S->y0[s], S->z0[s]);
+        int near = 0;
+        for (int w = 0; w < sim->nwalls && !near; w++)
+            if (sim->walls[w].enabled)
+                near = tg_wall_hits(&sim->walls[w], w, c, S->rad[s] + skin, h, TG_WALL_SLOTS) > 0;
+        S->near[s] = (uint8_t)near;
+    }
+}
+
 int tg_sim_add_plane(tg_sim *sim, const double point[3], const double normal[3], int material)
 {
     double n = sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
@@ -135,6 +156,7 @@ int tg_sim_add_plane(tg_sim *sim, const double point[3], const double normal[3],
     tg_wall *w = new_wall(sim);
     if (!w)
         return -1;
+    sim->need_rebuild = 1;
     w->type = TG_WALL_PLANE;
     w->mat = material;
     w->point = v3(point[0], point[1], point[2]);
@@ -161,6 +183,7 @@ int tg_sim_add_profile(tg_sim *sim, int npts, const double *r, const double *z, 
     }
     memcpy(rr, r, (size_t)npts * sizeof *rr);
     memcpy(zz, z, (size_t)npts * sizeof *zz);
+    sim->need_rebuild = 1;
     w->type = TG_WALL_PROFILE;
     w->mat = material;
     w->npts = npts;
@@ -171,6 +194,8 @@ int tg_sim_add_profile(tg_sim *sim, int npts, const double *r, const double *z, 
 
 void tg_sim_wall_enable(tg_sim *sim, int wall, int on)
 {
-    if (wall >= 0 && wall < sim->nwalls)
+    if (wall >= 0 && wall < sim->nwalls) {
         sim->walls[wall].enabled = on != 0;
+        sim->need_rebuild = 1; /* the near-wall marks must be redone */
+    }
 }
