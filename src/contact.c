@@ -21,6 +21,7 @@ void tg_pairconst_set(tg_pairconst *pc, const tg_material *a, const tg_material 
     double le = log(e);
     double beta = le / sqrt(le * le + M_PI * M_PI);
     pc->damp = 2.0 * sqrt(5.0 / 6.0) * fabs(beta);
+    pc->t_over_n = sqrt(4.0 * pc->Gstar / pc->Ystar);
 }
 
 void tg_contact_pairs(tg_sim *sim)
@@ -53,11 +54,12 @@ void tg_contact_pairs(tg_sim *sim)
             double delta = rs - d;
             tg_vec3 n = v3(dx / d, dy / d, dz / d);
             double ai = ri - 0.5 * delta, aj = S->rad[j] - 0.5 * delta;
-            tg_vec3 wi = v3(S->wx[i], S->wy[i], S->wz[i]);
-            tg_vec3 wj = v3(S->wx[j], S->wy[j], S->wz[j]);
-            tg_vec3 ci = v3_add(v3(S->vx[i], S->vy[i], S->vz[i]), v3_cross(wi, v3_scale(n, ai)));
-            tg_vec3 cj = v3_add(v3(S->vx[j], S->vy[j], S->vz[j]), v3_cross(wj, v3_scale(n, -aj)));
-            tg_vec3 vrel = v3_sub(ci, cj);
+            /* contact-point velocity of i relative to j:
+             * v_i + w_i x (a_i n) - v_j - w_j x (-a_j n) = dv + (a_i w_i + a_j w_j) x n */
+            tg_vec3 W = v3(ai * S->wx[i] + aj * S->wx[j], ai * S->wy[i] + aj * S->wy[j],
+                           ai * S->wz[i] + aj * S->wz[j]);
+            tg_vec3 dv = v3(S->vx[i] - S->vx[j], S->vy[i] - S->vy[j], S->vz[i] - S->vz[j]);
+            tg_vec3 vrel = v3_add(dv, v3_cross(W, n));
             double Rstar = ri * S->rad[j] / rs;
             double mstar = S->mass[i] * S->mass[j] / (S->mass[i] + S->mass[j]);
             const tg_pairconst *pc = &sim->pc[S->mat[i]][S->mat[j]];

@@ -41,16 +41,19 @@ static inline tg_vec3 tg_hertz_mindlin(tg_vec3 n, double delta, tg_vec3 vrel, do
     s = v3_axpy(s, dt, vt);
 
     double St = 8.0 * pc->Gstar * sqrt_rd;
-    double etat = pc->damp * sqrt(St * mstar);
+    double etat = etan * pc->t_over_n; /* = damp sqrt(St m*) */
     tg_vec3 ft = v3_add(v3_scale(s, -St), v3_scale(vt, -etat));
     double ftmag2 = v3_dot(ft, ft);
     double fmax = pc->mu * fabs(fn); /* fn < 0 only without the no-pull clamp */
     if (ftmag2 > fmax * fmax) {
-        /* Sliding: cap the force, and set the spring to what that force
-         * implies, so that unloading starts from the sliding state. */
+        /* Sliding: cap the force, and let the spring alone carry it, so
+         * that unloading starts from the sliding state (-St xi = Ft when the
+         * slip stops). Leaving the damping term in the reset, as LAMMPS's
+         * plain mindlin does, can turn friction along the slip on the next
+         * step in a strongly damped contact (tests/test_oblique.c, Test 6). */
         double ratio = fmax / sqrt(ftmag2);
         ft = v3_scale(ft, ratio);
-        s = v3_scale(v3_axpy(ft, etat, vt), -1.0 / St);
+        s = v3_scale(ft, -1.0 / St);
     }
     xi[0] = s.x;
     xi[1] = s.y;

@@ -28,6 +28,7 @@ typedef struct tg_pairconst {
     double Gstar; /* effective shear modulus */
     double mu;
     double damp;  /* 2 sqrt(5/6) |beta| */
+    double t_over_n; /* sqrt(St / Sn) = sqrt(4 G* / Y*): eta_t = eta_n * this */
 } tg_pairconst;
 
 /* Element spheres, structure of arrays, in cell order. */

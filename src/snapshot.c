@@ -1,16 +1,881 @@
-/* snapshot.c: VTK snapshots for ParaView (being written). */
+/* snapshot.c: VTK snapshots that ParaView opens without plugins (SPEC §2).
+ *
+ *  OUTDIR/vessel.vtp                   the vessel profile revolved into a
+ *                                      surface (64 segments around), cell
+ *                                      array part = profile segment
+ *                                      (0: the shutter, 1: the cone,
+ *                                      2: the cylinder), so the shutter can
+ *                                      be hidden with a Threshold on part;
+ *  OUTDIR/snapshots/snap_NNNNN.vtp     one point per element sphere with
+ *                                      radius, cluster_id, shape_id,
+ *                                      velocity and layer; NNNNN counts
+ *                                      from 0;
+ *  OUTDIR/snapshots.pvd                the collection over time, rewritten
+ *                                      whole (temporary name, rename) after
+ *                                      every snapshot.
+ *
+ * The files are VTK XML PolyData with inline binary arrays: format="binary",
+ * each array base64 encoded as one block of a UInt64 byte count followed by
+ * the values, in the machine's byte order (the byte_order attribute says
+ * which), as VTK's own writer does for uncompressed data. Spheres are
+ * written cluster by cluster in insertion order. FieldData carries
+ * TimeValue (simulated time, s), which ParaView shows as the time of a
+ * lone file, and time_open_s (-1 before the outlet opened).
+ *
+ * The reader below reads these files back (tangle render) and accepts the
+ * subset of VTK XML that they use, in base64 or ascii.
+ */
 #include "run.h"
+#include "viz.h"
+#include <ctype.h>
+#include <errno.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#define TG_VESSEL_SEGMENTS 64
+
+static tg_status fail(tg_error *err, tg_status code, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+static tg_status fail(tg_error *err, tg_status code, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(err->msg, sizeof err->msg, fmt, ap);
+    va_end(ap);
+    err->code = code;
+    return code;
+}
+
+static int host_little_endian(void)
+{
+    uint16_t one = 1;
+    unsigned char c;
+    memcpy(&c, &one, 1);
+    return c == 1;
+}
+
+/* ---- a text buffer that grows ------------------------------------------- */
+
+typedef struct {
+    char *s;
+    size_t n, cap;
+    int bad;
+} tbuf;
+
+static void tb_reserve(tbuf *b, size_t extra)
+{
+    if (b->bad || b->n + extra + 1 <= b->cap)
+        return;
+    size_t cap = b->cap ? b->cap : 4096;
+    while (cap < b->n + extra + 1)
+        cap *= 2;
+    char *s = realloc(b->s, cap);
+    if (!s) {
+        b->bad = 1;
+        return;
+    }
+    b->s = s;
+    b->cap = cap;
+}
+
+static void tb_printf(tbuf *b, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void tb_printf(tbuf *b, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    int w = vsnprintf(NULL, 0, fmt, ap);
+    va_end(ap);
+    if (w < 0) {
+        b->bad = 1;
+        return;
+    }
+    tb_reserve(b, (size_t)w);
+    if (b->bad)
+        return;
+    va_start(ap, fmt);
+    vsnprintf(b->s + b->n, (size_t)w + 1, fmt, ap);
+    va_end(ap);
+    b->n += (size_t)w;
+}
+
+/* ---- base64 --------------------------------------------------------------- */
+
+static const char b64chars[] =
+    "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+
+typedef struct {
+    tbuf *b;
+    unsigned char carry[3];
+    int nc;
+} b64enc;
+
+static void b64_group(tbuf *b, const unsigned char *g, int n)
+{
+    char *o = b->s + b->n;
+    o[0] = b64chars[g[0] >> 2];
+    o[1] = b64chars[((g[0] & 3) << 4) | (n > 1 ? g[1] >> 4 : 0)];
+    o[2] = n > 1 ? b64chars[((g[1] & 15) << 2) | (n > 2 ? g[2] >> 6 : 0)] : '=';
+    o[3] = n > 2 ? b64chars[g[2] & 63] : '=';
+    b->n += 4;
+}
+
+static void b64_feed(b64enc *e, const void *data, size_t len)
+{
+    const unsigned char *p = data;
+    tb_reserve(e->b, 4 * (len / 3 + 2));
+    if (e->b->bad)
+        return;
+    while (len > 0) {
+        e->carry[e->nc++] = *p++;
+        len--;
+        if (e->nc == 3) {
+            b64_group(e->b, e->carry, 3);
+            e->nc = 0;
+        }
+    }
+}
+
+static void b64_finish(b64enc *e)
+{
+    tb_reserve(e->b, 4);
+    if (e->b->bad)
+        return;
+    if (e->nc > 0) {
+        for (int k = e->nc; k < 3; k++)
+            e->carry[k] = 0;
+        b64_group(e->b, e->carry, e->nc);
+    }
+    e->nc = 0;
+    e->b->s[e->b->n] = '\0';
+}
+
+/* A DataArray: header and values encoded as one base64 block. ntuples >= 0
+ * adds NumberOfTuples (FieldData needs it). */
+static void put_array(tbuf *b, const char *type, const char *name, int ncomp, long ntuples,
+                      const void *data, size_t bytes)
+{
+    tb_printf(b, "<DataArray type=\"%s\" Name=\"%s\" NumberOfComponents=\"%d\"", type, name, ncomp);
+    if (ntuples >= 0)
+        tb_printf(b, " NumberOfTuples=\"%ld\"", ntuples);
+    tb_printf(b, " format=\"binary\">\n");
+    uint64_t h = (uint64_t)bytes;
+    b64enc e = {b, {0}, 0};
+    b64_feed(&e, &h, sizeof h);
+    b64_feed(&e, data, bytes);
+    b64_finish(&e);
+    tb_printf(b, "\n</DataArray>\n");
+}
+
+static void put_header(tbuf *b)
+{
+    tb_printf(b,
+              "<?xml version=\"1.0\"?>\n"
+              "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"%s\" "
+              "header_type=\"UInt64\">\n<PolyData>\n",
+              host_little_endian() ? "LittleEndian" : "BigEndian");
+}
+
+static int make_dir(const char *dir)
+{
+    return mkdir(dir, 0777) == 0 || errno == EEXIST ? 0 : -1;
+}
+
+/* ---- the collection -------------------------------------------------------- */
+
+/* Value of attribute name in the tag text [p, end): copies it to out. */
+static int tag_attr(const char *p, const char *end, const char *name, char *out, size_t len)
+{
+    size_t nl = strlen(name);
+    for (const char *q = p; q + nl + 2 < end; q++) {
+        if ((q == p || isspace((unsigned char)q[-1])) && !strncmp(q, name, nl) && q[nl] == '=' &&
+            q[nl + 1] == '"') {
+            const char *v = q + nl + 2, *ve = v;
+            while (ve < end && *ve != '"')
+                ve++;
+            if (ve >= end)
+                return -1;
+            size_t n = (size_t)(ve - v) < len - 1 ? (size_t)(ve - v) : len - 1;
+            memcpy(out, v, n);
+            out[n] = '\0';
+            return 0;
+        }
+    }
+    return -1;
+}
+
+static char *read_file(const char *path, size_t *len, tg_error *err)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        fail(err, TG_EIO, "cannot read %s: %s", path, strerror(errno));
+        return NULL;
+    }
+    tbuf b = {0};
+    char chunk[65536];
+    size_t got;
+    while ((got = fread(chunk, 1, sizeof chunk, f)) > 0) {
+        tb_reserve(&b, got);
+        if (b.bad)
+            break;
+        memcpy(b.s + b.n, chunk, got);
+        b.n += got;
+    }
+    int bad = ferror(f);
+    fclose(f);
+    if (b.bad || bad || !b.s) {
+        free(b.s);
+        fail(err, b.bad ? TG_ENOMEM : TG_EIO, "cannot read %s%s", path,
+             b.bad ? ": out of memory" : (bad ? "" : ": empty file"));
+        return NULL;
+    }
+    b.s[b.n] = '\0';
+    *len = b.n;
+    return b.s;
+}
+
+/* The DataSet lines of a .pvd with their snapshot index. */
+typedef struct {
+    int index;
+    char line[512];
+} pvd_line;
+
+static int pvd_entries(const char *text, pvd_line **out)
+{
+    int n = 0, cap = 0;
+    pvd_line *v = NULL;
+    for (const char *p = strstr(text, "<DataSet"); p; p = strstr(p + 1, "<DataSet")) {
+        const char *e = strstr(p, "/>");
+        if (!e)
+            break;
+        char file[256];
+        int idx;
+        if (tag_attr(p, e, "file", file, sizeof file) ||
+            sscanf(file, "snapshots/snap_%d.vtp", &idx) != 1)
+            continue;
+        if (n == cap) {
+            cap = cap ? 2 * cap : 64;
+            pvd_line *nv = realloc(v, (size_t)cap * sizeof *v);
+            if (!nv)
+                break;
+            v = nv;
+        }
+        size_t len = (size_t)(e + 2 - p) < sizeof v[n].line - 1 ? (size_t)(e + 2 - p)
+                                                                : sizeof v[n].line - 1;
+        memcpy(v[n].line, p, len);
+        v[n].line[len] = '\0';
+        v[n].index = idx;
+        n++;
+    }
+    *out = v;
+    return n;
+}
+
+/* Rewrites OUTDIR/snapshots.pvd: the entries of snapshots before index
+ * (read from the old file; after a resume that drops any snapshot written
+ * after the checkpoint) and the new one, if index >= 0. */
+static tg_status write_pvd(const tg_run *run, int index, double time, tg_error *err)
+{
+    char path[2048];
+    snprintf(path, sizeof path, "%s/snapshots.pvd", run->outdir);
+    pvd_line *old = NULL;
+    int nold = 0;
+    if (index > 0) {
+        size_t len;
+        tg_error ignore;
+        char *text = read_file(path, &len, &ignore);
+        if (text) {
+            nold = pvd_entries(text, &old);
+            free(text);
+        }
+    }
+    tbuf b = {0};
+    tb_printf(&b, "<?xml version=\"1.0\"?>\n"
+                  "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"%s\">\n"
+                  "<Collection>\n",
+              host_little_endian() ? "LittleEndian" : "BigEndian");
+    for (int k = 0; k < nold; k++)
+        if (old[k].index < index)
+            tb_printf(&b, "%s\n", old[k].line);
+    if (index >= 0)
+        tb_printf(&b,
+                  "<DataSet timestep=\"%.10g\" group=\"\" part=\"0\" "
+                  "file=\"snapshots/snap_%05d.vtp\"/>\n",
+                  time, index);
+    tb_printf(&b, "</Collection>\n</VTKFile>\n");
+    free(old);
+    tg_status st = b.bad ? fail(err, TG_ENOMEM, "out of memory") : tg_write_atomic(path, b.s, b.n, err);
+    free(b.s);
+    return st;
+}
+
+/* ---- writers ----------------------------------------------------------------- */
 
 tg_status tg_snapshot_walls(tg_run *run, tg_error *err)
 {
-    (void)run;
-    (void)err;
-    return TG_OK;
+    if (!run->outdir[0])
+        return TG_OK;
+    const tg_wall *w = &run->sim->walls[run->vessel];
+    const int M = TG_VESSEL_SEGMENTS, np = w->npts;
+    int nseg = np - 1;
+    size_t npoints = (size_t)np * M, ncells = (size_t)nseg * M;
+    double *pts = malloc(3 * npoints * sizeof *pts);
+    int64_t *conn = malloc(4 * ncells * sizeof *conn), *offs = malloc(ncells * sizeof *offs);
+    int32_t *part = malloc(ncells * sizeof *part);
+    if (!pts || !conn || !offs || !part) {
+        free(pts); free(conn); free(offs); free(part);
+        return fail(err, TG_ENOMEM, "out of memory");
+    }
+    for (int k = 0; k < np; k++)
+        for (int j = 0; j < M; j++) {
+            double phi = 2.0 * M_PI * j / M;
+            double *p = pts + 3 * ((size_t)k * M + j);
+            p[0] = w->r[k] * cos(phi);
+            p[1] = w->r[k] * sin(phi);
+            p[2] = w->z[k];
+        }
+    size_t nc = 0, c = 0;
+    for (int k = 0; k < nseg; k++)
+        for (int j = 0; j < M; j++) {
+            int64_t a = (int64_t)k * M + j, b = (int64_t)k * M + (j + 1) % M;
+            int64_t d = (int64_t)(k + 1) * M + j, e = (int64_t)(k + 1) * M + (j + 1) % M;
+            /* a point on the axis is one point: a triangle there */
+            if (w->r[k] == 0.0) {
+                conn[nc++] = a; conn[nc++] = e; conn[nc++] = d;
+            } else if (w->r[k + 1] == 0.0) {
+                conn[nc++] = a; conn[nc++] = b; conn[nc++] = d;
+            } else {
+                conn[nc++] = a; conn[nc++] = b; conn[nc++] = e; conn[nc++] = d;
+            }
+            offs[c] = (int64_t)nc;
+            part[c] = k;
+            c++;
+        }
+    tbuf b = {0};
+    put_header(&b);
+    /* run.c: segment 0 of the vessel profile is the shutter */
+    int32_t shutter = 1;
+    tb_printf(&b, "<FieldData>\n");
+    put_array(&b, "Float64", "profile_r", 1, np, w->r, (size_t)np * sizeof(double));
+    put_array(&b, "Float64", "profile_z", 1, np, w->z, (size_t)np * sizeof(double));
+    put_array(&b, "Int32", "shutter_segments", 1, 1, &shutter, sizeof shutter);
+    tb_printf(&b, "</FieldData>\n");
+    tb_printf(&b,
+              "<Piece NumberOfPoints=\"%zu\" NumberOfVerts=\"0\" NumberOfLines=\"0\" "
+              "NumberOfStrips=\"0\" NumberOfPolys=\"%zu\">\n",
+              npoints, ncells);
+    tb_printf(&b, "<Points>\n");
+    put_array(&b, "Float64", "Points", 3, -1, pts, 3 * npoints * sizeof *pts);
+    tb_printf(&b, "</Points>\n<CellData Scalars=\"part\">\n");
+    put_array(&b, "Int32", "part", 1, -1, part, ncells * sizeof *part);
+    tb_printf(&b, "</CellData>\n<Polys>\n");
+    put_array(&b, "Int64", "connectivity", 1, -1, conn, nc * sizeof *conn);
+    put_array(&b, "Int64", "offsets", 1, -1, offs, ncells * sizeof *offs);
+    tb_printf(&b, "</Polys>\n</Piece>\n</PolyData>\n</VTKFile>\n");
+    free(pts); free(conn); free(offs); free(part);
+
+    tg_status st;
+    char path[2048];
+    snprintf(path, sizeof path, "%s/vessel.vtp", run->outdir);
+    if (b.bad)
+        st = fail(err, TG_ENOMEM, "out of memory");
+    else
+        st = tg_write_atomic(path, b.s, b.n, err);
+    free(b.s);
+    if (st == TG_OK && run->c.snapshot_interval > 0.0) {
+        snprintf(path, sizeof path, "%s/snapshots", run->outdir);
+        if (make_dir(path))
+            return fail(err, TG_EIO, "cannot create %s: %s", path, strerror(errno));
+        st = write_pvd(run, -1, 0.0, err); /* a new run: an empty collection */
+    }
+    return st;
 }
 
 tg_status tg_snapshot_write(tg_run *run, tg_error *err)
 {
-    (void)run;
-    (void)err;
+    if (!run->outdir[0])
+        return TG_OK;
+    const tg_sim *sim = run->sim;
+    const tg_bodies *B = &sim->b;
+    const tg_spheres *S = &sim->s;
+    size_t n = 0;
+    for (int b = 0; b < B->n; b++)
+        if (B->mass[b] > 0.0)
+            n += (size_t)sim->shapes[B->shape[b]]->n;
+    size_t m = n ? n : 1;
+    double *pos = malloc(3 * m * sizeof *pos), *vel = malloc(3 * m * sizeof *vel);
+    double *rad = malloc(m * sizeof *rad);
+    int64_t *cid = malloc(m * sizeof *cid), *conn = malloc(m * sizeof *conn);
+    int64_t *offs = malloc(m * sizeof *offs);
+    int32_t *shp = malloc(m * sizeof *shp), *lay = malloc(m * sizeof *lay);
+    tg_status st = TG_OK;
+    tbuf b = {0};
+    if (!pos || !vel || !rad || !cid || !conn || !offs || !shp || !lay) {
+        st = fail(err, TG_ENOMEM, "out of memory");
+        goto done;
+    }
+    size_t i = 0;
+    for (int bi = 0; bi < B->n; bi++) {
+        if (B->mass[bi] <= 0.0)
+            continue; /* removed, gone at the next rebuild */
+        const tg_cluster_rec *cr = &run->cl[B->id[bi]];
+        int ns = sim->shapes[B->shape[bi]]->n;
+        for (int k = 0; k < ns; k++, i++) {
+            int s = B->sph_of[B->first[bi] + k];
+            pos[3 * i] = S->x[s]; pos[3 * i + 1] = S->y[s]; pos[3 * i + 2] = S->z[s];
+            vel[3 * i] = S->vx[s]; vel[3 * i + 1] = S->vy[s]; vel[3 * i + 2] = S->vz[s];
+            rad[i] = S->rad[s];
+            cid[i] = B->id[bi];
+            shp[i] = cr->shape;
+            lay[i] = cr->layer;
+            conn[i] = (int64_t)i;
+            offs[i] = (int64_t)i + 1;
+        }
+    }
+    double t = sim->t, topen = run->t_open >= 0.0 ? run->t_open : -1.0;
+    put_header(&b);
+    tb_printf(&b, "<FieldData>\n");
+    put_array(&b, "Float64", "TimeValue", 1, 1, &t, sizeof t);
+    put_array(&b, "Float64", "time_open_s", 1, 1, &topen, sizeof topen);
+    tb_printf(&b, "</FieldData>\n");
+    tb_printf(&b,
+              "<Piece NumberOfPoints=\"%zu\" NumberOfVerts=\"%zu\" NumberOfLines=\"0\" "
+              "NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n",
+              n, n);
+    tb_printf(&b, "<Points>\n");
+    put_array(&b, "Float64", "Points", 3, -1, pos, 3 * n * sizeof *pos);
+    tb_printf(&b, "</Points>\n<PointData Scalars=\"layer\" Vectors=\"velocity\">\n");
+    put_array(&b, "Float64", "radius", 1, -1, rad, n * sizeof *rad);
+    put_array(&b, "Int64", "cluster_id", 1, -1, cid, n * sizeof *cid);
+    put_array(&b, "Int32", "shape_id", 1, -1, shp, n * sizeof *shp);
+    put_array(&b, "Float64", "velocity", 3, -1, vel, 3 * n * sizeof *vel);
+    put_array(&b, "Int32", "layer", 1, -1, lay, n * sizeof *lay);
+    tb_printf(&b, "</PointData>\n<Verts>\n");
+    put_array(&b, "Int64", "connectivity", 1, -1, conn, n * sizeof *conn);
+    put_array(&b, "Int64", "offsets", 1, -1, offs, n * sizeof *offs);
+    tb_printf(&b, "</Verts>\n</Piece>\n</PolyData>\n</VTKFile>\n");
+    if (b.bad) {
+        st = fail(err, TG_ENOMEM, "out of memory");
+        goto done;
+    }
+    char path[2048];
+    snprintf(path, sizeof path, "%s/snapshots", run->outdir);
+    if (make_dir(path)) {
+        st = fail(err, TG_EIO, "cannot create %s: %s", path, strerror(errno));
+        goto done;
+    }
+    int index = run->snapshots;
+    snprintf(path, sizeof path, "%s/snapshots/snap_%05d.vtp", run->outdir, index);
+    if ((st = tg_write_atomic(path, b.s, b.n, err)) != TG_OK)
+        goto done;
+    if ((st = write_pvd(run, index, t, err)) != TG_OK)
+        goto done;
+    run->snapshots++;
+done:
+    free(b.s);
+    free(pos); free(vel); free(rad); free(cid); free(conn); free(offs); free(shp); free(lay);
+    return st;
+}
+
+/* ---- reading back ------------------------------------------------------------ */
+
+typedef struct {
+    char section[32]; /* Points, PointData, CellData, FieldData, Verts, ... */
+    char name[64];
+    int ncomp;
+    size_t nv;        /* values */
+    double *v;
+} varray;
+
+typedef struct {
+    varray *a;
+    int n;
+    long npoints;     /* of the (first) Piece, -1 if none */
+} vfile;
+
+static void vfile_free(vfile *f)
+{
+    for (int k = 0; k < f->n; k++)
+        free(f->a[k].v);
+    free(f->a);
+    f->a = NULL;
+    f->n = 0;
+}
+
+static const varray *vfind(const vfile *f, const char *section, const char *name)
+{
+    for (int k = 0; k < f->n; k++)
+        if (!strcmp(f->a[k].section, section) && !strcmp(f->a[k].name, name))
+            return &f->a[k];
+    return NULL;
+}
+
+static int b64_value(int c)
+{
+    if (c >= 'A' && c <= 'Z') return c - 'A';
+    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+    if (c >= '0' && c <= '9') return c - '0' + 52;
+    if (c == '+') return 62;
+    if (c == '/') return 63;
+    return -1;
+}
+
+/* Decodes base64 text [p, end), skipping whitespace; returns bytes or -1. */
+static long b64_decode(const char *p, const char *end, unsigned char *out)
+{
+    long n = 0;
+    unsigned acc = 0;
+    int bits = 0;
+    for (; p < end; p++) {
+        if (isspace((unsigned char)*p))
+            continue;
+        if (*p == '=') {
+            bits = 0; /* padding: the group ends; a new one may follow */
+            acc = 0;
+            continue;
+        }
+        int v = b64_value((unsigned char)*p);
+        if (v < 0)
+            return -1;
+        acc = (acc << 6) | (unsigned)v;
+        bits += 6;
+        if (bits >= 8) {
+            bits -= 8;
+            out[n++] = (unsigned char)((acc >> bits) & 0xff);
+        }
+    }
+    return n;
+}
+
+typedef struct {
+    const char *name;
+    int size;
+    char kind; /* f float, i signed, u unsigned */
+} vtype;
+
+static const vtype vtypes[] = {
+    {"Float32", 4, 'f'}, {"Float64", 8, 'f'}, {"Int8", 1, 'i'},  {"Int16", 2, 'i'},
+    {"Int32", 4, 'i'},   {"Int64", 8, 'i'},   {"UInt8", 1, 'u'}, {"UInt16", 2, 'u'},
+    {"UInt32", 4, 'u'},  {"UInt64", 8, 'u'},
+};
+
+static double convert(const unsigned char *p, const vtype *t, int swap)
+{
+    unsigned char b[8];
+    for (int k = 0; k < t->size; k++)
+        b[k] = swap ? p[t->size - 1 - k] : p[k];
+    switch (t->kind) {
+    case 'f':
+        if (t->size == 4) { float f; memcpy(&f, b, 4); return f; }
+        else { double d; memcpy(&d, b, 8); return d; }
+    case 'i':
+        if (t->size == 1) { int8_t v; memcpy(&v, b, 1); return v; }
+        if (t->size == 2) { int16_t v; memcpy(&v, b, 2); return v; }
+        if (t->size == 4) { int32_t v; memcpy(&v, b, 4); return v; }
+        { int64_t v; memcpy(&v, b, 8); return (double)v; }
+    default:
+        if (t->size == 1) { uint8_t v; memcpy(&v, b, 1); return v; }
+        if (t->size == 2) { uint16_t v; memcpy(&v, b, 2); return v; }
+        if (t->size == 4) { uint32_t v; memcpy(&v, b, 4); return v; }
+        { uint64_t v; memcpy(&v, b, 8); return (double)v; }
+    }
+}
+
+/* Parses the text of a .vtp into its arrays. */
+static tg_status vtp_parse(const char *path, char *text, size_t len, vfile *out, tg_error *err)
+{
+    memset(out, 0, sizeof *out);
+    out->npoints = -1;
+    const char *end = text + len, *p = text;
+    char section[32] = "";
+    int hsize = 4, swap = 0, cap = 0, seen_vtk = 0;
+    unsigned char *buf = NULL;
+    tg_status st = TG_OK;
+    while (st == TG_OK && (p = memchr(p, '<', (size_t)(end - p))) != NULL) {
+        if (!strncmp(p, "<?", 2) || !strncmp(p, "<!--", 4)) {
+            const char *q = strstr(p, p[1] == '?' ? "?>" : "-->");
+            if (!q) { st = fail(err, TG_EIO, "%s: unterminated markup", path); break; }
+            p = q + 2;
+            continue;
+        }
+        const char *te = memchr(p, '>', (size_t)(end - p));
+        if (!te) { st = fail(err, TG_EIO, "%s: unterminated tag", path); break; }
+        char tag[32];
+        int closing = p[1] == '/';
+        size_t k = 0;
+        for (const char *q = p + 1 + closing; q < te && k < sizeof tag - 1 &&
+                                              (isalnum((unsigned char)*q) || *q == '_'); q++)
+            tag[k++] = *q;
+        tag[k] = '\0';
+        int selfclose = te[-1] == '/';
+        static const char *sections[] = {"Points", "PointData", "CellData", "FieldData",
+                                         "Verts",  "Lines",     "Strips",   "Polys"};
+        int is_section = 0;
+        for (size_t s = 0; s < sizeof sections / sizeof *sections; s++)
+            if (!strcmp(tag, sections[s])) is_section = 1;
+        if (closing) {
+            if (is_section) section[0] = '\0';
+            p = te + 1;
+            continue;
+        }
+        char val[64];
+        if (!strcmp(tag, "VTKFile")) {
+            seen_vtk = 1;
+            if (tag_attr(p, te, "type", val, sizeof val) || strcmp(val, "PolyData")) {
+                st = fail(err, TG_EIO, "%s: not a VTK PolyData file", path);
+                break;
+            }
+            if (!tag_attr(p, te, "header_type", val, sizeof val))
+                hsize = !strcmp(val, "UInt64") ? 8 : 4;
+            if (!tag_attr(p, te, "byte_order", val, sizeof val))
+                swap = (!strcmp(val, "BigEndian")) == host_little_endian();
+            if (!tag_attr(p, te, "compressor", val, sizeof val) && val[0]) {
+                st = fail(err, TG_EIO, "%s: compressed data (%s) not supported", path, val);
+                break;
+            }
+        } else if (!strcmp(tag, "Piece")) {
+            if (out->npoints < 0 && !tag_attr(p, te, "NumberOfPoints", val, sizeof val))
+                out->npoints = atol(val);
+        } else if (!strcmp(tag, "AppendedData")) {
+            st = fail(err, TG_EIO, "%s: appended data not supported", path);
+            break;
+        } else if (is_section && !selfclose) {
+            snprintf(section, sizeof section, "%s", tag);
+        } else if (!strcmp(tag, "DataArray")) {
+            char type[32] = "", format[32] = "ascii", nm[64] = "";
+            tag_attr(p, te, "type", type, sizeof type);
+            tag_attr(p, te, "format", format, sizeof format);
+            tag_attr(p, te, "Name", nm, sizeof nm);
+            int ncomp = 1;
+            if (!tag_attr(p, te, "NumberOfComponents", val, sizeof val))
+                ncomp = atoi(val);
+            const vtype *vt = NULL;
+            for (size_t t = 0; t < sizeof vtypes / sizeof *vtypes; t++)
+                if (!strcmp(type, vtypes[t].name)) vt = &vtypes[t];
+            if (!vt || ncomp < 1) {
+                st = fail(err, TG_EIO, "%s: DataArray %s: type '%s' not supported", path, nm, type);
+                break;
+            }
+            const char *cs = te + 1, *ce = selfclose ? cs : strstr(cs, "</DataArray>");
+            if (!ce) { st = fail(err, TG_EIO, "%s: DataArray %s not closed", path, nm); break; }
+            varray a;
+            memset(&a, 0, sizeof a);
+            snprintf(a.section, sizeof a.section, "%s", section);
+            snprintf(a.name, sizeof a.name, "%s", nm);
+            a.ncomp = ncomp;
+            if (!strcmp(format, "binary")) {
+                size_t chars = (size_t)(ce - cs);
+                unsigned char *nb = realloc(buf, chars * 3 / 4 + 8);
+                if (!nb) { st = fail(err, TG_ENOMEM, "out of memory"); break; }
+                buf = nb;
+                long nbytes = b64_decode(cs, ce, buf);
+                if (nbytes < hsize) { st = fail(err, TG_EIO, "%s: DataArray %s: bad base64", path, nm); break; }
+                uint64_t h = 0;
+                if (hsize == 8) {
+                    vtype ut = {"UInt64", 8, 'u'};
+                    h = (uint64_t)convert(buf, &ut, swap);
+                } else {
+                    vtype ut = {"UInt32", 4, 'u'};
+                    h = (uint64_t)convert(buf, &ut, swap);
+                }
+                if (h > (uint64_t)(nbytes - hsize) || h % (uint64_t)vt->size) {
+                    st = fail(err, TG_EIO, "%s: DataArray %s: header says %llu bytes, %ld present",
+                              path, nm, (unsigned long long)h, nbytes - hsize);
+                    break;
+                }
+                a.nv = (size_t)(h / (uint64_t)vt->size);
+                a.v = malloc((a.nv ? a.nv : 1) * sizeof *a.v);
+                if (!a.v) { st = fail(err, TG_ENOMEM, "out of memory"); break; }
+                for (size_t q = 0; q < a.nv; q++)
+                    a.v[q] = convert(buf + hsize + q * (size_t)vt->size, vt, swap);
+            } else if (!strcmp(format, "ascii")) {
+                size_t vcap = 64;
+                a.v = malloc(vcap * sizeof *a.v);
+                char *q = (char *)cs;
+                while (a.v) {
+                    char *qe;
+                    double d = strtod(q, &qe);
+                    if (qe == q || qe > ce)
+                        break;
+                    if (a.nv == vcap) {
+                        vcap *= 2;
+                        double *nv = realloc(a.v, vcap * sizeof *a.v);
+                        if (!nv) { free(a.v); a.v = NULL; break; }
+                        a.v = nv;
+                    }
+                    a.v[a.nv++] = d;
+                    q = qe;
+                }
+                if (!a.v) { st = fail(err, TG_ENOMEM, "out of memory"); break; }
+            } else {
+                st = fail(err, TG_EIO, "%s: DataArray %s: format '%s' not supported", path, nm, format);
+                break;
+            }
+            if (out->n == cap) {
+                cap = cap ? 2 * cap : 16;
+                varray *na = realloc(out->a, (size_t)cap * sizeof *na);
+                if (!na) { free(a.v); st = fail(err, TG_ENOMEM, "out of memory"); break; }
+                out->a = na;
+            }
+            out->a[out->n++] = a;
+            p = selfclose ? te + 1 : ce + strlen("</DataArray>");
+            continue;
+        }
+        p = te + 1;
+    }
+    free(buf);
+    if (st == TG_OK && !seen_vtk)
+        st = fail(err, TG_EIO, "%s: not a VTK XML file", path);
+    if (st != TG_OK)
+        vfile_free(out);
+    return st;
+}
+
+static tg_status vtp_load(const char *path, vfile *out, tg_error *err)
+{
+    size_t len;
+    char *text = read_file(path, &len, err);
+    if (!text)
+        return err->code;
+    tg_status st = vtp_parse(path, text, len, out, err);
+    free(text);
+    return st;
+}
+
+void tg_snap_free(tg_snap *s)
+{
+    if (!s)
+        return;
+    free(s->pos); free(s->vel); free(s->radius); free(s->cluster); free(s->shape); free(s->layer);
+    memset(s, 0, sizeof *s);
+}
+
+tg_status tg_snap_read(const char *path, tg_snap *out, tg_error *err)
+{
+    memset(out, 0, sizeof *out);
+    vfile f;
+    tg_status st = vtp_load(path, &f, err);
+    if (st != TG_OK)
+        return st;
+    long n = f.npoints;
+    const varray *P = vfind(&f, "Points", "Points"), *r = vfind(&f, "PointData", "radius");
+    const varray *c = vfind(&f, "PointData", "cluster_id"), *s = vfind(&f, "PointData", "shape_id");
+    const varray *v = vfind(&f, "PointData", "velocity"), *l = vfind(&f, "PointData", "layer");
+    const varray *t = vfind(&f, "FieldData", "TimeValue"), *o = vfind(&f, "FieldData", "time_open_s");
+    if (!P)
+        for (int k = 0; k < f.n && !P; k++)
+            if (!strcmp(f.a[k].section, "Points")) P = &f.a[k];
+    struct { const varray *a; const char *name; int nc; } need[] = {
+        {P, "Points", 3}, {r, "radius", 1}, {c, "cluster_id", 1}, {s, "shape_id", 1},
+        {v, "velocity", 3}, {l, "layer", 1}};
+    if (n < 0)
+        st = fail(err, TG_EIO, "%s: no Piece with NumberOfPoints", path);
+    for (size_t k = 0; st == TG_OK && k < sizeof need / sizeof *need; k++) {
+        if (!need[k].a)
+            st = fail(err, TG_EIO, "%s: no point array %s (not a tangle snapshot?)", path, need[k].name);
+        else if (need[k].a->ncomp != need[k].nc || need[k].a->nv != (size_t)n * (size_t)need[k].nc)
+            st = fail(err, TG_EIO, "%s: array %s has %zu values, want %ld x %d", path, need[k].name,
+                      need[k].a->nv, n, need[k].nc);
+    }
+    if (st == TG_OK) {
+        size_t m = n > 0 ? (size_t)n : 1;
+        out->n = (int)n;
+        out->time = t && t->nv ? t->v[0] : 0.0;
+        out->time_open = o && o->nv ? o->v[0] : -1.0;
+        out->pos = malloc(3 * m * sizeof *out->pos);
+        out->vel = malloc(3 * m * sizeof *out->vel);
+        out->radius = malloc(m * sizeof *out->radius);
+        out->cluster = malloc(m * sizeof *out->cluster);
+        out->shape = malloc(m * sizeof *out->shape);
+        out->layer = malloc(m * sizeof *out->layer);
+        if (!out->pos || !out->vel || !out->radius || !out->cluster || !out->shape || !out->layer) {
+            tg_snap_free(out);
+            st = fail(err, TG_ENOMEM, "out of memory");
+        } else {
+            memcpy(out->pos, P->v, 3 * (size_t)n * sizeof(double));
+            memcpy(out->vel, v->v, 3 * (size_t)n * sizeof(double));
+            memcpy(out->radius, r->v, (size_t)n * sizeof(double));
+            for (long i = 0; i < n; i++) {
+                out->cluster[i] = (int64_t)c->v[i];
+                out->shape[i] = (int32_t)s->v[i];
+                out->layer[i] = (int32_t)l->v[i];
+            }
+        }
+    }
+    vfile_free(&f);
+    return st;
+}
+
+static int cmp_entry(const void *a, const void *b)
+{
+    const tg_snap_entry *x = a, *y = b;
+    if (x->time != y->time)
+        return (x->time > y->time) - (x->time < y->time);
+    return (x->index > y->index) - (x->index < y->index);
+}
+
+tg_status tg_snap_list(const char *rundir, tg_snap_entry **list, int *n, tg_error *err)
+{
+    *list = NULL;
+    *n = 0;
+    char path[2048];
+    snprintf(path, sizeof path, "%s/snapshots.pvd", rundir);
+    size_t len;
+    char *text = read_file(path, &len, err);
+    if (!text)
+        return fail(err, TG_EIO, "%s: cannot read %s (was the run made with run.snapshot_interval > 0?)",
+                    rundir, path);
+    pvd_line *lines = NULL;
+    int nl = pvd_entries(text, &lines);
+    free(text);
+    tg_snap_entry *e = malloc((size_t)(nl > 0 ? nl : 1) * sizeof *e);
+    if (!e) {
+        free(lines);
+        return fail(err, TG_ENOMEM, "out of memory");
+    }
+    int m = 0;
+    for (int k = 0; k < nl; k++) {
+        const char *p = lines[k].line, *pe = p + strlen(p);
+        char ts[64];
+        if (tag_attr(p, pe, "timestep", ts, sizeof ts) ||
+            tag_attr(p, pe, "file", e[m].file, sizeof e[m].file))
+            continue;
+        e[m].time = strtod(ts, NULL);
+        e[m].index = lines[k].index;
+        m++;
+    }
+    free(lines);
+    if (m == 0) {
+        free(e);
+        return fail(err, TG_EINPUT, "%s lists no snapshots", path);
+    }
+    qsort(e, (size_t)m, sizeof *e, cmp_entry);
+    *list = e;
+    *n = m;
     return TG_OK;
+}
+
+tg_status tg_vessel_read(const char *rundir, tg_profile *out, tg_error *err)
+{
+    memset(out, 0, sizeof *out);
+    char path[2048];
+    snprintf(path, sizeof path, "%s/vessel.vtp", rundir);
+    vfile f;
+    tg_status st = vtp_load(path, &f, err);
+    if (st != TG_OK)
+        return st;
+    const varray *r = vfind(&f, "FieldData", "profile_r"), *z = vfind(&f, "FieldData", "profile_z");
+    const varray *sh = vfind(&f, "FieldData", "shutter_segments");
+    int cap = (int)(sizeof out->r / sizeof out->r[0]);
+    if (!r || !z || r->nv != z->nv || r->nv < 2 || r->nv > (size_t)cap) {
+        st = fail(err, TG_EIO, "%s: no vessel profile (FieldData profile_r, profile_z)", path);
+    } else {
+        out->npts = (int)r->nv;
+        memcpy(out->r, r->v, r->nv * sizeof(double));
+        memcpy(out->z, z->v, z->nv * sizeof(double));
+        out->shutter_segs = sh && sh->nv ? (int)sh->v[0] : 0;
+    }
+    vfile_free(&f);
+    return st;
 }

@@ -8,11 +8,18 @@
 #define TG_VIZ_H
 
 #include "tangle.h"
+#include <cairo.h>
 #include <stdint.h>
 
-/* ---- snapshots (snapshot.c) --------------------------------------------
+/* A cairo surface for path: ".png" (an image, width x height pixels) or
+ * ".svg" (width x height points); NULL with err filled otherwise. */
+cairo_surface_t *tg_viz_surface(const char *path, int width, int height, tg_error *err);
+/* Writes the picture out and frees the surface. */
+tg_status tg_viz_finish(cairo_surface_t *surf, const char *path, tg_error *err);
 
- * A snapshot as written by tg_snapshot_write: one point per element sphere,
+/* ---- snapshots (snapshot.c) ---------------------------------------------- */
+
+/* A snapshot as written by tg_snapshot_write: one point per element sphere,
  * spheres of one cluster next to each other, clusters in insertion order. */
 typedef struct tg_snap {
     double time;      /* simulated time, s (FieldData TimeValue) */
@@ -100,6 +107,10 @@ tg_status tg_render_bed(const tg_snap *snap, const tg_profile *vessel, const cha
                         tg_error *err);
 /* The colour of a layer (grey for -1), components in [0, 1]. */
 void tg_layer_colour(int layer, double rgb[3]);
+
+/* A shape spec for people: "u(2:6,90)" -> "u δ=2:6 β=90°" (UTF-8); other
+ * specs as they are. */
+void tg_shape_label(const char *spec, char *out, size_t len);
 
 /* An oblique view of a cluster with shaded spheres, size x size pixels. */
 tg_status tg_render_shape(const tg_shape *s, int size, const char *path, tg_error *err);

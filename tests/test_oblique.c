@@ -100,6 +100,7 @@ static void impact(const tg_material *m, double R, double vn, double vt, double 
     tg_sim_params p = tg_sim_params_default();
     p.gravity[0] = p.gravity[1] = p.gravity[2] = 0.0;
     p.dt = dt;
+    p.threads = 1; /* one sphere: threads would only add barrier overhead */
     tg_error err;
     tg_shape *sh;
     tg_sim *sim;
@@ -341,7 +342,14 @@ static void test6(void)
         snprintf(what, sizeof what, "Test 6 chi=%.3f: Coulomb bound beta <= chi - 1", chi);
         CHECK(what, beta <= chi - 1 + 1e-9);
         if (chis[i] <= 0.9) {
-            /* |beta - (chi-1)| relative to V_s: 1% of the incoming slip */
+            /* |beta - (chi-1)| relative to V_s: 1% of the incoming slip.
+             * A miss here by up to 0.16 with the Coulomb bound still holding
+             * means the friction fell below mu F_n (or pointed along the
+             * slip) during gross sliding: with e = 0.5 the tangential
+             * damping is large, and a spring reset that includes it
+             * (xi = -(F_t + eta_t v_t)/S_t) leaves xi pointing against the
+             * friction; S_t then grows faster than eta_t and the capped
+             * force flips to the slip direction early in the contact. */
             snprintf(what, sizeof what, "Test 6 chi=%.3f: sliding beta = chi - 1", chi);
             CHECK_ABS(what, beta, chi - 1, 0.01);
         }
