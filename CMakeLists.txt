@@ -14,7 +14,9 @@ option(TG_OPENMP "Use OpenMP threads" ON)
 # -ffp-contract=off: no fused multiply-adds, so results are the same bits
 # whatever the compiler decides to fuse (restart and determinism tests).
 # snprintf truncation is how long names are cut safely, so that warning is off.
-add_compile_options(-Wall -Wextra -Werror -Wno-format-truncation -ffp-contract=off)
+# -fno-math-errno: sqrt need not set errno, so it compiles to one instruction
+# (results are the same).
+add_compile_options(-Wall -Wextra -Werror -Wno-format-truncation -ffp-contract=off -fno-math-errno)
 add_compile_definitions(_POSIX_C_SOURCE=200809L _DEFAULT_SOURCE)
 set(CMAKE_C_FLAGS_RELEASE "-O2 -g")
 if(TG_SANITIZE)
@@ -57,3 +59,6 @@ foreach(src ${TG_TESTS})
   add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
   set_tests_properties(${name} PROPERTIES TIMEOUT 600 ENVIRONMENT "TG_SOURCE_DIR=${CMAKE_SOURCE_DIR};TG_BINARY_DIR=${CMAKE_BINARY_DIR}")
 endforeach()
+add_executable(tangle_bench bench/bench.c)
+target_include_directories(tangle_bench PRIVATE src)
+target_link_libraries(tangle_bench PRIVATE tangle)

@@ -92,7 +92,7 @@ static int fields(tg_run *run, sim_block *sb, run_block *rb, int32_t *wall_state
     FLD("sph.wkey", S->wkey, ns * TG_WALL_SLOTS);
     FLD("sph.wxi", S->wxi, ns * 3 * TG_WALL_SLOTS);
     FLD("pair.start", P->start, ns + 1); FLD("pair.rstart", P->rstart, ns + 1);
-    FLD("pair.j", P->j, np); FLD("pair.jpid", P->jpid, np); FLD("pair.xi", P->xi, 3 * np);
+    FLD("pair.i", P->i, np); FLD("pair.j", P->j, np); FLD("pair.jpid", P->jpid, np); FLD("pair.xi", P->xi, 3 * np);
     FLD("pair.rec", P->rec, 9 * np); FLD("pair.touch", P->touch, np); FLD("pair.rlist", P->rlist, np);
 #undef FLD
     return k;
@@ -248,7 +248,7 @@ static int reserve_pairs(tg_pairs *P, int ns, int np)
         P->f = q_;                                                                            \
     } while (0)
     RS(start, ns + 1); RS(rstart, ns + 1);
-    RS(j, np); RS(jpid, np); RS(xi, 3 * np); RS(rec, 9 * np); RS(touch, np); RS(rlist, np);
+    RS(i, np); RS(j, np); RS(jpid, np); RS(xi, 3 * np); RS(rec, 9 * np); RS(touch, np); RS(rlist, np);
 #undef RS
     P->cap = np + 1;
     P->cap_s = ns + 2;

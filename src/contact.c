@@ -26,56 +26,63 @@ void tg_pairconst_set(tg_pairconst *pc, const tg_material *a, const tg_material 
 
 void tg_contact_pairs(tg_sim *sim)
 {
-    tg_spheres *S = &sim->s;
+    const tg_spheres *S = &sim->s;
     tg_pairs *P = &sim->p;
     const double dt = sim->par.dt;
     const int no_pull = sim->par.no_pull;
+    const int np = P->n;
+    /* local restrict pointers: nothing aliases, which lets the compiler
+     * vectorise the pass */
+    const double *restrict X = S->x, *restrict Y = S->y, *restrict Z = S->z;
+    const double *restrict VX = S->vx, *restrict VY = S->vy, *restrict VZ = S->vz;
+    const double *restrict WX = S->wx, *restrict WY = S->wy, *restrict WZ = S->wz;
+    const double *restrict RAD = S->rad, *restrict MASS = S->mass;
+    const int32_t *restrict MAT = S->mat, *restrict PI = P->i, *restrict PJ = P->j;
+    double *restrict XI = P->xi, *restrict REC = P->rec;
+    uint8_t *restrict TOUCH = P->touch;
+    const tg_pairconst(*pcs)[TG_MAX_MAT] = sim->pc;
     int contacts = 0;
     double maxov = 0.0;
 
-#pragma omp parallel for schedule(static) if (S->n > TG_OMP_MIN) reduction(+ : contacts) reduction(max : maxov)
-    for (int i = 0; i < S->n; i++) {
-        const double xi_ = S->x[i], yi = S->y[i], zi = S->z[i], ri = S->rad[i];
-        for (int p = P->start[i]; p < P->start[i + 1]; p++) {
-            int j = P->j[p];
-            double dx = S->x[j] - xi_, dy = S->y[j] - yi, dz = S->z[j] - zi;
-            double rs = ri + S->rad[j];
-            double d2 = dx * dx + dy * dy + dz * dz;
-            double *rec = P->rec + 9 * (size_t)p;
-            double *hist = P->xi + 3 * (size_t)p;
-            if (d2 >= rs * rs) {
-                /* Apart: the contact (and its history) ends; the sums skip
-                 * the record. */
-                P->touch[p] = 0;
-                hist[0] = hist[1] = hist[2] = 0.0;
-                continue;
-            }
-            double d = sqrt(d2);
-            double delta = rs - d;
-            tg_vec3 n = v3(dx / d, dy / d, dz / d);
-            double ai = ri - 0.5 * delta, aj = S->rad[j] - 0.5 * delta;
-            /* contact-point velocity of i relative to j:
-             * v_i + w_i x (a_i n) - v_j - w_j x (-a_j n) = dv + (a_i w_i + a_j w_j) x n */
-            tg_vec3 W = v3(ai * S->wx[i] + aj * S->wx[j], ai * S->wy[i] + aj * S->wy[j],
-                           ai * S->wz[i] + aj * S->wz[j]);
-            tg_vec3 dv = v3(S->vx[i] - S->vx[j], S->vy[i] - S->vy[j], S->vz[i] - S->vz[j]);
-            tg_vec3 vrel = v3_add(dv, v3_cross(W, n));
-            double Rstar = ri * S->rad[j] / rs;
-            double mstar = S->mass[i] * S->mass[j] / (S->mass[i] + S->mass[j]);
-            const tg_pairconst *pc = &sim->pc[S->mat[i]][S->mat[j]];
-            double fn;
-            tg_vec3 f = tg_hertz_mindlin(n, delta, vrel, Rstar, mstar, pc, hist, dt, no_pull, &fn);
-            /* Torques about each centre: the normal part has no lever. */
-            tg_vec3 nf = v3_cross(n, f);
-            rec[0] = f.x; rec[1] = f.y; rec[2] = f.z;
-            rec[3] = ai * nf.x; rec[4] = ai * nf.y; rec[5] = ai * nf.z;
-            rec[6] = aj * nf.x; rec[7] = aj * nf.y; rec[8] = aj * nf.z;
-            P->touch[p] = 1;
-            contacts++;
-            double ov = delta / (ri < S->rad[j] ? ri : S->rad[j]);
-            if (ov > maxov)
-                maxov = ov;
-        }
+    /* One flat pass over the pairs, without branches: pairs apart go through
+     * the same arithmetic with zero overlap and their results are masked. */
+#pragma omp parallel for schedule(static) if (np > TG_OMP_MIN) reduction(+ : contacts) reduction(max : maxov)
+    for (int p = 0; p < np; p++) {
+        int i = PI[p], j = PJ[p];
+        double dx = X[j] - X[i], dy = Y[j] - Y[i], dz = Z[j] - Z[i];
+        double ri = RAD[i], rj = RAD[j], rs = ri + rj;
+        double d2 = dx * dx + dy * dy + dz * dz;
+        int touch = d2 < rs * rs;
+        double d = sqrt(touch ? d2 : rs * rs);
+        double delta = touch ? rs - d : 0.0;
+        double inv_d = 1.0 / d;
+        tg_vec3 n = v3(dx * inv_d, dy * inv_d, dz * inv_d);
+        double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;
+        /* contact-point velocity of i relative to j:
+         * v_i + w_i x (a_i n) - v_j - w_j x (-a_j n) = dv + (a_i w_i + a_j w_j) x n */
+        tg_vec3 W = v3(ai * WX[i] + aj * WX[j], ai * WY[i] + aj * WY[j], ai * WZ[i] + aj * WZ[j]);
+        tg_vec3 dv = v3(VX[i] - VX[j], VY[i] - VY[j], VZ[i] - VZ[j]);
+        tg_vec3 vrel = v3_add(dv, v3_cross(W, n));
+        double Rstar = ri * rj / rs;
+        double mstar = MASS[i] * MASS[j] / (MASS[i] + MASS[j]);
+        const tg_pairconst *pc = &pcs[MAT[i]][MAT[j]];
+        double *hist = XI + 3 * (size_t)p;
+        double fn;
+        tg_vec3 f = tg_hertz_mindlin(n, delta, vrel, Rstar, mstar, pc, hist, dt, no_pull, &fn);
+        /* apart: the contact and its history end; the sums skip the record */
+        hist[0] = touch ? hist[0] : 0.0;
+        hist[1] = touch ? hist[1] : 0.0;
+        hist[2] = touch ? hist[2] : 0.0;
+        /* torques about each centre: the normal part has no lever */
+        tg_vec3 nf = v3_cross(n, f);
+        double *rec = REC + 9 * (size_t)p;
+        rec[0] = f.x; rec[1] = f.y; rec[2] = f.z;
+        rec[3] = ai * nf.x; rec[4] = ai * nf.y; rec[5] = ai * nf.z;
+        rec[6] = aj * nf.x; rec[7] = aj * nf.y; rec[8] = aj * nf.z;
+        TOUCH[p] = (uint8_t)touch;
+        contacts += touch;
+        double ov = delta / (ri < rj ? ri : rj);
+        maxov = ov > maxov ? ov : maxov;
     }
     sim->contacts = contacts;
     sim->max_overlap = maxov;

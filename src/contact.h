@@ -14,30 +14,30 @@
  *  xi     tangential spring of i relative to the other, updated in place
  * Returns the force on i; *fn_out gets the (clamped) normal force magnitude.
  */
-static inline tg_vec3 tg_hertz_mindlin(tg_vec3 n, double delta, tg_vec3 vrel, double Rstar,
+static inline __attribute__((always_inline)) tg_vec3 tg_hertz_mindlin(tg_vec3 n, double delta, tg_vec3 vrel, double Rstar,
                                        double mstar, const tg_pairconst *pc, double xi[3],
                                        double dt, int no_pull, double *fn_out)
 {
+    /* Written without branches (selects only): half of the pairs of a Verlet
+     * list are in contact, and mispredicted branches cost more than the
+     * arithmetic. delta = 0 gives zero force. */
     double sqrt_rd = sqrt(Rstar * delta);
     double vn = v3_dot(vrel, n); /* > 0 while approaching */
     double Sn = 2.0 * pc->Ystar * sqrt_rd;
     double etan = pc->damp * sqrt(Sn * mstar);
     /* (4/3) Y* sqrt(R*) delta^(3/2) == (2/3) Sn delta */
     double fn = (2.0 / 3.0) * Sn * delta + etan * vn;
-    if (no_pull && fn < 0.0)
-        fn = 0.0;
+    fn = no_pull && fn < 0.0 ? 0.0 : fn;
 
     tg_vec3 vt = v3_axpy(vrel, -vn, n);
 
     /* Keep the spring in the tangent plane as the normal turns, at its length. */
     tg_vec3 s = v3(xi[0], xi[1], xi[2]);
     double s2old = v3_dot(s, s);
-    if (s2old > 0.0) {
-        s = v3_axpy(s, -v3_dot(s, n), n);
-        double s2new = v3_dot(s, s);
-        if (s2new > 0.0)
-            s = v3_scale(s, sqrt(s2old / s2new));
-    }
+    s = v3_axpy(s, -v3_dot(s, n), n);
+    double s2new = v3_dot(s, s);
+    double grow = s2new > 0.0 ? sqrt(s2old / (s2new > 0.0 ? s2new : 1.0)) : 1.0;
+    s = v3_scale(s, grow);
     s = v3_axpy(s, dt, vt);
 
     double St = 8.0 * pc->Gstar * sqrt_rd;
@@ -45,16 +45,18 @@ static inline tg_vec3 tg_hertz_mindlin(tg_vec3 n, double delta, tg_vec3 vrel, do
     tg_vec3 ft = v3_add(v3_scale(s, -St), v3_scale(vt, -etat));
     double ftmag2 = v3_dot(ft, ft);
     double fmax = pc->mu * fabs(fn); /* fn < 0 only without the no-pull clamp */
-    if (ftmag2 > fmax * fmax) {
-        /* Sliding: cap the force, and let the spring alone carry it, so
-         * that unloading starts from the sliding state (-St xi = Ft when the
-         * slip stops). Leaving the damping term in the reset, as LAMMPS's
-         * plain mindlin does, can turn friction along the slip on the next
-         * step in a strongly damped contact (tests/test_oblique.c, Test 6). */
-        double ratio = fmax / sqrt(ftmag2);
-        ft = v3_scale(ft, ratio);
-        s = v3_scale(ft, -1.0 / St);
-    }
+    /* Sliding: cap the force, and let the spring alone carry it, so that
+     * unloading starts from the sliding state (-St xi = Ft when the slip
+     * stops). Leaving the damping term in the reset, as LAMMPS's plain
+     * mindlin does, can turn friction along the slip on the next step in a
+     * strongly damped contact (tests/test_oblique.c, Test 6). */
+    int slide = ftmag2 > fmax * fmax;
+    double ratio = slide ? fmax / sqrt(ftmag2) : 1.0;
+    ft = v3_scale(ft, ratio);
+    double inv_st = -1.0 / (St > 0.0 ? St : 1.0);
+    s.x = slide ? ft.x * inv_st : s.x;
+    s.y = slide ? ft.y * inv_st : s.y;
+    s.z = slide ? ft.z * inv_st : s.z;
     xi[0] = s.x;
     xi[1] = s.y;
     xi[2] = s.z;

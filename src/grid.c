@@ -69,7 +69,7 @@ static int pairs_reserve(tg_pairs *P, int np)
             return -1;                                                                        \
         P->f = q_;                                                                            \
     } while (0)
-    RE(j, 1); RE(jpid, 1); RE(xi, 3); RE(rec, 9); RE(touch, 1); RE(rlist, 1);
+    RE(i, 1); RE(j, 1); RE(jpid, 1); RE(xi, 3); RE(rec, 9); RE(touch, 1); RE(rlist, 1);
 #undef RE
     P->cap = (int)c;
     return 0;
@@ -281,8 +281,10 @@ int tg_grid_rebuild(tg_sim *sim)
     for (int i = 0; i < m; i++) {
         int a = P->start[i], e = P->start[i + 1];
         scan_neighbours(sim, i, P->j + a);
-        for (int p = a; p < e; p++)
+        for (int p = a; p < e; p++) {
+            P->i[p] = i;
             P->jpid[p] = S->pid[P->j[p]];
+        }
         /* insertion sort by partner pid: lists are short */
         for (int p = a + 1; p < e; p++) {
             uint32_t kp = P->jpid[p];

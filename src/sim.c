@@ -60,7 +60,7 @@ tg_status tg_sim_create(const tg_sim_params *p, tg_sim **out, tg_error *err)
 
 static void free_pairs(tg_pairs *P)
 {
-    free(P->start); free(P->j); free(P->jpid); free(P->xi); free(P->rec);
+    free(P->start); free(P->i); free(P->j); free(P->jpid); free(P->xi); free(P->rec);
     free(P->touch); free(P->rstart); free(P->rlist);
 }
 

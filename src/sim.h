@@ -76,6 +76,7 @@ typedef struct tg_bodies {
 typedef struct tg_pairs {
     int n, cap;
     int32_t *start;    /* n_spheres + 1 offsets */
+    int32_t *i;        /* owner's current index (for the flat force pass) */
     int32_t *j;        /* partner's current index */
     uint32_t *jpid;    /* partner's pid (history lookup at rebuild) */
     double *xi;        /* 3 per pair: tangential spring of i relative to j */
