@@ -62,11 +62,10 @@ void tg_body_kick(tg_sim *sim, double h)
 {
     tg_bodies *B = &sim->b;
     const tg_vec3 g = v3(sim->par.gravity[0], sim->par.gravity[1], sim->par.gravity[2]);
-#pragma omp parallel for schedule(static) if (B->n > TG_OMP_MIN)
-    for (int b = 0; b < B->n; b++) {
+    TG_FOR(B->n, b,
         B->vel[b] = v3_axpy(B->vel[b], h, v3_axpy(g, 1.0 / B->mass[b], B->force[b]));
         B->angmom[b] = v3_axpy(B->angmom[b], h, B->torque[b]);
-    }
+    );
 }
 
 /* q <- cos(a) q + sin(a) P_k q, p likewise, with a = h (p . P_k q) / (4 I_k).
@@ -86,8 +85,7 @@ static void rotate_k(int k, double h, double I, tg_quat *q, tg_quat *p)
 void tg_body_drift(tg_sim *sim, double h)
 {
     tg_bodies *B = &sim->b;
-#pragma omp parallel for schedule(static) if (B->n > TG_OMP_MIN)
-    for (int b = 0; b < B->n; b++) {
+    TG_FOR(B->n, b,
         B->pos[b] = v3_axpy(B->pos[b], h, B->vel[b]);
         tg_vec3 L = B->angmom[b];
         if (L.x == 0.0 && L.y == 0.0 && L.z == 0.0)
@@ -105,7 +103,7 @@ void tg_body_drift(tg_sim *sim, double h)
         rotate_k(2, 0.5 * h, I.y, &q, &p);
         rotate_k(3, 0.5 * h, I.z, &q, &p);
         B->q[b] = quat_normalize(q);
-    }
+    );
 }
 
 tg_vec3 tg_body_omega(const tg_sim *sim, int b)
@@ -122,8 +120,7 @@ void tg_body_update_spheres(tg_sim *sim)
 {
     tg_bodies *B = &sim->b;
     tg_spheres *S = &sim->s;
-#pragma omp parallel for schedule(static) if (B->n > TG_OMP_MIN)
-    for (int b = 0; b < B->n; b++) {
+    TG_FOR(B->n, b,
         const tg_shape *sh = sim->shapes[B->shape[b]];
         double m[9];
         quat_to_mat(B->q[b], m);
@@ -139,15 +136,14 @@ void tg_body_update_spheres(tg_sim *sim)
             S->vx[s] = v.x; S->vy[s] = v.y; S->vz[s] = v.z;
             S->wx[s] = w.x; S->wy[s] = w.y; S->wz[s] = w.z;
         }
-    }
+    );
 }
 
 void tg_body_sum_forces(tg_sim *sim)
 {
     tg_bodies *B = &sim->b;
     const tg_spheres *S = &sim->s;
-#pragma omp parallel for schedule(static) if (B->n > TG_OMP_MIN)
-    for (int b = 0; b < B->n; b++) {
+    TG_FOR(B->n, b,
         int n = sim->shapes[B->shape[b]]->n;
         tg_vec3 F = v3(0, 0, 0), T = v3(0, 0, 0), X = B->pos[b];
         for (int k = 0; k < n; k++) {
@@ -159,7 +155,7 @@ void tg_body_sum_forces(tg_sim *sim)
         }
         B->force[b] = F;
         B->torque[b] = T;
-    }
+    );
 }
 
 /* Recomputes first[] and sph_of[] from the spheres' (body, local) tags. */

@@ -46,8 +46,7 @@ void tg_contact_pairs(tg_sim *sim)
 
     /* One flat pass over the pairs, without branches: pairs apart go through
      * the same arithmetic with zero overlap and their results are masked. */
-#pragma omp parallel for schedule(static) if (np > TG_OMP_MIN) reduction(+ : contacts) reduction(max : maxov)
-    for (int p = 0; p < np; p++) {
+    TG_FOR_R(np, p, reduction(+ : contacts) reduction(max : maxov),
         int i = PI[p], j = PJ[p];
         double dx = X[j] - X[i], dy = Y[j] - Y[i], dz = Z[j] - Z[i];
         double ri = RAD[i], rj = RAD[j], rs = ri + rj;
@@ -83,7 +82,7 @@ void tg_contact_pairs(tg_sim *sim)
         contacts += touch;
         double ov = delta / (ri < rj ? ri : rj);
         maxov = ov > maxov ? ov : maxov;
-    }
+    );
     sim->contacts = contacts;
     sim->max_overlap = maxov;
 }
@@ -170,8 +169,7 @@ void tg_contact_walls_and_sum(tg_sim *sim)
     int wall_contacts = 0;
     double maxov = sim->max_overlap;
 
-#pragma omp parallel for schedule(static) if (S->n > TG_OMP_MIN) reduction(+ : wall_contacts) reduction(max : maxov)
-    for (int s = 0; s < S->n; s++) {
+    TG_FOR_R(S->n, s, reduction(+ : wall_contacts) reduction(max : maxov),
         tg_vec3 f = v3(0, 0, 0), t = v3(0, 0, 0);
         for (int p = P->start[s]; p < P->start[s + 1]; p++) {
             if (!P->touch[p])
@@ -191,7 +189,7 @@ void tg_contact_walls_and_sum(tg_sim *sim)
             wall_contacts += sphere_walls(sim, s, &f, &t, &maxov);
         S->fx[s] = f.x; S->fy[s] = f.y; S->fz[s] = f.z;
         S->tx[s] = t.x; S->ty[s] = t.y; S->tz[s] = t.z;
-    }
+    );
     sim->wall_contacts = wall_contacts;
     sim->max_overlap = maxov;
 }

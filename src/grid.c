@@ -20,12 +20,11 @@ int tg_grid_needs_rebuild(const tg_sim *sim)
     const tg_spheres *S = &sim->s;
     double lim = 0.25 * sim->par.skin * sim->par.skin; /* (skin/2)^2 */
     int need = 0;
-#pragma omp parallel for schedule(static) if (S->n > TG_OMP_MIN) reduction(| : need)
-    for (int i = 0; i < S->n; i++) {
+    TG_FOR_R(S->n, i, reduction(| : need),
         double dx = S->x[i] - S->x0[i], dy = S->y[i] - S->y0[i], dz = S->z[i] - S->z0[i];
         if (dx * dx + dy * dy + dz * dz > lim)
             need |= 1;
-    }
+    );
     return need;
 }
 
@@ -266,9 +265,9 @@ int tg_grid_rebuild(tg_sim *sim)
     if (pairs_reserve_spheres(P, m))
         return -1;
     P->start[0] = 0;
-#pragma omp parallel for schedule(static) if (m > TG_OMP_MIN)
-    for (int i = 0; i < m; i++)
+    TG_FOR(m, i,
         P->start[i + 1] = scan_neighbours(sim, i, NULL);
+    );
     for (int i = 0; i < m; i++)
         P->start[i + 1] += P->start[i];
     int np = P->start[m];
@@ -277,8 +276,7 @@ int tg_grid_rebuild(tg_sim *sim)
     P->n = np;
     const int32_t *perm = sim->g.perm;
 
-#pragma omp parallel for schedule(static) if (m > TG_OMP_MIN)
-    for (int i = 0; i < m; i++) {
+    TG_FOR(m, i,
         int a = P->start[i], e = P->start[i + 1];
         scan_neighbours(sim, i, P->j + a);
         for (int p = a; p < e; p++) {
@@ -298,10 +296,9 @@ int tg_grid_rebuild(tg_sim *sim)
             P->jpid[q + 1] = kp;
             P->j[q + 1] = kj;
         }
-    }
+    );
     double t_hist = tg_now();
-#pragma omp parallel for schedule(static) if (m > TG_OMP_MIN)
-    for (int i = 0; i < m; i++) {
+    TG_FOR(m, i,
         int a = P->start[i], e = P->start[i + 1];
         /* carry the springs over from the old list of the same sphere */
         int o = perm[i];
@@ -321,7 +318,7 @@ int tg_grid_rebuild(tg_sim *sim)
                 P->touch[p] = 0;
             }
         }
-    }
+    );
     sim->prof[TG_PROF_HISTORY] += tg_now() - t_hist;
     /* reverse index: for each sphere the pairs in which it is the partner,
      * in ascending pair order */

@@ -19,8 +19,23 @@
 
 #define TG_MAX_MAT 8
 #define TG_WALL_SLOTS 4 /* wall contacts remembered per sphere */
-/* Loops shorter than this run on one thread: forking costs more than they do. */
+/* Loops shorter than this run inline on the calling thread: entering an
+ * OpenMP region costs microseconds even when its if-clause turns it off,
+ * more than a small loop. TG_FOR(n, i, body) runs body for i in [0, n);
+ * TG_FOR_R adds OpenMP clauses (reductions). */
 #define TG_OMP_MIN 256
+#define TG_PRAGMA(x) _Pragma(#x)
+#define TG_FOR_R(n, i, clauses, ...)                                                          \
+    do {                                                                                      \
+        const int n_ = (n);                                                                   \
+        if (n_ > TG_OMP_MIN) {                                                                \
+            TG_PRAGMA(omp parallel for schedule(static) clauses)                              \
+            for (int i = 0; i < n_; i++) { __VA_ARGS__ }                                      \
+        } else {                                                                              \
+            for (int i = 0; i < n_; i++) { __VA_ARGS__ }                                      \
+        }                                                                                     \
+    } while (0)
+#define TG_FOR(n, i, ...) TG_FOR_R(n, i, , __VA_ARGS__)
 
 /* Constants of a material pair, computed once (SPEC §1.2). */
 typedef struct tg_pairconst {

@@ -136,8 +136,7 @@ void tg_grid_mark_near_walls(tg_sim *sim)
 {
     tg_spheres *S = &sim->s;
     const double skin = sim->par.skin;
-#pragma omp parallel for schedule(static) if (S->n > TG_OMP_MIN)
-    for (int s = 0; s < S->n; s++) {
+    TG_FOR(S->n, s,
         tg_wallhit h[TG_WALL_SLOTS];
         tg_vec3 c = v3(S->x0[s], S->y0[s], S->z0[s]);
         int near = 0;
@@ -145,7 +144,7 @@ void tg_grid_mark_near_walls(tg_sim *sim)
             if (sim->walls[w].enabled)
                 near = tg_wall_hits(&sim->walls[w], w, c, S->rad[s] + skin, h, TG_WALL_SLOTS) > 0;
         S->near[s] = (uint8_t)near;
-    }
+    );
 }
 
 int tg_sim_add_plane(tg_sim *sim, const double point[3], const double normal[3], int material)
