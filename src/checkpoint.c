@@ -59,6 +59,7 @@ typedef struct {
     uint32_t next_pid;
     int need_rebuild, contacts, wall_contacts;
     int nb, ns, np, nwalls;
+    int pair_ns, pad;
 } sim_block;
 
 /* The table: every field, pointing at live storage sized for nb, ns, np. */
@@ -91,7 +92,8 @@ static int fields(tg_run *run, sim_block *sb, run_block *rb, int32_t *wall_state
     FLD("sph.x0", S->x0, ns); FLD("sph.y0", S->y0, ns); FLD("sph.z0", S->z0, ns);
     FLD("sph.wkey", S->wkey, ns * TG_WALL_SLOTS);
     FLD("sph.wxi", S->wxi, ns * 3 * TG_WALL_SLOTS);
-    FLD("pair.start", P->start, ns + 1); FLD("pair.rstart", P->rstart, ns + 1);
+    size_t pns = (size_t)sb->pair_ns; /* the list's own sphere count */
+    FLD("pair.start", P->start, pns + 1); FLD("pair.rstart", P->rstart, pns + 1);
     FLD("pair.i", P->i, np); FLD("pair.j", P->j, np); FLD("pair.jpid", P->jpid, np); FLD("pair.xi", P->xi, 3 * np);
     FLD("pair.rec", P->rec, 9 * np); FLD("pair.touch", P->touch, np); FLD("pair.rlist", P->rlist, np);
 #undef FLD
@@ -109,6 +111,7 @@ static void pack_blocks(tg_run *run, sim_block *sb, run_block *rb, int32_t *ws)
     sb->next_pid = sim->next_pid; sb->need_rebuild = sim->need_rebuild;
     sb->contacts = sim->contacts; sb->wall_contacts = sim->wall_contacts;
     sb->nb = sim->b.n; sb->ns = sim->s.n; sb->np = sim->p.n; sb->nwalls = sim->nwalls;
+    sb->pair_ns = sim->p.ns;
     rb->phase = run->phase; rb->inserted = run->inserted; rb->removed = run->removed;
     rb->discharged = run->discharged; rb->arched = run->arched; rb->settled_count = run->settled_count;
     rb->last_discharged = run->last_discharged; rb->inserted_mass = run->inserted_mass;
@@ -135,7 +138,7 @@ static void unpack_blocks(tg_run *run, const sim_block *sb, const run_block *rb,
     sim->step = sb->step; sim->rebuilds = sb->rebuilds; sim->next_bid = sb->next_bid;
     sim->next_pid = sb->next_pid; sim->need_rebuild = sb->need_rebuild;
     sim->contacts = sb->contacts; sim->wall_contacts = sb->wall_contacts;
-    sim->b.n = sb->nb; sim->s.n = sb->ns; sim->p.n = sb->np;
+    sim->b.n = sb->nb; sim->s.n = sb->ns; sim->p.n = sb->np; sim->p.ns = sb->pair_ns;
     run->phase = (tg_phase)rb->phase; run->inserted = rb->inserted; run->removed = rb->removed;
     run->discharged = rb->discharged; run->arched = rb->arched; run->settled_count = rb->settled_count;
     run->last_discharged = rb->last_discharged; run->inserted_mass = rb->inserted_mass;
@@ -327,7 +330,7 @@ tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out,
     tg_sim *sim = run->sim;
     if (sb.nwalls != sim->nwalls || sb.nb < 0 || sb.ns < 0 || sb.np < 0 ||
         tg_body_reserve(&sim->b, sb.nb + 1) || tg_spheres_reserve(&sim->s, sb.ns + 1) ||
-        reserve_pairs(&sim->p, sb.ns, sb.np)) {
+        sb.pair_ns < 0 || reserve_pairs(&sim->p, sb.ns > sb.pair_ns ? sb.ns : sb.pair_ns, sb.np)) {
         tg_run_free(run);
         st = refuse(err, path, "its sizes do not fit this case (or out of memory)");
         goto done;

@@ -105,15 +105,23 @@ static int sort_spheres(tg_sim *sim)
     double cell = 2.0 * sim->rmax + sim->par.skin;
     long limit = 8L * n + 1000, nc;
     for (;;) {
-        nc = 1;
+        /* counted in double: a sphere flung far away must not overflow */
+        double ncd = 1.0;
         for (int d = 0; d < 3; d++) {
             double ext = hi[d] > lo[d] ? hi[d] - lo[d] : 0.0;
-            G->dim[d] = (int)(ext / cell) + 1;
-            nc *= G->dim[d];
+            ncd *= floor(ext / cell) + 1.0;
         }
-        if (nc <= limit)
+        if (ncd <= (double)limit) {
+            nc = 1;
+            for (int d = 0; d < 3; d++) {
+                double ext = hi[d] > lo[d] ? hi[d] - lo[d] : 0.0;
+                G->dim[d] = (int)(ext / cell) + 1;
+                nc *= G->dim[d];
+            }
             break;
-        cell *= 1.25; /* a sparse cloud: fewer, larger cells keep the cost linear */
+        }
+        /* a sparse cloud: fewer, larger cells keep the memory linear */
+        cell *= fmax(1.25, cbrt(ncd / (double)limit));
     }
     memcpy(G->lo, lo, sizeof lo);
     G->cell = cell;
@@ -243,7 +251,6 @@ int tg_grid_rebuild(tg_sim *sim)
 {
     double t_start = tg_now(), hist0 = sim->prof[TG_PROF_HISTORY];
     tg_spheres *S = &sim->s;
-    int n_old = S->n;
     int m = sort_spheres(sim);
     if (m < 0)
         return -1;
@@ -252,7 +259,7 @@ int tg_grid_rebuild(tg_sim *sim)
     sim->p = sim->pold;
     sim->pold = tmp;
     const tg_pairs *O = &sim->pold;
-    int old_valid = O->start != NULL && O->cap_s > n_old;
+    int old_valid = O->start != NULL;
 
     if (permute_spheres(sim, m))
         return -1;
@@ -274,6 +281,7 @@ int tg_grid_rebuild(tg_sim *sim)
     if (pairs_reserve(P, np))
         return -1;
     P->n = np;
+    P->ns = m;
     const int32_t *perm = sim->g.perm;
 
     TG_FOR(m, i,
@@ -303,7 +311,7 @@ int tg_grid_rebuild(tg_sim *sim)
         /* carry the springs over from the old list of the same sphere */
         int o = perm[i];
         int oa = 0, oe = 0;
-        if (old_valid && o < n_old) {
+        if (old_valid && o < O->ns) { /* spheres added since have no old list */
             oa = O->start[o];
             oe = O->start[o + 1];
         }

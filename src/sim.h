@@ -90,6 +90,7 @@ typedef struct tg_bodies {
 /* The Verlet half list with per-pair history and force records. */
 typedef struct tg_pairs {
     int n, cap;
+    int ns;            /* spheres the list was built for */
     int32_t *start;    /* n_spheres + 1 offsets */
     int32_t *i;        /* owner's current index (for the flat force pass) */
     int32_t *j;        /* partner's current index */

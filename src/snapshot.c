@@ -670,7 +670,10 @@ static tg_status vtp_parse(const char *path, char *text, size_t len, vfile *out,
                 if (!nb) { st = fail(err, TG_ENOMEM, "out of memory"); break; }
                 buf = nb;
                 long nbytes = b64_decode(cs, ce, buf);
-                if (nbytes < hsize) { st = fail(err, TG_EIO, "%s: DataArray %s: bad base64", path, nm); break; }
+                if (nbytes < hsize) {
+                    st = fail(err, TG_EIO, "%s: DataArray %s: bad base64", path, nm);
+                    break;
+                }
                 uint64_t h = 0;
                 if (hsize == 8) {
                     vtype ut = {"UInt64", 8, 'u'};

@@ -144,6 +144,14 @@ void tg_grid_mark_near_walls(tg_sim *sim)
             if (sim->walls[w].enabled)
                 near = tg_wall_hits(&sim->walls[w], w, c, S->rad[s] + skin, h, TG_WALL_SLOTS) > 0;
         S->near[s] = (uint8_t)near;
+        if (!near) /* contacts with walls switched off end here */
+            for (int k = 0; k < TG_WALL_SLOTS; k++) {
+                size_t slot = (size_t)s * TG_WALL_SLOTS + k;
+                S->wkey[slot] = -1;
+                S->wxi[3 * slot] = S->wxi[3 * slot + 1] = S->wxi[3 * slot + 2] = 0.0;
+                if (S->wf)
+                    S->wf[3 * slot] = S->wf[3 * slot + 1] = S->wf[3 * slot + 2] = 0.0;
+            }
     );
 }
 

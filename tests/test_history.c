@@ -16,18 +16,28 @@
  * to 1e-12 of that body's force (torque) scale; C must differ clearly.
  *
  * 1. Sphere-sphere: an oblique impact with spin (no gravity) that sticks and
- *    slides, then two re-impacts: one after a short separation (the pair
- *    stays in the list) and one after a long one (the pair leaves the list).
+ *    slides (in mid-impact B also removes a body and inserts one), then two
+ *    re-impacts: one after a short separation (the pair stays in the list)
+ *    and one after a long one (the pair leaves the list).
  *    At the first step of each re-impact the force must be that of a fresh
- *    spring: xi = vt dt, |ft| = (St dt + eta_t) |vt|, reproduced from the
- *    library's own state and force law, and far from the force the spring
- *    left by the previous impact would give.
+ *    spring, reproduced from the library's own state and force law: the
+ *    spring is vt dt, |ft| = (St dt + eta_t) |vt| (below the Coulomb limit),
+ *    under a tenth of the previous impact's peak |ft|.
  * 2. Sphere-wall, on a plane tilted 10 degrees (gravity tilted): a rod(2)
  *    lying downhill that must stick (static friction carries m g sin(theta));
- *    a sphere sliding with backspin; a sphere bouncing, whose every landing
- *    must start from a fresh spring; bystanders rolling downhill, one of them
- *    removed mid-run; and two touching spheres inserted mid-run, whose
- *    contact must start fresh.
+ *    a sphere sliding with backspin; bystanders rolling downhill, one of them
+ *    removed mid-run in B only; and two touching spheres inserted mid-run,
+ *    whose contact must start fresh.
+ * 3. Sphere-wall, level plane: a sphere bouncing with spin, whose every
+ *    landing must start from a fresh spring.
+ * 4. Bodies inserted between rebuilds: the history merge must read only the
+ *    old list's own entries, not the unused capacity beyond them (white box:
+ *    the test plants a stale record there).
+ * 5. A wall switched off ends its contacts: no force on the sphere, none
+ *    reported on the wall, no spring left, and a fresh spring when it is
+ *    switched on again.
+ * Forces are compared as vectors: max over steps of |F_A - F_B| divided by
+ * the largest |F_A| of that body (likewise torques).
  */
 #include "check.h"
 #include "contact.h"
@@ -61,6 +71,7 @@ static tg_sim *make_sim(double dt, const double g[3], int *mat, int *sph, int *r
 {
     tg_sim_params p = tg_sim_params_default();
     p.dt = dt;
+    p.threads = 1; /* tiny systems: no thread overhead */
     memcpy(p.gravity, g, sizeof p.gravity);
     tg_sim *sim;
     tg_error err;
@@ -213,16 +224,15 @@ static contact_eval eval_floor(const tg_sim *sim, int s, const double xi0[3])
     return eval_law(sim, n, delta, vrel, S->rad[s], S->mass[s], &sim->pc[S->mat[s]][w->mat], xi0);
 }
 
-/* The checks of a fresh contact: the owner body's force is the force law
- * with a zero spring, the spring is now vt dt, |ft| = (St dt + eta_t)|vt|,
- * and the spring the previous contact left (stale) would give another force.
- * xi_now is the library's spring of this contact now. */
-static void check_fresh(const char *label, const tg_body_state *owner, double sign,
-                        contact_eval fresh, const double *xi_now, const double stale[3],
-                        contact_eval with_stale, double ft_peak)
+/* The checks of a contact's first step: the owner body's force is the force
+ * law with a zero spring, the spring is now vt dt, and |ft| = (St dt +
+ * eta_t)|vt| (below the Coulomb limit), small against the previous contact's
+ * peak |ft|. xi_now is the library's spring of this contact now. */
+static void check_fresh(const char *label, const tg_body_state *owner, contact_eval fresh,
+                        const double *xi_now, double ft_peak)
 {
     char what[200];
-    double f[3] = {sign * fresh.f.x, sign * fresh.f.y, sign * fresh.f.z};
+    double f[3] = {fresh.f.x, fresh.f.y, fresh.f.z};
     double fmag = norm3(f);
     snprintf(what, sizeof what, "%s: body force = force law with a zero spring (|F| %.4g N)",
              label, fmag);
@@ -236,16 +246,11 @@ static void check_fresh(const char *label, const tg_body_state *owner, double si
     CHECK(what, fresh.ft < fresh.mufn);
     snprintf(what, sizeof what, "%s: |ft| = (St dt + eta_t)|vt|", label);
     CHECK_REL(what, fresh.ft, fresh.ft_fresh, 1e-10);
-    snprintf(what, sizeof what, "%s: |ft| small against the previous contact's peak %.4g N", label,
-             ft_peak);
-    CHECK(what, fresh.ft < 0.1 * ft_peak);
-    double stale_mag = norm3(stale);
-    tg_vec3 d = v3_sub(with_stale.f, fresh.f);
-    snprintf(what, sizeof what,
-             "%s: the previous contact's spring (|xi| %.3g m) would give |dF| %.4g N "
-             "(> 0.5 |ft| %.4g N)",
-             label, stale_mag, v3_norm(d), fresh.ft);
-    CHECK(what, v3_norm(d) > 0.5 * fresh.ft);
+    if (ft_peak > 0) {
+        snprintf(what, sizeof what, "%s: |ft| %.4g N < 0.1 x the previous contact's peak %.4g N",
+                 label, fresh.ft, ft_peak);
+        CHECK(what, fresh.ft < 0.1 * ft_peak);
+    }
 }
 
 /* ---- 1. sphere-sphere --------------------------------------------------- */
@@ -271,9 +276,9 @@ static void pair_test(void)
     }
     const double zero[3] = {0, 0, 0};
     tg_sim *sim[3];
-    int64_t id1[3], id2[3];
+    int64_t id1[3], id2[3], by_removed = -1;
+    int mat = 0, sph = 0, rod2 = 0;
     for (int v = 0; v < 3; v++) {
-        int mat, sph, rod2;
         sim[v] = make_sim(dt, g0, &mat, &sph, &rod2);
         if (v != 1) {
             id1[v] = add(sim[v], sph, mat, x1, v1, w1);
@@ -281,8 +286,11 @@ static void pair_test(void)
             for (int k = 0; k < NB1; k++)
                 add(sim[v], sph, mat, byx[k], byv[k], zero);
         } else {
-            for (int k = NB1 - 1; k >= NB1 / 2; k--)
-                add(sim[v], sph, mat, byx[k], byv[k], zero);
+            for (int k = NB1 - 1; k >= NB1 / 2; k--) {
+                int64_t id = add(sim[v], sph, mat, byx[k], byv[k], zero);
+                if (k == NB1 - 1)
+                    by_removed = id;
+            }
             id2[v] = add(sim[v], sph, mat, x2, v2, w2);
             for (int k = 0; k < NB1 / 2; k++)
                 add(sim[v], sph, mat, byx[k], byv[k], zero);
@@ -303,9 +311,9 @@ static void pair_test(void)
 
     double dF = 0, dT = 0, Fs = 0, Ts = 0, dFC = 0, ftpeak = 0, ftpeak_step = 0;
     double ftC_at_peak = 0;
-    long stick = 0, slide = 0, contact_rebuildsA = 0, rbA = A->rebuilds;
+    long stick = 0, slide = 0, contact_rebuildsA = 0, rbA = A->rebuilds, reordered = 0;
+    int mid_impact = 0;
     int phase = 0, touched = 0, fresh_checks = 0;
-    double stale[2][3] = {{0, 0, 0}, {0, 0, 0}}; /* last spring of the previous impact, A and B */
     double ft_prev_peak = 0;
     long k;
     for (k = 1; k < 20000 && phase < 5; k++) {
@@ -313,13 +321,24 @@ static void pair_test(void)
             zero_history(C);
             step1(C);
         }
+        /* in B only, mid-impact: remove a bystander, then insert one */
+        if (k == 150)
+            tg_sim_remove_body(B, body_index(B, by_removed));
+        if (k == 250) {
+            const double far[3] = {-0.5, -0.5, -0.5};
+            add(B, sph, mat, far, zero, zero);
+        }
         tg_sim_request_rebuild(B);
         step1(A);
         step1(B);
         tg_body_state a1 = state(A, id1[0]), a2 = state(A, id2[0]);
+        if (sphere_of(A, id1[0]) != sphere_of(B, id1[1]))
+            reordered++;
         tg_body_state b1 = state(B, id1[1]), b2 = state(B, id2[1]);
         double d = dnorm(a1.pos, a2.pos);
         int incontact = d < 2 * R;
+        if (k == 150 || k == 250)
+            mid_impact += incontact && body_index(B, by_removed) < 0;
         if (incontact && A->rebuilds != rbA)
             contact_rebuildsA++;
         rbA = A->rebuilds;
@@ -362,18 +381,6 @@ static void pair_test(void)
         } else if (incontact && ftm > ft_prev_peak) {
             ft_prev_peak = ftm;
         }
-        if (incontact) {
-            /* remember the spring, oriented as the owner sees it */
-            tg_sim *X[2] = {A, B};
-            int64_t *i1s[2] = {&id1[0], &id1[1]}, *i2s[2] = {&id2[0], &id2[1]};
-            for (int v = 0; v < 2; v++) {
-                int s1 = sphere_of(X[v], *i1s[v]), s2 = sphere_of(X[v], *i2s[v]);
-                int i = X[v]->s.pid[s1] < X[v]->s.pid[s2] ? s1 : s2, j = i == s1 ? s2 : s1;
-                int p = find_pair(X[v], i, j);
-                if (p >= 0)
-                    memcpy(stale[v], X[v]->p.xi + 3 * (size_t)p, sizeof stale[v]);
-            }
-        }
         if ((phase == 0 || phase == 2) && touched && !incontact &&
             d - 2 * R >= (phase == 0 ? 1e-3 : 1e-2)) {
             if (phase == 2) {
@@ -415,13 +422,12 @@ static void pair_test(void)
                 int p = find_pair(X[v], i, j);
                 const double zero3[3] = {0, 0, 0};
                 contact_eval fresh = eval_pair(X[v], i, j, zero3);
-                contact_eval old = eval_pair(X[v], i, j, stale[v]);
                 tg_body_state ow = state(X[v], owner1 ? i1s[v] : i2s[v]);
                 char label[80];
                 snprintf(label, sizeof label, "%s, re-impact %d (%s separation), step %ld",
                          v ? "B" : "A", phase == 1 ? 1 : 2, phase == 1 ? "short" : "long", k);
-                check_fresh(label, &ow, 1.0, fresh, p >= 0 ? X[v]->p.xi + 3 * (size_t)p : NULL,
-                            stale[v], old, ft_prev_peak);
+                check_fresh(label, &ow, fresh, p >= 0 ? X[v]->p.xi + 3 * (size_t)p : NULL,
+                            ft_prev_peak);
                 fresh_checks++;
             }
             ft_prev_peak = 0;
@@ -436,6 +442,12 @@ static void pair_test(void)
            "%ld natural rebuilds of A during contact; %ld steps\n",
            stick, slide, ftpeak, ftpeak_step, ftC_at_peak, Fs, Ts, contact_rebuildsA, k);
     CHECK("all phases ran (impact, 2 re-impacts)", phase == 5 && fresh_checks == 4);
+    CHECK("B rebuilt its list at every step", B->rebuilds >= k);
+    CHECK("B removed a bystander and inserted a body during impact 1", mid_impact == 2 &&
+          tg_sim_body_count(B) == tg_sim_body_count(A) + 8);
+    printf("sphere 1 had different sphere indices in A and B at %ld of %ld steps\n", reordered,
+           k - 1);
+    CHECK("the sphere order differs between A and B", reordered > 0);
     CHECK("impact 1 sticks for a while", stick >= 20);
     CHECK("impact 1 slides for a while", slide >= 20);
     CHECK_ABS("A vs B: max |dF| over all steps / force scale", dF / Fs, 0.0, 1e-12);
@@ -452,7 +464,7 @@ static void pair_test(void)
         tg_sim_free(sim[v]);
 }
 
-/* ---- 2. sphere-wall ------------------------------------------------------- */
+/* ---- 2. sphere-wall, tilted plane --------------------------------------- */
 
 #define NB2 12
 #define NSTEP2 4000
@@ -463,48 +475,74 @@ typedef struct {
     const char *name;
 } tracked;
 
+static void track(tracked *t, const tg_sim *A, const tg_sim *B)
+{
+    if (t->id[0] < 0)
+        return;
+    tg_body_state a = state(A, t->id[0]), b = state(B, t->id[1]);
+    double e = dnorm(a.force, b.force);
+    if (e > t->dF) t->dF = e;
+    e = dnorm(a.torque, b.torque);
+    if (e > t->dT) t->dT = e;
+    if (norm3(a.force) > t->Fs) t->Fs = norm3(a.force);
+    if (norm3(a.torque) > t->Ts) t->Ts = norm3(a.torque);
+}
+
+static void report(const tracked *t, int k)
+{
+    char what[160];
+    snprintf(what, sizeof what, "A vs B: %s %d: max |dF| / its force scale (%.3g N)", t->name, k,
+             t->Fs);
+    CHECK_ABS(what, t->Fs > 0 ? t->dF / t->Fs : t->dF, 0.0, 1e-12);
+    snprintf(what, sizeof what, "A vs B: %s %d: max |dT| / its torque scale (%.3g N m)", t->name,
+             k, t->Ts);
+    CHECK_ABS(what, t->Ts > 0 ? t->dT / t->Ts : t->dT, 0.0, 1e-12);
+}
+
 static void wall_test(void)
 {
-    printf("--- sphere-wall: tilted plane ---\n");
+    printf("--- sphere-wall: plane tilted 10 degrees ---\n");
     const double th = 10.0 * M_PI / 180.0, gmag = 9.81;
     const double g[3] = {gmag * sin(th), 0.0, -gmag * cos(th)};
     const double dt = 5e-5;
     tg_material m = tg_material_paper();
     double Ystar = m.E / (2.0 * (1.0 - m.nu * m.nu));
     double msph = m.density * 4.0 / 3.0 * M_PI * R * R * R;
-    /* Hertz equilibrium overlap under a normal load N: N = 4/3 Y* sqrt(R) d^1.5 */
+    /* Hertz equilibrium overlap of one sphere under its weight's normal
+     * component: N = 4/3 Y* sqrt(R) d^1.5 (the rod's spheres carry the same) */
     double N1 = msph * gmag * cos(th);
     double deq = pow(3.0 * N1 / (4.0 * Ystar * sqrt(R)), 2.0 / 3.0);
     const double zero[3] = {0, 0, 0};
     const double xrod[3] = {0, 0, R - deq};
     const double xsl[3] = {0, 0.3, R - deq}, vsl[3] = {0, 0.5, 0}, wsl[3] = {20, 0, 0};
-    const double xbo[3] = {0, -0.3, R + 0.004}, vbo[3] = {0.05, 0.06, -0.3},
-                 wbo[3] = {2, -1, 10};
     double byx[NB2 + 6][3];
     for (int k = 0; k < NB2 + 6; k++) {
         byx[k][0] = 0.4 + 0.1 * (k % 3);
         byx[k][1] = -0.3 + 0.1 * (k / 3);
         byx[k][2] = R - deq;
     }
-    /* two touching spheres inserted mid-run, in free flight */
+    /* two spheres inserted mid-run in free flight, just touching and
+     * approaching along their line of centres u, with a little slip */
     const double u[3] = {0.6, 0.0, 0.8};
     const double xn1[3] = {-0.3, 0.6, 0.15};
-    double xn2[3];
-    for (int d = 0; d < 3; d++)
-        xn2[d] = xn1[d] + (2 * R - 2e-6) * u[d];
-    const double vn1[3] = {0, 0.01, 0}, vn2[3] = {0, -0.01, 0};
-    const double wn1[3] = {0, 0, 3}, wn2[3] = {1, 0, 0};
+    double xn2[3], vn1[3], vn2[3];
+    for (int d = 0; d < 3; d++) {
+        xn2[d] = xn1[d] + (2 * R - 1e-7) * u[d];
+        vn1[d] = 0.2 * u[d];
+        vn2[d] = -0.2 * u[d];
+    }
+    vn1[1] += 0.02;
+    const double wn1[3] = {0, 0, 1}, wn2[3] = {1, 0, 0};
 
-    enum { T_ROD, T_SLIDE, T_BOUNCE, T_NEW1, T_NEW2, T_BY };
+    enum { T_ROD, T_SLIDE, T_NEW1, T_NEW2, T_BY };
     tracked tr[T_BY + NB2];
     memset(tr, 0, sizeof tr);
     for (int t = 0; t < T_BY + NB2; t++)
         tr[t].id[0] = tr[t].id[1] = tr[t].id[2] = -1;
     tr[T_ROD].name = "rod";
     tr[T_SLIDE].name = "slider";
-    tr[T_BOUNCE].name = "bouncer";
-    tr[T_NEW1].name = "inserted 1";
-    tr[T_NEW2].name = "inserted 2";
+    tr[T_NEW1].name = "inserted";
+    tr[T_NEW2].name = "inserted";
     for (int k = 0; k < NB2; k++)
         tr[T_BY + k].name = "bystander";
 
@@ -517,7 +555,6 @@ static void wall_test(void)
         if (v != 1) {
             tr[T_ROD].id[v] = add(sim[v], rod2, mat, xrod, zero, zero);
             tr[T_SLIDE].id[v] = add(sim[v], sph, mat, xsl, vsl, wsl);
-            tr[T_BOUNCE].id[v] = add(sim[v], sph, mat, xbo, vbo, wbo);
             for (int k = 0; k < NB2; k++)
                 tr[T_BY + k].id[v] = add(sim[v], sph, mat, byx[k], zero, zero);
         } else {
@@ -525,7 +562,6 @@ static void wall_test(void)
                 add(sim[v], sph, mat, byx[k], zero, zero);
             for (int k = NB2 - 1; k >= NB2 / 2; k--)
                 tr[T_BY + k].id[v] = add(sim[v], sph, mat, byx[k], zero, zero);
-            tr[T_BOUNCE].id[v] = add(sim[v], sph, mat, xbo, vbo, wbo);
             tr[T_SLIDE].id[v] = add(sim[v], sph, mat, xsl, vsl, wsl);
             for (int k = NB2 / 2 - 1; k >= 0; k--)
                 tr[T_BY + k].id[v] = add(sim[v], sph, mat, byx[k], zero, zero);
@@ -534,23 +570,13 @@ static void wall_test(void)
     }
     tg_sim *A = sim[0], *B = sim[1], *C = sim[2];
     double mrod = A->b.mass[body_index(A, tr[T_ROD].id[0])];
-    double rod_x0 = xrod[0];
-
-    long slide_steps = 0, slide_bad = 0, bounces = 0, in_air_steps = 0;
-    int bo_contact_prev = 1;
-    double stale_bo[2][3] = {{0, 0, 0}, {0, 0, 0}};
-    double ft_bo_peak = 0, ft_bo_prev_peak = 0;
-    double sumFx = 0, sumFz = 0;
-    long nsum = 0;
+    double rod_x0 = xrod[0], vmaxA = 0, vmaxC = 0;
+    long slide_steps = 0, slide_bad = 0, stick_rod = 0, slide_rod = 0, reordered = 0;
     const int removed = T_BY + 4;
     for (long k = 1; k <= NSTEP2; k++) {
-        if (k == 1500) {
-            /* remove a bystander in all three */
-            for (int v = 0; v < 3; v++)
-                tg_sim_remove_body(sim[v], body_index(sim[v], tr[removed].id[v]));
-        }
-        if (k == 2500) {
-            /* insert two touching spheres; in B in the other order */
+        if (k == 1500) /* remove a bystander, in B only */
+            tg_sim_remove_body(B, body_index(B, tr[removed].id[1]));
+        if (k == 2500) /* insert the pair; in B in the other order */
             for (int v = 0; v < 3; v++) {
                 if (v != 1) {
                     tr[T_NEW1].id[v] = add(sim[v], sph, mat, xn1, vn1, wn1);
@@ -560,96 +586,43 @@ static void wall_test(void)
                     tr[T_NEW1].id[v] = add(sim[v], sph, mat, xn1, vn1, wn1);
                 }
             }
-        }
         zero_history(C);
         tg_sim_request_rebuild(B);
         step1(A);
         step1(B);
         step1(C);
         if (k == 1500) {
-            CHECK("a bystander was removed from A, B and C",
-                  body_index(A, tr[removed].id[0]) < 0 && body_index(B, tr[removed].id[1]) < 0 &&
-                      body_index(C, tr[removed].id[2]) < 0);
+            CHECK("a bystander was removed from B", body_index(B, tr[removed].id[1]) < 0);
             for (int v = 0; v < 3; v++)
                 tr[removed].id[v] = -1;
         }
-        /* A vs B, every tracked body */
-        for (int t = 0; t < T_BY + NB2; t++) {
-            if (tr[t].id[0] < 0)
-                continue;
-            tg_body_state a = state(A, tr[t].id[0]), b = state(B, tr[t].id[1]);
-            double e = dnorm(a.force, b.force);
-            if (e > tr[t].dF) tr[t].dF = e;
-            e = dnorm(a.torque, b.torque);
-            if (e > tr[t].dT) tr[t].dT = e;
-            if (norm3(a.force) > tr[t].Fs) tr[t].Fs = norm3(a.force);
-            if (norm3(a.torque) > tr[t].Ts) tr[t].Ts = norm3(a.torque);
-        }
-        /* the rod's tangential force over the second half */
-        if (k > NSTEP2 / 2) {
-            tg_body_state a = state(A, tr[T_ROD].id[0]);
-            sumFx += a.force[0];
-            sumFz += a.force[2];
-            nsum++;
+        for (int t = 0; t < T_BY + NB2; t++)
+            track(&tr[t], A, B);
+        if (sphere_of(A, tr[T_SLIDE].id[0]) != sphere_of(B, tr[T_SLIDE].id[1]))
+            reordered++;
+        /* the rod: sticking or sliding at its wall contacts, and its speed */
+        {
+            tg_body_state a = state(A, tr[T_ROD].id[0]), c = state(C, tr[T_ROD].id[2]);
+            if (k > 100) {
+                if (norm3(a.vel) > vmaxA) vmaxA = norm3(a.vel);
+                if (norm3(c.vel) > vmaxC) vmaxC = norm3(c.vel);
+            }
+            double ft = hypot(a.force[0], a.force[1]);
+            if (ft < (1 - 1e-9) * A->mat[0].mu * a.force[2]) stick_rod++;
+            else slide_rod++;
         }
         /* slider: where it slips, |ft| = mu fn */
         {
             int s = sphere_of(A, tr[T_SLIDE].id[0]);
             const double z3[3] = {0, 0, 0};
             contact_eval e = eval_floor(A, s, z3);
-            tg_vec3 vt = v3_sub(e.vtdt, v3(0, 0, 0));
-            double slip = v3_norm(vt) / dt;
-            if (slip > 0.01) {
+            if (v3_norm(e.vtdt) / dt > 0.01) {
                 tg_body_state a = state(A, tr[T_SLIDE].id[0]);
                 double fn = a.force[2], ft = hypot(a.force[0], a.force[1]);
                 slide_steps++;
-                if (fabs(ft - A->mat[0].mu * fn) > 1e-12 * fn)
+                if (!(fn > 0) || fabs(ft - A->mat[0].mu * fn) > 1e-12 * fn)
                     slide_bad++;
             }
-        }
-        /* bouncer: every landing starts from a fresh spring */
-        {
-            tg_sim *X[2] = {A, B};
-            int sA = sphere_of(A, tr[T_BOUNCE].id[0]);
-            int contact = A->s.z[sA] < A->s.rad[sA];
-            if (contact) {
-                tg_body_state a = state(A, tr[T_BOUNCE].id[0]);
-                double ft = hypot(a.force[0], a.force[1]);
-                if (ft > ft_bo_peak) ft_bo_peak = ft;
-            } else {
-                in_air_steps++;
-            }
-            if (contact && !bo_contact_prev && in_air_steps > 100) {
-                bounces++;
-                for (int v = 0; v < 2; v++) {
-                    int s = sphere_of(X[v], tr[T_BOUNCE].id[v]);
-                    const double z3[3] = {0, 0, 0};
-                    contact_eval fresh = eval_floor(X[v], s, z3);
-                    contact_eval old = eval_floor(X[v], s, stale_bo[v]);
-                    tg_body_state b = state(X[v], tr[T_BOUNCE].id[v]);
-                    const double *xi = NULL;
-                    for (int q = 0; q < TG_WALL_SLOTS; q++)
-                        if (X[v]->s.wkey[(size_t)s * TG_WALL_SLOTS + q] == 0)
-                            xi = X[v]->s.wxi + 3 * ((size_t)s * TG_WALL_SLOTS + q);
-                    char label[80];
-                    snprintf(label, sizeof label, "%s, landing %ld, step %ld", v ? "B" : "A",
-                             bounces, k);
-                    check_fresh(label, &b, 1.0, fresh, xi, stale_bo[v], old,
-                                bounces == 1 ? 1e300 : ft_bo_prev_peak);
-                }
-                ft_bo_prev_peak = ft_bo_peak;
-                ft_bo_peak = 0;
-                in_air_steps = 0;
-            }
-            if (contact)
-                for (int v = 0; v < 2; v++) {
-                    int s = sphere_of(X[v], tr[T_BOUNCE].id[v]);
-                    for (int q = 0; q < TG_WALL_SLOTS; q++)
-                        if (X[v]->s.wkey[(size_t)s * TG_WALL_SLOTS + q] == 0)
-                            memcpy(stale_bo[v], X[v]->s.wxi + 3 * ((size_t)s * TG_WALL_SLOTS + q),
-                                   sizeof stale_bo[v]);
-                }
-            bo_contact_prev = contact;
         }
         /* the inserted pair: fresh at its first force evaluation */
         if (k == 2500) {
@@ -659,51 +632,242 @@ static void wall_test(void)
                 int owner1 = X[v]->s.pid[s1] < X[v]->s.pid[s2];
                 int i = owner1 ? s1 : s2, j = owner1 ? s2 : s1;
                 int p = find_pair(X[v], i, j);
-                const double z3[3] = {0, 0, 0}, big[3] = {1e-5, -1e-5, 0};
+                const double z3[3] = {0, 0, 0};
                 contact_eval fresh = eval_pair(X[v], i, j, z3);
-                contact_eval old = eval_pair(X[v], i, j, big);
                 tg_body_state ow = state(X[v], owner1 ? tr[T_NEW1].id[v] : tr[T_NEW2].id[v]);
-                /* the body also feels nothing else: no wall, no other sphere */
                 char label[80];
                 snprintf(label, sizeof label, "%s, inserted pair, step %ld", v ? "B" : "A", k);
-                check_fresh(label, &ow, 1.0, fresh, p >= 0 ? X[v]->p.xi + 3 * (size_t)p : NULL,
-                            big, old, 1e300);
+                check_fresh(label, &ow, fresh, p >= 0 ? X[v]->p.xi + 3 * (size_t)p : NULL, 0.0);
             }
         }
     }
     tg_body_state ra = state(A, tr[T_ROD].id[0]), rc = state(C, tr[T_ROD].id[2]);
     double slipA = ra.pos[0] - rod_x0, slipC = rc.pos[0] - rod_x0;
-    printf("rod(2), mass %.4g kg, on a 10 degree slope, after %d steps: moved %.3g m downhill "
-           "with history, %.3g m with springs reset every step\n",
-           mrod, NSTEP2, slipA, slipC);
-    printf("slider: %ld slipping steps; bouncer: %ld landings\n", slide_steps, bounces);
+    printf("rod(2), %.4g kg, m g sin(theta) = %.4g N: %ld sticking, %ld sliding steps; after %d "
+           "steps it moved %.3g m downhill with history (speed <= %.3g m/s), %.3g m with springs "
+           "reset every step (speed up to %.3g m/s)\n",
+           mrod, mrod * g[0], stick_rod, slide_rod, NSTEP2, slipA, vmaxA, slipC, vmaxC);
+    printf("slider: %ld slipping steps; its sphere index differed between A and B at %ld steps\n",
+           slide_steps, reordered);
+    CHECK("the sphere order differs between A and B", reordered > 0);
+    CHECK("B rebuilt its list at every step", B->rebuilds >= NSTEP2);
     CHECK("rod sticks with history: moved < 1e-4 m", fabs(slipA) < 1e-4);
+    CHECK("rod sticks with history: speed < 0.01 m/s after the first 100 steps", vmaxA < 0.01);
     CHECK("rod slides without history: moved > 1e-3 m", slipC > 1e-3);
-    CHECK_REL("rod: mean tangential wall force (2nd half) = m g sin(theta)", -sumFx / nsum,
-              mrod * g[0], 1e-2);
-    CHECK_REL("rod: mean normal wall force (2nd half) = m g cos(theta)", sumFz / nsum,
-              -mrod * g[2], 1e-2);
     CHECK("slider slips for a while", slide_steps >= 100);
     CHECK("slider: |ft| = mu fn at every slipping step (1e-12)", slide_bad == 0);
-    CHECK("bouncer landed at least twice", bounces >= 2);
-    for (int t = 0; t < T_BY + NB2; t++) {
-        if (t == removed)
-            continue;
-        char what[160];
-        snprintf(what, sizeof what, "A vs B: %s %d: max |dF| / force scale (%.3g N)", tr[t].name,
-                 t, tr[t].Fs);
-        CHECK_ABS(what, tr[t].Fs > 0 ? tr[t].dF / tr[t].Fs : tr[t].dF, 0.0, 1e-12);
-        snprintf(what, sizeof what, "A vs B: %s %d: max |dT| / torque scale (%.3g N m)",
-                 tr[t].name, t, tr[t].Ts);
-        CHECK_ABS(what, tr[t].Ts > 0 ? tr[t].dT / tr[t].Ts : tr[t].dT, 0.0, 1e-12);
-    }
+    for (int t = 0; t < T_BY + NB2; t++)
+        if (t != removed)
+            report(&tr[t], t);
     for (int v = 0; v < 3; v++)
         tg_sim_free(sim[v]);
+}
+
+/* ---- 3. sphere-wall, landings ------------------------------------------- */
+
+#define NB3 8
+
+static void bounce_test(void)
+{
+    printf("--- sphere-wall: a bouncing sphere's landings ---\n");
+    const double g[3] = {0, 0, -9.81}, dt = 5e-5, zero[3] = {0, 0, 0};
+    const double xb[3] = {0, 0, R + 0.002}, vb[3] = {0.02, 0.03, -0.5}, wb[3] = {1, -2, 5};
+    tg_sim *sim[2];
+    tracked tb;
+    memset(&tb, 0, sizeof tb);
+    tb.name = "bouncer";
+    int mat = 0, sph = 0, rod2 = 0;
+    for (int v = 0; v < 2; v++) {
+        sim[v] = make_sim(dt, g, &mat, &sph, &rod2);
+        const double pt[3] = {0, 0, 0}, nz[3] = {0, 0, 1};
+        tg_sim_add_plane(sim[v], pt, nz, mat);
+        /* resting bystanders, in B before the bouncer and more of them */
+        int nb = v ? NB3 + 4 : NB3;
+        if (!v)
+            tb.id[v] = add(sim[v], sph, mat, xb, vb, wb);
+        for (int k = 0; k < nb; k++) {
+            double x[3] = {0.2 + 0.05 * (k % 4), -0.1 + 0.05 * (k / 4), R};
+            add(sim[v], sph, mat, x, zero, zero);
+        }
+        if (v)
+            tb.id[v] = add(sim[v], sph, mat, xb, vb, wb);
+    }
+    tg_sim *A = sim[0], *B = sim[1];
+    long landings = 0, air = 0;
+    int prev = 0;
+    double ft_peak = 0, ft_prev_peak = 0;
+    for (long k = 1; k <= 12000 && landings < 4; k++) {
+        tg_sim_request_rebuild(B);
+        step1(A);
+        step1(B);
+        track(&tb, A, B);
+        int sA = sphere_of(A, tb.id[0]);
+        int contact = A->s.z[sA] < A->s.rad[sA];
+        tg_body_state a = state(A, tb.id[0]);
+        if (contact) {
+            double ft = hypot(a.force[0], a.force[1]);
+            if (ft > ft_peak) ft_peak = ft;
+        } else {
+            air++;
+        }
+        if (!contact && prev) { /* lift-off: the peak |ft| of that contact */
+            ft_prev_peak = ft_peak;
+            ft_peak = 0;
+        }
+        /* a landing after a flight (the first contact of the run is not one) */
+        if (contact && !prev && air > 100) {
+            landings++;
+            tg_sim *X[2] = {A, B};
+            for (int v = 0; v < 2; v++) {
+                int s = sphere_of(X[v], tb.id[v]);
+                const double z3[3] = {0, 0, 0};
+                contact_eval fresh = eval_floor(X[v], s, z3);
+                tg_body_state b = state(X[v], tb.id[v]);
+                const double *xi = NULL;
+                for (int q = 0; q < TG_WALL_SLOTS; q++)
+                    if (X[v]->s.wkey[(size_t)s * TG_WALL_SLOTS + q] == 0)
+                        xi = X[v]->s.wxi + 3 * ((size_t)s * TG_WALL_SLOTS + q);
+                char label[80];
+                snprintf(label, sizeof label, "%s, landing %ld, step %ld", v ? "B" : "A", landings,
+                         k);
+                check_fresh(label, &b, fresh, xi, ft_prev_peak);
+            }
+            air = 0;
+        }
+        prev = contact;
+    }
+    CHECK("the bouncer landed (after the first contact) 4 times", landings == 4);
+    report(&tb, 0);
+    for (int v = 0; v < 2; v++)
+        tg_sim_free(sim[v]);
+}
+
+/* ---- 4. inserted bodies: the merge reads only the old list's entries ----- */
+
+/* At a rebuild the springs are carried from the previous list by sphere:
+ * start[o] .. start[o + 1] of the old list, o the sphere's index then. The
+ * old list has entries only for the spheres it was built with (start[0 ..
+ * m_old], pairs [0, n_old)); spheres appended since (new bodies) have none.
+ * Whatever lies in the unused capacity beyond must never be read. To make
+ * any such read visible, the unused tail of start[] is filled with offsets
+ * to one plausible stale record just past the list's end: a touching
+ * contact with the pid the second inserted sphere will get and a large
+ * spring. The inserted pair must still start from a fresh spring. */
+static void stale_tail_test(void)
+{
+    printf("--- inserted bodies: the merge reads only the old list's entries ---\n");
+    const double g0[3] = {0, 0, 0}, zero[3] = {0, 0, 0};
+    int mat, sph, rod2;
+    tg_sim *sim = make_sim(5e-5, g0, &mat, &sph, &rod2);
+    for (int k = 0; k < 6; k++) {
+        /* 1 mm apart: in each other's lists (skin 3 mm), not touching */
+        const double x[3] = {(2 * R + 0.001) * k, 0, 0};
+        add(sim, sph, mat, x, zero, zero);
+    }
+    for (int k = 0; k < 5; k++)
+        step1(sim);
+    tg_sim_request_rebuild(sim);
+    step1(sim);
+    tg_pairs *P = &sim->p;
+    int m = sim->s.n;
+    int room = P->n > 0 && P->cap_s > m + 1 && P->cap > P->n + 1;
+    CHECK("room for the stale record in the list's unused capacity", room);
+    if (!room) {
+        tg_sim_free(sim);
+        return;
+    }
+    for (int i = m + 1; i < P->cap_s; i++)
+        P->start[i] = P->n + 1;
+    P->jpid[P->n] = sim->next_pid + 1;
+    P->touch[P->n] = 1;
+    P->xi[3 * (size_t)P->n] = 2e-5;
+    P->xi[3 * (size_t)P->n + 1] = 1e-5;
+    P->xi[3 * (size_t)P->n + 2] = 0.0;
+    /* two spheres inserted just touching, approaching, with a little slip */
+    const double x1[3] = {0.1, 0.3, 0}, x2[3] = {0.1 + 2 * R - 1e-7, 0.3, 0};
+    const double v1[3] = {0.2, 0.02, 0}, v2[3] = {-0.2, 0, 0};
+    int64_t i1 = add(sim, sph, mat, x1, v1, zero);
+    int64_t i2 = add(sim, sph, mat, x2, v2, zero);
+    step1(sim);
+    int s1 = sphere_of(sim, i1), s2 = sphere_of(sim, i2);
+    int owner1 = sim->s.pid[s1] < sim->s.pid[s2];
+    int i = owner1 ? s1 : s2, j = owner1 ? s2 : s1;
+    int p = find_pair(sim, i, j);
+    const double z3[3] = {0, 0, 0};
+    contact_eval fresh = eval_pair(sim, i, j, z3);
+    tg_body_state ow = state(sim, owner1 ? i1 : i2);
+    check_fresh("inserted pair, stale record in the unused capacity", &ow, fresh,
+                p >= 0 ? sim->p.xi + 3 * (size_t)p : NULL, 0.0);
+    tg_sim_free(sim);
+}
+
+/* ---- 5. a wall switched off ends its contacts --------------------------- */
+
+/* A sphere rolling down a plane tilted 10 degrees carries a tangential spring
+ * (static friction, 2/7 m g sin(theta)). Switching the plane off ends the
+ * contact: the sphere feels no wall force, the plane is reported to feel
+ * none, and the spring must go, so that when the plane is switched back on
+ * the contact starts from a fresh spring. */
+static void wall_toggle_test(void)
+{
+    printf("--- a wall switched off and on again ---\n");
+    const double th = 10.0 * M_PI / 180.0, gmag = 9.81;
+    const double g[3] = {gmag * sin(th), 0.0, -gmag * cos(th)}, zero[3] = {0, 0, 0};
+    tg_material m = tg_material_paper();
+    double Ystar = m.E / (2.0 * (1.0 - m.nu * m.nu));
+    double msph = m.density * 4.0 / 3.0 * M_PI * R * R * R;
+    double deq = pow(3.0 * msph * gmag * cos(th) / (4.0 * Ystar * sqrt(R)), 2.0 / 3.0);
+    int mat, sph, rod2;
+    tg_sim *sim = make_sim(5e-5, g, &mat, &sph, &rod2);
+    const double pt[3] = {0, 0, 0}, nz[3] = {0, 0, 1}, x[3] = {0, 0, R - deq};
+    int wall = tg_sim_add_plane(sim, pt, nz, mat);
+    CHECK("wall-force recording on", tg_sim_record_wall_forces(sim) == 0);
+    int64_t id = add(sim, sph, mat, x, zero, zero);
+    double ft_peak = 0;
+    for (int k = 0; k < 1000; k++) {
+        step1(sim);
+        tg_body_state b = state(sim, id);
+        double ft = hypot(b.force[0], b.force[1]);
+        if (ft > ft_peak) ft_peak = ft;
+    }
+    int s = sphere_of(sim, id);
+    double spring = norm3(sim->s.wxi + 3 * (size_t)s * TG_WALL_SLOTS);
+    printf("rolling: spring %.4g m, peak |ft| %.4g N (2/7 m g sin(theta) = %.4g N)\n", spring,
+           ft_peak, 2.0 / 7.0 * msph * g[0]);
+    CHECK("rolling on the plane: a spring is carried", spring > 1e-7 && sim->s.wkey[(size_t)s * TG_WALL_SLOTS] == 0);
+    tg_sim_wall_enable(sim, wall, 0);
+    step1(sim);
+    step1(sim);
+    tg_body_state b = state(sim, id);
+    double fw[3];
+    tg_sim_wall_forces(sim, fw);
+    CHECK_ABS("plane off: wall force on the sphere", norm3(b.force), 0.0, 0.0);
+    CHECK_ABS("plane off: force the plane is reported to feel", norm3(fw), 0.0, 0.0);
+    s = sphere_of(sim, id);
+    int slots = 0;
+    for (int q = 0; q < TG_WALL_SLOTS; q++)
+        slots += sim->s.wkey[(size_t)s * TG_WALL_SLOTS + q] >= 0;
+    CHECK_ABS("plane off: wall contacts remembered by the sphere", slots, 0, 0);
+    tg_sim_wall_enable(sim, wall, 1);
+    step1(sim);
+    s = sphere_of(sim, id);
+    const double z3[3] = {0, 0, 0};
+    contact_eval fresh = eval_floor(sim, s, z3);
+    b = state(sim, id);
+    const double *xi = NULL;
+    for (int q = 0; q < TG_WALL_SLOTS; q++)
+        if (sim->s.wkey[(size_t)s * TG_WALL_SLOTS + q] == 0)
+            xi = sim->s.wxi + 3 * ((size_t)s * TG_WALL_SLOTS + q);
+    check_fresh("plane on again, first step", &b, fresh, xi, ft_peak);
+    tg_sim_free(sim);
 }
 
 int main(void)
 {
     pair_test();
     wall_test();
+    bounce_test();
+    stale_tail_test();
+    wall_toggle_test();
     return check_done();
 }

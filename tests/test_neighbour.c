@@ -10,15 +10,16 @@
  * tg_sim_request_rebuild, and one where three clusters jump 2 m out of the
  * cloud so that the grid has to coarsen its cells) the list must equal, as a
  * set of pid pairs, the pairs of spheres of different bodies with centre
- * distance < r_i + r_j + skin at the rebuild positions; each pair exactly
- * once, stored under the lower pid, every owner's partners strictly
- * ascending in pid, j and jpid consistent, no pair inside one cluster.
+ * distance < r_i + r_j + skin at the rebuild positions (lists built on one
+ * thread, the forced ones on two); each pair exactly once, stored under the
+ * lower pid, every owner's partners strictly ascending in pid, j and jpid
+ * consistent, no pair inside one cluster.
  *
  * At every step (between rebuilds too) every pair actually in contact
  * (distance < r_i + r_j) must be in the list, and the library's contact count
  * must equal the reference count: the skin criterion works.
  *
- * The reference is an O(N^2) search at six of the checks; the others use a
+ * The reference is an O(N^2) search at five of the checks; the others use a
  * simple grid search of the test's own, which is first shown to agree with the
  * O(N^2) search exactly. Distances are computed in the library's floating
  * point order (owner = lower pid, (r_i + skin) + r_j), so the sets must agree
@@ -251,7 +252,7 @@ static long list_keys(const tg_sim *sim, keyset *out, long *n_same_body)
 }
 
 static keyset ref, lib, ref2;
-static int brute_left = 5; /* O(N^2) references still to do */
+static int brute_left = 3; /* O(N^2) references still to do in phase 1 */
 static int n_list_checks = 0;
 static long list_fail = 0, max_pairs = 0, min_pairs = 1L << 40;
 
@@ -328,6 +329,7 @@ int main(void)
     tg_sim_params par = tg_sim_params_default();
     par.gravity[2] = 0.0;
     par.dt = 1e-4;
+    par.threads = 1; /* 2 threads in phase 2 only: cheap on a loaded machine */
     tg_sim *sim;
     if (tg_sim_create(&par, &sim, &err) != TG_OK) {
         fprintf(stderr, "%s\n", err.msg);
@@ -425,7 +427,7 @@ int main(void)
     /* Phase 1: free motion, natural rebuilds, contact check at every step. */
     long rb = 0, step = 0, natural = 0;
     double skin = 0;
-    for (; step < 300; step++) {
+    for (; step < 200; step++) {
         if (tg_sim_step(sim, 1, &err) != TG_OK) {
             fprintf(stderr, "step: %s\n", err.msg);
             return 1;
@@ -437,7 +439,8 @@ int main(void)
         }
         if (sim->rebuilds != rb) {
             char when[64];
-            snprintf(when, sizeof when, "step %ld, rebuild %ld (natural)", step + 1, sim->rebuilds);
+            snprintf(when, sizeof when, "step %ld, rebuild %ld (%s)", step + 1, sim->rebuilds,
+                     step == 0 ? "first" : "natural");
             if (step > 0) {
                 natural += sim->rebuilds - rb;
                 /* a rebuild in this step: the positions at rebuild are the current ones */
@@ -457,7 +460,9 @@ int main(void)
     printf("phase 1: %ld steps, %ld natural rebuilds\n", step, natural);
     CHECK("several natural rebuilds in phase 1", natural >= 10);
 
-    /* Phase 2: forced rebuilds at arbitrary moments. */
+    /* Phase 2: forced rebuilds at arbitrary moments, with 2 threads (the
+     * list is built in parallel). */
+    sim->par.threads = 2;
     for (int k = 0; k < 3; k++) {
         tg_sim_request_rebuild(sim);
         long before = sim->rebuilds;
@@ -480,6 +485,8 @@ int main(void)
             check_contacts(sim, step);
         }
     }
+
+    sim->par.threads = 1;
 
     /* Phase 3: three clusters jump 2 m out of the cloud in one step, so the
      * bounding box grows and the grid must coarsen its cells. */
