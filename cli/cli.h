@@ -9,5 +9,7 @@ int cmd_shape(int argc, char **argv);
 int cmd_run(int argc, char **argv);
 int cmd_keys(int argc, char **argv);
 int cmd_resume(int argc, char **argv);
+int cmd_plot(int argc, char **argv);
+int cmd_render(int argc, char **argv);
 int cli_parse_double(const char *opt, const char *s, double *out);
 #endif

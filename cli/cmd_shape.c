@@ -1,5 +1,6 @@
 /* tangle shape: a cluster's mass properties, sphere centres and pictures. */
 #include "cli.h"
+#include "../src/viz.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -7,15 +8,18 @@
 static int usage_shape(void)
 {
     fprintf(stderr, "usage: tangle shape SHAPE [--radius R] [--density RHO] [--vtk FILE]\n"
+                    "                   [--png FILE] [--size PX]\n"
                     "  SHAPE: sphere | rod(n) | u(a:b,beta_deg) | z(a:b,theta_deg) | file:PATH\n"
-                    "  defaults: --radius 0.015 (m), --density 1760 (kg/m^3)\n");
+                    "  defaults: --radius 0.015 (m), --density 1760 (kg/m^3)\n"
+                    "  --png FILE: a picture of the cluster (.png, or .svg by the name);\n"
+                    "              --size: its side in pixels (default 480)\n");
     return 2;
 }
 
 int cmd_shape(int argc, char **argv)
 {
-    const char *spec = NULL, *vtk = NULL;
-    double radius = 0.015, density = 1760.0;
+    const char *spec = NULL, *vtk = NULL, *png = NULL;
+    double radius = 0.015, density = 1760.0, size = 480;
     for (int i = 0; i < argc; i++) {
         if (!strcmp(argv[i], "--radius") && i + 1 < argc) {
             if (cli_parse_double("--radius", argv[++i], &radius)) return 2;
@@ -23,6 +27,10 @@ int cmd_shape(int argc, char **argv)
             if (cli_parse_double("--density", argv[++i], &density)) return 2;
         } else if (!strcmp(argv[i], "--vtk") && i + 1 < argc) {
             vtk = argv[++i];
+        } else if (!strcmp(argv[i], "--png") && i + 1 < argc) {
+            png = argv[++i];
+        } else if (!strcmp(argv[i], "--size") && i + 1 < argc) {
+            if (cli_parse_double("--size", argv[++i], &size)) return 2;
         } else if (argv[i][0] == '-' && argv[i][1] == '-') {
             fprintf(stderr, "tangle shape: unknown option %s\n", argv[i]);
             return usage_shape();
@@ -60,6 +68,13 @@ int cmd_shape(int argc, char **argv)
         if (tg_shape_write_vtk(s, vtk, &err) != TG_OK) {
             fprintf(stderr, "tangle: %s\n", err.msg);
             rc = 1;
+        }
+    }
+    if (png) {
+        tg_status st = tg_render_shape(s, (int)size, png, &err);
+        if (st != TG_OK) {
+            fprintf(stderr, "tangle: %s\n", err.msg);
+            rc = st == TG_EINPUT ? 2 : 1;
         }
     }
     tg_shape_free(s);

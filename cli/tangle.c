@@ -27,6 +27,8 @@ static const command commands[] = {
     {"resume", cmd_resume, "carry on a run from its checkpoint"},
     {"shape", cmd_shape, "print a cluster's mass properties and sphere centres"},
     {"keys", cmd_keys, "list every case-file key with its default and range"},
+    {"plot", cmd_plot, "plot resident clusters and discharge rate of runs (PNG, SVG)"},
+    {"render", cmd_render, "picture of the bed's cut at a time, coloured by layer"},
 };
 
 int main(int argc, char **argv)

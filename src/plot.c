@@ -10,6 +10,9 @@
  * with cairo, PNG or SVG by the file's extension.
  */
 #include "viz.h"
+#ifdef CAIRO_HAS_SVG_SURFACE
+#include <cairo-svg.h>
+#endif
 #include <ctype.h>
 #include <errno.h>
 #include <math.h>
@@ -249,26 +252,44 @@ static double interp(const double *t, const double *d, int n, double x)
     return d[lo] + w * (d[hi] - d[lo]);
 }
 
-tg_status tg_series_load(const char *rundir, double window, tg_series *out, tg_error *err)
+void tg_run_label(const char *rundir, char *out, size_t len)
 {
-    memset(out, 0, sizeof *out);
     char path[2048];
     snprintf(path, sizeof path, "%s/summary.txt", rundir);
     char *summary = slurp(path);
-    double t_open = -1.0;
-    char val[1024];
-    if (summary && summary_value(summary, "time_open_s", val, sizeof val))
-        t_open = atof(val);
-    if (!make_label(summary, out->label, sizeof out->label)) {
+    if (!make_label(summary, out, len)) {
         /* the run folder's name */
         char d[1024];
         snprintf(d, sizeof d, "%s", rundir);
         size_t l = strlen(d);
         while (l > 1 && d[l - 1] == '/') d[--l] = '\0';
         const char *base = strrchr(d, '/');
-        snprintf(out->label, sizeof out->label, "%s", base ? base + 1 : d);
+        snprintf(out, len, "%s", base ? base + 1 : d);
     }
     free(summary);
+}
+
+double tg_run_time_open(const char *rundir)
+{
+    char path[2048], val[256];
+    snprintf(path, sizeof path, "%s/summary.txt", rundir);
+    char *summary = slurp(path);
+    double t = -1.0;
+    if (summary && summary_value(summary, "time_open_s", val, sizeof val)) {
+        char *e;
+        t = strtod(val, &e);
+        if (e == val || !(t >= 0.0)) t = -1.0;
+    }
+    free(summary);
+    return t;
+}
+
+tg_status tg_series_load(const char *rundir, double window, tg_series *out, tg_error *err)
+{
+    memset(out, 0, sizeof *out);
+    char path[2048];
+    double t_open = tg_run_time_open(rundir);
+    tg_run_label(rundir, out->label, sizeof out->label);
 
     snprintf(path, sizeof path, "%s/timeseries.csv", rundir);
     char *text = slurp(path);
@@ -311,7 +332,7 @@ tg_status tg_series_load(const char *rundir, double window, tg_series *out, tg_e
             continue;
         double v[C_N] = {0, 0, 0, 0, 0};
         char phase[32] = "";
-        int k = 0, got = 0;
+        int k = 0, cut = 0;
         for (char *p = line; p; k++) {
             char *c = strchr(p, ',');
             for (int j = 0; j < C_N; j++)
@@ -324,17 +345,22 @@ tg_status tg_series_load(const char *rundir, double window, tg_series *out, tg_e
                     } else {
                         char *e;
                         v[j] = strtod(p, &e);
-                        if (e == p) {
+                        if (e == p && nl) /* the last row may be cut short: skipped */
                             st = fail(err, TG_EINPUT, "%s:%d: column %s is not a number", path,
                                       lineno, names[j]);
-                        }
+                        else if (e == p)
+                            cut = 1;
                     }
-                    got++;
                 }
             p = c ? c + 1 : NULL;
         }
         if (st != TG_OK)
             break;
+        int need = 0;
+        for (int j = 0; j < C_N; j++)
+            if (col[j] >= need) need = col[j] + 1;
+        if (k < need || cut)
+            continue; /* a row cut short: the last one of a run still writing */
         if (strcmp(phase, "discharge") && strcmp(phase, "done"))
             continue;
         if (first_discharge_row) {
@@ -482,6 +508,55 @@ static void draw_panel(cairo_t *cr, const tg_plot_map *m, int p, double xstep, d
     cairo_restore(cr);
 }
 
+/* Curve length (in samples along each segment) inside the box. */
+static int curve_hits(const tg_series *runs, int n, const tg_plot_map *m, int p, double bx,
+                      double by, double bw, double bh)
+{
+    int hits = 0;
+    for (int r = 0; r < n; r++) {
+        const double *y = p == 0 ? runs[r].resident : runs[r].rate;
+        double qx = 0, qy = 0;
+        for (int i = 0; i < runs[r].n; i++) {
+            double px, py;
+            tg_plot_to_pixel(m, p, runs[r].t[i], y[i], &px, &py);
+            int steps = i == 0 ? 1 : 1 + (int)(fabs(px - qx) + fabs(py - qy)) / 2;
+            for (int k = 1; k <= steps; k++) {
+                double f = (double)k / steps;
+                double x = i == 0 ? px : qx + f * (px - qx), yy = i == 0 ? py : qy + f * (py - qy);
+                hits += x >= bx && x <= bx + bw && yy >= by && yy <= by + bh;
+            }
+            qx = px;
+            qy = py;
+        }
+    }
+    return hits;
+}
+
+/* The legend's corner: the first of top right, bottom left, top left,
+ * bottom right of the resident panel, then of the rate panel, that no
+ * curve crosses, else the one crossed least. */
+static void place_legend(const tg_series *runs, int n, const tg_plot_map *m, double bw, double bh,
+                         double inset, double *bx, double *by)
+{
+    int best = -1, best_hits = 0;
+    for (int c = 0; c < 8; c++) {
+        int p = c / 4, corner = c % 4;
+        int right = corner == 0 || corner == 3, topc = corner == 0 || corner == 2;
+        double x = right ? m->px1[p] - bw - inset : m->px0[p] + inset;
+        double y = topc ? m->py0[p] + inset : m->py1[p] - bh - inset;
+        if (x < m->px0[p]) x = m->px0[p];
+        int h = curve_hits(runs, n, m, p, x, y, bw, bh);
+        if (best < 0 || h < best_hits) {
+            best = c;
+            best_hits = h;
+            *bx = x;
+            *by = y;
+        }
+        if (h == 0)
+            break;
+    }
+}
+
 tg_status tg_plot_draw(const tg_series *runs, int n, const char *title, int width, int height,
                        const char *path, tg_plot_map *map, tg_error *err)
 {
@@ -510,7 +585,7 @@ tg_status tg_plot_draw(const tg_series *runs, int n, const char *title, int widt
         }
     double xtop, xstep, ytop[2], ystep[2];
     nice_range(tmax, &xtop, &xstep);
-    nice_range(rmax, &ytop[0], &ystep[0]);
+    nice_range(rmax * 1.05, &ytop[0], &ystep[0]);
     nice_range(qmax * 1.05, &ytop[1], &ystep[1]);
     tg_plot_map m;
     for (int p = 0; p < 2; p++) {
@@ -552,7 +627,7 @@ tg_status tg_plot_draw(const tg_series *runs, int n, const char *title, int widt
         cairo_restore(cr);
     }
 
-    /* legend, top right of the resident panel (where the curves have left) */
+    /* legend, in the panel corner that the curves cross least */
     double lfs = fs * (n > 8 ? 0.75 : 0.9);
     cairo_set_font_size(cr, lfs);
     double tw = 0.0;
@@ -563,8 +638,8 @@ tg_status tg_plot_draw(const tg_series *runs, int n, const char *title, int widt
     }
     double row = 1.35 * lfs, sample = 2.2 * lfs, pad = 0.6 * lfs;
     double bw = pad + sample + 0.5 * lfs + tw + pad, bh = 2 * pad + n * row - (row - lfs);
-    double bx = m.px1[0] - bw - 0.6 * fs, by = m.py0[0] + 0.6 * fs;
-    if (bx < m.px0[0] + 0.3 * fs) bx = m.px0[0] + 0.3 * fs;
+    double bx = 0.0, by = 0.0;
+    place_legend(runs, n, &m, bw, bh, 0.6 * fs, &bx, &by);
     cairo_rectangle(cr, bx, by, bw, bh);
     cairo_set_source_rgba(cr, 1, 1, 1, 0.9);
     cairo_fill_preserve(cr);

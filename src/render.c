@@ -150,8 +150,7 @@ tg_status tg_render_bed(const tg_snap *snap, const tg_profile *vessel, const cha
         ky += 1.4 * fs;
     }
     for (int q = 0; q < nkey; q++) {
-        int L = q < grey ? -1 : maxlayer - (q - grey); /* top layer first */
-        if (grey && q == 0) L = -1;
+        int L = q <= maxlayer ? maxlayer - q : -1; /* top layer first, grey last */
         double rgb[3];
         tg_layer_colour(L, rgb);
         cairo_rectangle(cr, kx, ky + q * row, 0.9 * fs, 0.9 * fs);
@@ -169,6 +168,10 @@ tg_status tg_render_bed(const tg_snap *snap, const tg_profile *vessel, const cha
     if (title && title[0]) {
         cairo_set_source_rgb(cr, 0, 0, 0);
         cairo_set_font_size(cr, 1.1 * fs);
+        cairo_text_extents_t te;
+        cairo_text_extents(cr, title, &te);
+        if (te.x_advance > W - fs) /* shrink a long title to fit */
+            cairo_set_font_size(cr, 1.1 * fs * (W - fs) / te.x_advance);
         text_at(cr, title, 0.5 * W, 0.8 * fs, 0.5, 0.0);
     }
     cairo_status_t cs = cairo_status(cr);
@@ -205,17 +208,19 @@ tg_status tg_render_shape(const tg_shape *sh, int size, const char *path, tg_err
     /* the frame the spheres were given in (u, z: base along x, arms towards
      * +y), about the centre of mass, turned for an oblique view: about y by
      * az, then about x by el; the viewer looks down -z */
-    const double az = -35.0 * M_PI / 180.0, el = 28.0 * M_PI / 180.0;
-    const double ca = cos(az), sa = sin(az), ce = cos(el), se = sin(el);
+    double az = -28.0 * M_PI / 180.0, el = 24.0 * M_PI / 180.0;
     int nbase = sh->n;
     {
-        char kind[16];
+        char kind[16] = "";
         int a, b, used = 0;
         double ang;
         if (sscanf(sh->name, " %15[a-z] ( %d : %d , %lf ) %n", kind, &a, &b, &ang, &used) == 4 &&
             (!strcmp(kind, "u") || !strcmp(kind, "z")) && b <= sh->n)
             nbase = b; /* shape.c lists the base's spheres first */
+        if (!strcmp(kind, "z"))
+            az = 40.0 * M_PI / 180.0; /* the second arm turns out towards the viewer */
     }
+    const double ca = cos(az), sa = sin(az), ce = cos(el), se = sin(el);
     double rmax = 0.0, bx0 = 1e300, bx1 = -1e300, by0 = 1e300, by1 = -1e300;
     for (int i = 0; i < sh->n; i++) {
         double p[3] = {0, 0, 0};
@@ -238,7 +243,7 @@ tg_status tg_render_shape(const tg_shape *sh, int size, const char *path, tg_err
     double label_h = 2.0 * fs, avail = S - label_h - 0.1 * S;
     /* one scale for every cluster of the same sphere count, so that pictures
      * of different shapes compare; larger clusters are shrunk to fit */
-    double ref = fmax(1.6 * sh->n * rmax, fmax(bx1 - bx0, by1 - by0));
+    double ref = fmax(1.35 * sh->n * rmax, fmax(bx1 - bx0, by1 - by0));
     double sc = avail / ref;
     double cx = 0.5 * S - sc * 0.5 * (bx0 + bx1), cy = 0.05 * S + 0.5 * avail + sc * 0.5 * (by0 + by1);
 

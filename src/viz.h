@@ -73,6 +73,12 @@ typedef struct tg_series {
 tg_status tg_series_load(const char *rundir, double window, tg_series *out, tg_error *err);
 void tg_series_free(tg_series *s);
 
+/* The legend text for a run folder: its shapes and outlet from summary.txt
+ * ("shapes", "outlet_diameter_m"), else the folder's name. */
+void tg_run_label(const char *rundir, char *out, size_t len);
+/* time_open_s of RUN_DIR/summary.txt; -1 if there is none. */
+double tg_run_time_open(const char *rundir);
+
 /* Where plot.c put things: panel p (0: resident, 1: rate) spans pixels
  * [px0, px1] x [py0, py1] (py0 at the top) and shows [x0, x1] x [y0, y1]. */
 typedef struct tg_plot_map {
