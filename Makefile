@@ -11,13 +11,14 @@ OUT        ?= out/quick
 CASE       ?= cases/quick.ini
 DEB_PKGS   := cmake gcc make pkg-config libinih-dev libcairo2-dev
 
-.PHONY: all deps build run test test-fast test-san validate bench fuzz clean
+.PHONY: all deps fuzz-deps build run test test-fast test-san validate bench fuzz clean
 
 all: build
 
-# Installs the Debian packages the build needs, where they are missing.
-deps:
-	@missing=""; for p in $(DEB_PKGS); do \
+# Installs the Debian packages named in $(1) that are missing (as root, or
+# through sudo).
+define install_missing
+	@missing=""; for p in $(1); do \
 	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
 	done; \
 	if [ -n "$$missing" ]; then \
@@ -25,6 +26,14 @@ deps:
 	  SUDO=""; [ "$$(id -u)" -ne 0 ] && SUDO=sudo; \
 	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$missing; \
 	fi
+endef
+
+deps:
+	$(call install_missing,$(DEB_PKGS))
+
+# make fuzz also needs clang and its libFuzzer runtime
+fuzz-deps: deps
+	$(call install_missing,clang libclang-rt-14-dev)
 
 $(BUILD)/CMakeCache.txt: | deps
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release

@@ -251,7 +251,9 @@ static int reserve_pairs(tg_pairs *P, int ns, int np)
         P->f = q_;                                                                            \
     } while (0)
     RS(start, ns + 1); RS(rstart, ns + 1);
-    RS(i, np); RS(j, np); RS(jpid, np); RS(xi, 3 * np); RS(rec, 9 * np); RS(touch, np); RS(rlist, np);
+    /* cap counts pairs: every per-pair array holds cap pairs' worth */
+    RS(i, np); RS(j, np); RS(jpid, np); RS(xi, 3 * (np + 1)); RS(rec, 9 * (np + 1));
+    RS(touch, np); RS(rlist, np);
 #undef RS
     P->cap = np + 1;
     P->cap_s = ns + 2;
@@ -279,8 +281,12 @@ tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out,
     int nrf = 0;
     uint32_t ver;
     uint64_t payload, h_file;
-    if (size < 32 || memcmp(buf, magic, 8)) {
+    if (size < 8 || memcmp(buf, magic, 8)) {
         st = refuse(err, path, "not a tangle checkpoint (bad magic number)");
+        goto done;
+    }
+    if (size < 32) {
+        st = refuse(err, path, "truncated (shorter than its 32-byte header and checksum)");
         goto done;
     }
     memcpy(&ver, buf + 8, 4);

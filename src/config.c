@@ -86,6 +86,7 @@ static const keydef keys[] = {
 typedef struct {
     char section[64], key[64];
     int line;
+    int section_line;   /* line of its [section] header, 0 if none */
 } keyline;
 
 typedef struct {
@@ -98,6 +99,7 @@ typedef struct {
     tg_error *err;
     char **overrides;   /* --set entries, which win over the file's lines */
     int noverrides;
+    int section_line;   /* header line of the section of the current key */
 } parse_ctx;
 
 static void trim(char *s)
@@ -115,6 +117,7 @@ static int scan_lines(const char *text, keyline **out)
     int cap = 64, n = 0, line = 0;
     keyline *kl = malloc((size_t)cap * sizeof *kl);
     char section[64] = "";
+    int sline = 0;
     const char *p = text;
     while (kl && *p) {
         const char *e = strchr(p, '\n');
@@ -130,6 +133,7 @@ static int scan_lines(const char *text, keyline **out)
             if (rb) *rb = '\0';
             snprintf(section, sizeof section, "%s", buf + 1);
             trim(section);
+            sline = line;
         } else if (buf[0] && buf[0] != ';' && buf[0] != '#') {
             char *eq = strpbrk(buf, "=:");
             if (eq) {
@@ -144,6 +148,7 @@ static int scan_lines(const char *text, keyline **out)
                 snprintf(kl[n].section, sizeof kl[n].section, "%s", section);
                 snprintf(kl[n].key, sizeof kl[n].key, "%s", buf);
                 kl[n].line = line;
+                kl[n].section_line = sline;
                 n++;
             }
         }
@@ -355,7 +360,8 @@ static int apply(parse_ctx *x, const char *section, const char *name, const char
         snprintf(sec, sizeof sec, "%s", best);
         char *dot = strchr(sec, '.');
         if (dot) *dot = '\0';
-        fail_at(x, line, "unknown section [%s]; did you mean [%s]?", section, sec);
+        fail_at(x, x->section_line > 0 ? x->section_line : line,
+                "unknown section [%s]; did you mean [%s]?", section, sec);
     } else {
         const char *dot = strchr(best, '.');
         fail_at(x, line, "[%s] unknown key '%s'; did you mean '%s'?", section, name, dot ? dot + 1 : best);
@@ -369,7 +375,11 @@ static int handler(void *user, const char *section, const char *name, const char
     int line = 0;
     /* inih calls back in file order, one call per key line */
     while (x->cur < x->nlines && strcmp(x->lines[x->cur].key, name)) x->cur++;
-    if (x->cur < x->nlines) line = x->lines[x->cur++].line;
+    x->section_line = 0;
+    if (x->cur < x->nlines) {
+        x->section_line = x->lines[x->cur].section_line;
+        line = x->lines[x->cur++].line;
+    }
     if (x->failed) return 1;
     return apply(x, section, name, value, line);
 }
@@ -463,13 +473,26 @@ static char *read_all(const char *path, tg_error *err)
 tg_status tg_case_load(const char *path, int noverrides, char **overrides, tg_case *out, tg_error *err)
 {
     memset(out, 0, sizeof *out);
-    parse_ctx x = {out, "(defaults)", NULL, 0, 0, 0, err, overrides, noverrides};
+    parse_ctx x = {out, "(defaults)", NULL, 0, 0, 0, err, overrides, noverrides, 0};
     for (size_t i = 0; i < NKEYS; i++)
         set_value(&x, &keys[i], keys[i].def, 0);
     if (x.failed) return TG_EINPUT; /* a bad default is a bug; the message says which */
 
     char *text = path ? read_all(path, err) : strdup(tg_quick_ini);
     if (!text) return err->code ? err->code : TG_ENOMEM;
+    /* inih reads an indented line as the continuation of the key above;
+     * no key takes several lines, so indentation is dropped (line numbers
+     * stay) */
+    {
+        char *w = text;
+        int bol = 1;
+        for (const char *r = text; *r; r++) {
+            if (bol && (*r == ' ' || *r == '\t')) continue;
+            bol = *r == '\n';
+            *w++ = *r;
+        }
+        *w = '\0';
+    }
     snprintf(out->path, sizeof out->path, "%s", path ? path : "(embedded quick.ini)");
     x.file = out->path;
     int nl = scan_lines(text, &x.lines);

@@ -13,7 +13,9 @@
 #include "run.h"
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
+#include <unistd.h>
 
 const char *tg_phase_name(tg_phase p)
 {
@@ -107,8 +109,24 @@ tg_status tg_run_resume(const char *outdir, tg_run **out, tg_error *err)
     char path[2048];
     snprintf(path, sizeof path, "%s/checkpoint.bin", outdir);
     tg_status st = tg_checkpoint_read(path, outdir, out, err);
-    if (st == TG_OK)
-        (*out)->resumed = 1;
+    if (st != TG_OK)
+        return st;
+    /* the rows before the checkpoint must all be there: never pad the time
+     * series with zeros up to the recorded length */
+    snprintf(path, sizeof path, "%s/timeseries.csv", outdir);
+    struct stat sts;
+    long have = stat(path, &sts) == 0 ? (long)sts.st_size : -1;
+    if (have < (*out)->ts_offset) {
+        err->code = TG_EINPUT;
+        snprintf(err->msg, sizeof err->msg,
+                 "%s is shorter than checkpoint.bin expects (%ld < %ld bytes): rows before the "
+                 "checkpoint were lost (a power cut?); the run cannot be resumed",
+                 path, have, (*out)->ts_offset);
+        tg_run_free(*out);
+        *out = NULL;
+        return TG_EINPUT;
+    }
+    (*out)->resumed = 1;
     return st;
 }
 
@@ -116,6 +134,7 @@ static tg_status write_checkpoint(tg_run *run, tg_error *err)
 {
     if (run->ts) {
         fflush(run->ts);
+        fsync(fileno(run->ts)); /* the rows the checkpoint counts are on disk */
         run->ts_offset = ftell(run->ts);
     }
     char path[2048];

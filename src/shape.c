@@ -14,6 +14,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 static tg_status fail(tg_error *err, tg_status code, const char *fmt, ...)
 {
@@ -424,8 +425,19 @@ static tg_status read_sphere_file(const char *spec, const char *path, double den
     double *c = malloc(3 * (size_t)cap * sizeof *c), *r = malloc((size_t)cap * sizeof *r);
     char buf[512];
     tg_status st = TG_OK;
+    struct stat sst;
+    if (fstat(fileno(f), &sst) == 0 && !S_ISREG(sst.st_mode)) {
+        fclose(f);
+        free(c);
+        free(r);
+        return fail(err, TG_EINPUT, "shape %s: %s is not a regular file", spec, path);
+    }
     while (c && r && fgets(buf, sizeof buf, f)) {
         line++;
+        if (!buf[0]) {
+            st = fail(err, TG_EINPUT, "%s:%d: not a text file (NUL byte)", path, line);
+            break;
+        }
         char *p = buf;
         while (isspace((unsigned char)*p)) p++;
         if (*p == '#' || *p == '\0')
@@ -498,7 +510,7 @@ tg_status tg_shape_create(const char *spec, double radius, double density, tg_sh
                         "shape '%s' not understood; use sphere, rod(n), u(a:b,beta_deg), "
                         "z(a:b,theta_deg) or file:PATH",
                         spec);
-        if (a < 1 || b < 1 || b + 2 * (a - 1) > 64)
+        if (a < 1 || b < 1 || a > 64 || b > 64 || b + 2 * (a - 1) > 64)
             return fail(err, TG_EINPUT,
                         "shape %s: aspect ratio a:b needs a >= 1, b >= 1 and b + 2(a-1) <= 64 "
                         "spheres",

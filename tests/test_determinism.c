@@ -1,0 +1,345 @@
+/* Same case, seed and thread count: bitwise the same results (SPEC §3);
+ * and the health guard stops a blow-up, leaving the last good checkpoint.
+ *
+ * All runs use the tests' own case (tg_test_case_text, spawn_util.h) with
+ * a few keys overridden.
+ * (1) Two runs of a small case that fills, settles and discharges (100
+ *     clusters, 0.4 m vessel, 1.6 s, 2 threads), one by the tangle program
+ *     in its own process and one here through the library, give bitwise
+ *     equal timeseries.csv and clusters.csv, and summary.txt equal but for
+ *     its wall-clock lines.
+ * (2) The same bed in a 0.6 m vessel with 400 clusters (batches every
+ *     0.15 s) after 0.5 s (10^4 steps; 0.42 s under sanitizers): more than
+ *     256 clusters, so that the per-body loops run in parallel too,
+ *     hundreds of sphere contacts, wall contacts and neighbour rebuilds.
+ *     tg_sim_state_hash is
+ *     the same at 1, 2 and 3 threads: forces are summed in a fixed order.
+ *     The runs follow one another in this process, each on a heap that the
+ *     one before left full of stale data, so that a read of memory the
+ *     state does not own shows as a difference (or a crash).
+ * (3) Health guard, injected NaN: after 0.3 s a cluster's velocity (then,
+ *     in a second run, another's angular velocity) is set to NaN;
+ *     tg_run_execute must return TG_EHEALTH within one step, with a
+ *     message naming that cluster's id and the time.
+ * (4) Health guard, dt too large: dt = 1 ms (allowed past validation with
+ *     time.max_dt_rayleigh = 1; that is 0.91 of the Rayleigh time) and
+ *     clusters dropped from a 3 m vessel at 5 m/s: the run stops with
+ *     TG_EHEALTH and a message naming the cause ("overlap" or "speed") and
+ *     the time. The checkpoint.bin left (interval 0.05 s) is accepted by
+ *     tg_run_resume, is the last one before the failure (t_fail - 0.05 s -
+ *     dt <= t_ckpt < t_fail), and carrying on from it fails again at the
+ *     same time with the same message. The tangle program on the same case
+ *     exits with status 3, says "overlap" or "speed" on stderr, writes no
+ *     summary.txt and leaves a checkpoint that is accepted.
+ */
+#include "check.h"
+#include "spawn_util.h"
+#include "tangle.h"
+#include <math.h>
+
+static char base[2048], case_path[2200];
+
+/* All on the tests' own case, tg_test_case_text() in spawn_util.h. */
+static const char *small_sets[] = {"run.threads=2", "run.checkpoint_interval=0"};
+static const char *small_sets_san[] = {"run.threads=2", "run.checkpoint_interval=0",
+                                       "particles.count=60", "run.end_time=1.3"};
+#define NSMALL (sizeof small_sets / sizeof small_sets[0])
+#define NSMALL_SAN (sizeof small_sets_san / sizeof small_sets_san[0])
+
+static const char *blowup_sets[] = {
+    "vessel.height=3", "fill.mode=top", "fill.insert_speed=5", "time.dt=1e-3",
+    "time.max_dt_rayleigh=1", "run.end_time=1.5", "run.checkpoint_interval=0.05",
+};
+#define NBLOW (sizeof blowup_sets / sizeof blowup_sets[0])
+
+static int is_wall_line(const char *l)
+{
+    return !strncmp(l, "wall_time_s ", 12) || !strncmp(l, "sphere_steps_per_s ", 19);
+}
+
+static int summary_equal(const char *a, const char *b)
+{
+    for (;;) {
+        while (*a && is_wall_line(a)) a = strchr(a, '\n') ? strchr(a, '\n') + 1 : a + strlen(a);
+        while (*b && is_wall_line(b)) b = strchr(b, '\n') ? strchr(b, '\n') + 1 : b + strlen(b);
+        if (!*a || !*b)
+            return !*a && !*b;
+        const char *ea = strchr(a, '\n'), *eb = strchr(b, '\n');
+        size_t la = ea ? (size_t)(ea - a) + 1 : strlen(a), lb = eb ? (size_t)(eb - b) + 1 : strlen(b);
+        if (la != lb || memcmp(a, b, la)) {
+            printf("     differs: '%.*s' vs '%.*s'\n", (int)la - 1, a, (int)lb - 1, b);
+            return 0;
+        }
+        a += la;
+        b += lb;
+    }
+}
+
+static int same_file(const char *d1, const char *d2, const char *name, int summary)
+{
+    char p1[4096], p2[4096];
+    snprintf(p1, sizeof p1, "%s/%s", d1, name);
+    snprintf(p2, sizeof p2, "%s/%s", d2, name);
+    size_t n1, n2;
+    char *a = tg_read_file(p1, &n1), *b = tg_read_file(p2, &n2);
+    int same = a && b && (summary ? summary_equal(a, b) : (n1 == n2 && !memcmp(a, b, n1)));
+    if (a && b && !same && !summary)
+        printf("     %s: %zu vs %zu bytes\n", name, n1, n2);
+    free(a);
+    free(b);
+    return same;
+}
+
+static tg_status load(const char **sets, int n, tg_case *c)
+{
+    tg_error err = {0};
+    tg_status st = tg_case_load(case_path, n, (char **)sets, c, &err);
+    if (st != TG_OK)
+        printf("FAIL case: %s\n", err.msg);
+    return st;
+}
+
+/* (1) */
+static void two_runs(void)
+{
+    const char **sets = tg_sanitized() ? small_sets_san : small_sets;
+    int nsets = tg_sanitized() ? (int)NSMALL_SAN : (int)NSMALL;
+    char d1[4096], d2[4096], errp[4096];
+    snprintf(d1, sizeof d1, "%s/run-cli", base);
+    snprintf(d2, sizeof d2, "%s/run-lib", base);
+    snprintf(errp, sizeof errp, "%s/run-cli.stderr", base);
+    tg_args a = {0};
+    tg_args_add(&a, tg_tangle_bin());
+    tg_args_add(&a, "run");
+    tg_args_add(&a, case_path);
+    tg_args_add(&a, "-o");
+    tg_args_add(&a, d1);
+    for (int k = 0; k < nsets; k++) {
+        tg_args_add(&a, "--set");
+        tg_args_add(&a, sets[k]);
+    }
+    int rc = tg_run_cmd(&a, NULL, errp);
+    tg_args_free(&a);
+    CHECK_ABS("run 1 (tangle run, 2 threads): exit status", rc, 0, 0);
+    if (rc)
+        tg_print_file("     stderr: ", errp);
+
+    tg_case c;
+    if (load(sets, nsets, &c) != TG_OK)
+        return;
+    tg_run *run;
+    tg_error err = {0};
+    tg_status st = tg_run_create(&c, d2, &run, &err);
+    if (st == TG_OK) {
+        st = tg_run_execute(run, 0.0, &err);
+        tg_run_free(run);
+    }
+    CHECK_ABS("run 2 (library, 2 threads): status", st, TG_OK, 0);
+    if (st)
+        printf("     %s\n", err.msg);
+    CHECK("two runs: timeseries.csv bitwise equal", same_file(d1, d2, "timeseries.csv", 0));
+    CHECK("two runs: clusters.csv bitwise equal", same_file(d1, d2, "clusters.csv", 0));
+    CHECK("two runs: summary.txt equal but for wall_time_s, sphere_steps_per_s",
+          same_file(d1, d2, "summary.txt", 1));
+}
+
+/* (2) */
+static void threads(void)
+{
+    const char *sets[] = {"vessel.diameter=0.6", "particles.count=400", "fill.interval=0.15",
+                          "run.end_time=2", "run.checkpoint_interval=0"};
+    double t_stop = tg_sanitized() ? 0.42 : 0.5;
+    tg_case c;
+    if (load(sets, 5, &c) != TG_OK)
+        return;
+    uint64_t h[4] = {0};
+    for (int th = 1; th <= 3; th++) {
+        tg_run *run;
+        tg_error err = {0};
+        if (tg_run_create(&c, NULL, &run, &err) != TG_OK) {
+            printf("FAIL create: %s\n", err.msg);
+            tg_check_failures++;
+            return;
+        }
+        tg_run_set_threads(run, th);
+        double w0 = tg_wall_now();
+        tg_status st = tg_run_execute(run, t_stop, &err);
+        tg_sim *sim = tg_run_sim(run);
+        tg_sim_stats s;
+        tg_sim_get_stats(sim, &s);
+        h[th] = tg_sim_state_hash(sim);
+        printf("     %d thread%s: t = %.4f s, %ld steps, %d clusters, %d contacts, %d wall contacts, "
+               "%ld rebuilds, hash %016llx (%.1f s)\n",
+               th, th > 1 ? "s" : "", tg_sim_time(sim), s.steps, tg_sim_body_count(sim), s.contacts,
+               s.wall_contacts, s.rebuilds, (unsigned long long)h[th], tg_wall_now() - w0);
+        char what[200];
+        snprintf(what, sizeof what, "%d threads: tg_run_execute status", th);
+        CHECK_ABS(what, st, TG_OK, 0);
+        if (th == 1) {
+            /* what the test needs to mean anything */
+            CHECK("more than 256 clusters (per-body loops run in parallel)", tg_sim_body_count(sim) > 256);
+            CHECK("at least 200 sphere-sphere contacts", s.contacts >= 200);
+            CHECK("wall contacts", s.wall_contacts > 0);
+            CHECK("neighbour rebuilds", s.rebuilds > 10);
+        }
+        tg_run_free(run);
+    }
+    CHECK("state hash: 2 threads == 1 thread", h[2] == h[1]);
+    CHECK("state hash: 3 threads == 1 thread", h[3] == h[1]);
+}
+
+/* (3) */
+static void nan_injection(int omega)
+{
+    const char **sets = small_sets;
+    tg_case c;
+    if (load(sets, (int)NSMALL, &c) != TG_OK)
+        return;
+    c.threads = 1;
+    tg_run *run;
+    tg_error err = {0};
+    tg_run_create(&c, NULL, &run, &err);
+    tg_status st = tg_run_execute(run, 0.3, &err);
+    CHECK_ABS(omega ? "NaN omega: 0.3 s run first" : "NaN velocity: 0.3 s run first", st, TG_OK, 0);
+    tg_sim *sim = tg_run_sim(run);
+    int idx = omega ? tg_sim_body_count(sim) / 2 : 0;
+    tg_body_state b;
+    tg_sim_body_get(sim, idx, &b);
+    double v[3] = {b.vel[0], b.vel[1], b.vel[2]}, w[3] = {b.omega[0], b.omega[1], b.omega[2]};
+    if (omega) w[1] = NAN;
+    else v[2] = NAN;
+    tg_sim_body_set_velocity(sim, idx, v, w);
+    long steps0 = 0;
+    tg_sim_stats s;
+    tg_sim_get_stats(sim, &s);
+    steps0 = s.steps;
+    memset(&err, 0, sizeof err);
+    st = tg_run_execute(run, 0.4, &err);
+    tg_sim_get_stats(sim, &s);
+    printf("     %s of cluster %lld (index %d): %s\n", omega ? "NaN omega" : "NaN velocity", (long long)b.id, idx, err.msg);
+    char what[300], want[64], tw[64];
+    snprintf(what, sizeof what, "%s: tg_run_execute returns TG_EHEALTH", omega ? "NaN omega" : "NaN velocity");
+    CHECK_ABS(what, st, TG_EHEALTH, 0);
+    snprintf(what, sizeof what, "%s: stopped within one step", omega ? "NaN omega" : "NaN velocity");
+    CHECK_ABS(what, s.steps - steps0, 1, 0);
+    snprintf(want, sizeof want, "cluster %lld ", (long long)b.id);
+    snprintf(tw, sizeof tw, "t = %.6f s", tg_sim_time(sim));
+    snprintf(what, sizeof what, "%s: message names '%s' and '%s'", omega ? "NaN omega" : "NaN velocity", want, tw);
+    CHECK(what, strstr(err.msg, want) && strstr(err.msg, tw));
+    tg_run_free(run);
+}
+
+/* The time a health message states ("at t = X s"), -1 if none. */
+static double msg_time(const char *msg)
+{
+    const char *p = strstr(msg, "t = ");
+    return p ? strtod(p + 4, NULL) : -1.0;
+}
+
+/* (4) */
+static void blowup(void)
+{
+    tg_case c;
+    if (load(blowup_sets, (int)NBLOW, &c) != TG_OK)
+        return;
+    char dir[4096];
+    snprintf(dir, sizeof dir, "%s/blowup", base);
+    tg_run *run;
+    tg_error err = {0};
+    tg_run_create(&c, dir, &run, &err);
+    tg_status st = tg_run_execute(run, 0.0, &err);
+    double t_fail = tg_sim_time(tg_run_sim(run));
+    char msg1[1024];
+    snprintf(msg1, sizeof msg1, "%s", err.msg);
+    tg_run_free(run);
+    printf("     dt = 1 ms: %s\n", msg1);
+    CHECK_ABS("dt too large: tg_run_execute returns TG_EHEALTH", st, TG_EHEALTH, 0);
+    CHECK("dt too large: message names the cause (overlap or speed)", strstr(msg1, "overlap") || strstr(msg1, "speed"));
+    char what[300];
+    snprintf(what, sizeof what, "dt too large: message states the time of the failure (t = %.6f s)", t_fail);
+    CHECK_ABS(what, msg_time(msg1), t_fail, 1e-6);
+    CHECK("dt too large: it failed after some checkpoints (t > 0.2 s)", t_fail > 0.2);
+
+    tg_run *r2;
+    memset(&err, 0, sizeof err);
+    st = tg_run_resume(dir, &r2, &err);
+    CHECK_ABS("dt too large: checkpoint.bin left is accepted by tg_run_resume", st, TG_OK, 0);
+    if (st != TG_OK) {
+        printf("     %s\n", err.msg);
+        return;
+    }
+    double t_ck = tg_sim_time(tg_run_sim(r2));
+    snprintf(what, sizeof what, "dt too large: checkpoint is the last good one: t_fail - t_ckpt = %.4f s in (0, %g]",
+             t_fail - t_ck, c.checkpoint_interval + c.dt);
+    CHECK(what, t_ck < t_fail && t_fail - t_ck <= c.checkpoint_interval + c.dt + 1e-9);
+    memset(&err, 0, sizeof err);
+    st = tg_run_execute(r2, 0.0, &err);
+    CHECK_ABS("dt too large: resumed from the checkpoint, fails again: TG_EHEALTH", st, TG_EHEALTH, 0);
+    CHECK_ABS("dt too large: ... at the same time", tg_sim_time(tg_run_sim(r2)), t_fail, 0);
+    CHECK("dt too large: ... with the same message", !strcmp(err.msg, msg1));
+    tg_run_free(r2);
+
+    /* the program: exit status 3 */
+    char d3[4096], errp[4096], p[4200];
+    snprintf(d3, sizeof d3, "%s/blowup-cli", base);
+    snprintf(errp, sizeof errp, "%s/blowup-cli.stderr", base);
+    tg_args a = {0};
+    tg_args_add(&a, tg_tangle_bin());
+    tg_args_add(&a, "run");
+    tg_args_add(&a, case_path);
+    tg_args_add(&a, "-o");
+    tg_args_add(&a, d3);
+    for (size_t k = 0; k < NBLOW; k++) {
+        tg_args_add(&a, "--set");
+        tg_args_add(&a, blowup_sets[k]);
+    }
+    int rc = tg_run_cmd(&a, NULL, errp);
+    tg_args_free(&a);
+    CHECK_ABS("tangle run, dt too large: exit status 3", rc, 3, 0);
+    CHECK("tangle run, dt too large: stderr names overlap or speed",
+          tg_file_contains(errp, "overlap") || tg_file_contains(errp, "speed"));
+    snprintf(p, sizeof p, "%s/summary.txt", d3);
+    CHECK("tangle run, dt too large: no summary.txt written", !tg_exists(p));
+    snprintf(p, sizeof p, "%s/clusters.csv", d3);
+    CHECK("tangle run, dt too large: no clusters.csv written", !tg_exists(p));
+    memset(&err, 0, sizeof err);
+    st = tg_run_resume(d3, &r2, &err);
+    CHECK_ABS("tangle run, dt too large: its checkpoint is accepted", st, TG_OK, 0);
+    if (st == TG_OK)
+        tg_run_free(r2);
+}
+
+int main(int argc, char **argv)
+{
+    (void)argc;
+    setvbuf(stdout, NULL, _IOLBF, 0); /* the log survives a crash */
+    /* Several threads on a loaded machine: OpenMP's default busy-waiting at
+     * barriers can make a run many times slower. Passive waiting changes
+     * the speed only (results must not depend on it); libgomp reads the
+     * variable when it loads, hence the re-exec. */
+    if (!getenv("OMP_WAIT_POLICY")) {
+        setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
+        execv("/proc/self/exe", argv);
+    }
+    if (tg_make_tmpdir("tg_determinism", base, sizeof base)) {
+        perror("mkdtemp");
+        return 1;
+    }
+    printf("working in %s%s\n", base, tg_sanitized() ? " (sanitized: smaller cases)" : "");
+    if (tg_write_test_case(base, case_path, sizeof case_path)) {
+        CHECK("writing the case file", 0);
+        return check_done();
+    }
+    two_runs();
+    threads();
+    nan_injection(0);
+    nan_injection(1);
+    blowup();
+    int failed = tg_check_failures;
+    int rc = check_done();
+    if (!failed)
+        tg_rm_rf(base);
+    else
+        printf("kept %s for inspection\n", base);
+    return rc;
+}
