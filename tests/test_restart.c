@@ -352,7 +352,9 @@ static void interrupts(const char *dir, const char *keep, double tref)
     path_in(errp, sizeof errp, base, "int.stderr");
     tg_args a = {0};
     run_args(&a, dir);
-    int rc = interrupt_after(&a, 0.3 * tref, SIGINT, errp);
+    /* early enough that a run timed while the machine was busier still cannot
+     * finish first */
+    int rc = interrupt_after(&a, 0.15 * tref, SIGINT, errp);
     tg_args_free(&a);
     CHECK_ABS("SIGINT: exit status", rc, 0, 0);
     if (rc)
@@ -361,7 +363,7 @@ static void interrupts(const char *dir, const char *keep, double tref)
     tg_copy_dir(dir, keep);
 
     resume_args(&a, dir);
-    rc = interrupt_after(&a, 0.25 * tref, SIGTERM, errp);
+    rc = interrupt_after(&a, 0.05 * tref, SIGTERM, errp);
     CHECK_ABS("SIGTERM during `tangle resume`: exit status", rc, 0, 0);
     if (rc)
         tg_print_file("     stderr: ", errp);
