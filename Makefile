@@ -61,7 +61,7 @@ test-san: deps $(BUILD_SAN)/CMakeCache.txt
 test: test-fast test-san
 
 validate: build
-	cd $(BUILD) && TG_VALIDATE=1 ctest --output-on-failure -j $(JOBS)
+	sh tests/validate.sh
 
 bench: build
 	./$(BUILD)/tangle_bench $(BENCH_ARGS)
