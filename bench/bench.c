@@ -1,0 +1,1319 @@
+/* bench.c: tangle_bench, the fixed benchmark scenes of docs/performance.md.
+ *
+ *   tangle_bench [--quick] [--scene NAME] [--steps N] [--threads LIST]
+ *                [--cache DIR] [--prepare] [--list]
+ *
+ * Every scene is built with the same code as a run (case file -> tg_run ->
+ * fill -> settle) and timed at 1 and 2 threads. Each timing prints one line
+ *   bench NAME spheres N threads T steps S wall_s W sphere_steps_per_s X
+ * followed by where the time went (tg_sim_get_profile) and, per scene, the
+ * memory; a summary closes the output.
+ *
+ * Scenes
+ *   bed-spheres   ~24,000 spheres, R = 15 mm, in the 0.6 m vessel of the
+ *                 quick case (Table 1 material, dt = 5e-5 s), filled
+ *                 (fill.mode = follow) and settled; then 2,000 steps of the
+ *                 settled bed, shutter closed.
+ *   bed-clusters  the same with ~3,000 u(2:6,90) clusters (~24,000 spheres).
+ *   discharge     the quick case (cases/quick.ini) from its settled state:
+ *                 the outlet opens and N steps of discharge are timed
+ *                 through tg_run_execute (protocol included).
+ *   scaling-25k, scaling-100k, scaling-400k
+ *                 the clusters bed at ~25k, ~100k and ~400k spheres. The
+ *                 larger beds are made by stacking copies of a slab of the
+ *                 settled bed-clusters bed in a taller vessel of the same
+ *                 diameter (make_stack below says exactly how), then
+ *                 relaxed; the 25k bed is the same construction with no
+ *                 copy, so all three are made alike.
+ *   outputs       what the progress line, the time series and snapshots
+ *                 cost: the quick case's discharge for a fixed simulated
+ *                 interval with the outputs at their default intervals,
+ *                 against the same with no output directory and
+ *                 output_interval huge.
+ *
+ * Settled states are made once, by simulation, and cached as checkpoints
+ * (tg_checkpoint_write) under DIR (default: bench-cache/ beside this
+ * program, e.g. build/bench-cache/). The file name carries a hash of the
+ * scene's definition, so a changed definition makes a new state. Delete the
+ * folder to make them again.
+ *
+ * Each scene runs in a child process, so that the peak RSS that wait4
+ * reports (ru_maxrss) is that scene's own. Making a missing state runs in a
+ * child of its own before, so it does not count in the timed scene's peak.
+ * Internal headers: the benchmark reads the profile timers and the sizes of
+ * the arrays, and uses tg_checkpoint_read/write (run.h).
+ */
+#include "run.h"
+#include <errno.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <sys/select.h>
+#include <sys/stat.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+/* ---- small helpers -------------------------------------------------------- */
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static long rss_kib(void)
+{
+    FILE *f = fopen("/proc/self/statm", "r");
+    long size = 0, res = 0;
+    if (!f)
+        return 0;
+    if (fscanf(f, "%ld %ld", &size, &res) != 2)
+        res = 0;
+    fclose(f);
+    return res * (sysconf(_SC_PAGESIZE) / 1024);
+}
+
+static int mkdir_p(const char *dir)
+{
+    char buf[1024];
+    snprintf(buf, sizeof buf, "%s", dir);
+    for (char *p = buf + 1; *p; p++)
+        if (*p == '/') {
+            *p = '\0';
+            if (mkdir(buf, 0777) && errno != EEXIST)
+                return -1;
+            *p = '/';
+        }
+    return mkdir(buf, 0777) && errno != EEXIST ? -1 : 0;
+}
+
+static int file_exists(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0 && S_ISREG(st.st_mode);
+}
+
+static uint64_t fnv(uint64_t h, const char *s)
+{
+    for (; *s; s++) {
+        h ^= (unsigned char)*s;
+        h *= 0x100000001b3ULL;
+    }
+    return h;
+}
+
+static void cpu_name(char *out, size_t n)
+{
+    snprintf(out, n, "unknown CPU");
+    FILE *f = fopen("/proc/cpuinfo", "r");
+    if (!f)
+        return;
+    char line[512];
+    while (fgets(line, sizeof line, f))
+        if (!strncmp(line, "model name", 10)) {
+            char *c = strchr(line, ':');
+            if (c) {
+                c++;
+                while (*c == ' ' || *c == '\t') c++;
+                c[strcspn(c, "\n")] = '\0';
+                snprintf(out, n, "%s", c);
+            }
+            break;
+        }
+    fclose(f);
+}
+
+/* ---- the configuration ---------------------------------------------------- */
+
+#define MAX_OV 40
+
+/* A settled state: the case (embedded quick.ini plus overrides) it is made
+ * from by fill and settle, or a stack of another state's slabs. */
+typedef struct state_def {
+    const char *name;
+    const char *ov[MAX_OV];
+    int nov;
+    const struct state_def *base; /* stack: made from this state */
+    int target;                   /* stack: spheres wanted */
+    double make_dt;               /* > 0: fill and settle with this step, then
+                                     go on at the case's dt (see make_settled) */
+} state_def;
+
+typedef enum { SC_BED, SC_DISCHARGE, SC_OUTPUTS } scene_kind;
+
+typedef struct {
+    const char *name;
+    scene_kind kind;
+    const state_def *state;
+    const char *group; /* "scaling" selects all three sizes */
+} scene_def;
+
+typedef struct {
+    int quick;
+    long steps_bed, steps_discharge, steps_scaling, steps_override;
+    int warm;
+    int relax;              /* steps to relax a stacked bed */
+    int resettle;           /* steps at the case's dt after a make_dt settle */
+    double outputs_interval;/* s of simulated discharge, outputs scene */
+    int outputs_reps;
+    int threads[4], nthreads;
+    char cache[1024];
+} config;
+
+static config cfg;
+
+/* Threads for making states (not timed): with the machine busy, one thread
+ * is much faster than two that keep waiting for each other at barriers.
+ * The state does not depend on it (results are bitwise the same at any
+ * thread count). */
+static int make_threads(void)
+{
+    double l[3];
+    long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+    if (getloadavg(l, 3) < 1 || ncpu < 2)
+        return 1;
+    return l[0] < 0.5 * (double)ncpu ? (int)ncpu : 1;
+}
+
+/* Full-size definitions. */
+/* The beds set every key that matters, so that they do not change when the
+ * quick case does: Table 1's material, R = 15 mm, dt = 5e-5 s, the quick
+ * case's vessel shape (30-degree cone, 0.36 m outlet) at 0.6 m diameter, a
+ * follow fill. They are filled with a taller insertion region than the
+ * quick case's (0.8 m every 0.45 s instead of 0.4 m every 0.35 s) and made
+ * at dt = 2e-4 s (0.18 of the Rayleigh time; the case check allows 0.3),
+ * then re-settled at the case's dt = 5e-5 s (cfg.resettle steps): a settled
+ * bed is a mechanical equilibrium whatever the step that got it there, and
+ * this makes the states four times cheaper to make. */
+#define BED_KEYS                                                                              \
+    "run.end_time=60", "run.seed=1", "run.output_interval=0.02", "run.snapshot_interval=0",       \
+        "run.checkpoint_interval=0", "time.dt=5e-5", "material.youngs_modulus=1e7",              \
+        "material.poisson_ratio=0.35", "material.restitution=0.97", "material.friction=0.3",     \
+        "material.density=1760", "wall.youngs_modulus=1e7", "wall.poisson_ratio=0.35",           \
+        "wall.restitution=0.97", "wall.friction=0.3", "vessel.cone_angle=30",                    \
+        "vessel.outlet_diameter=0.36", "particles.radius=0.015", "fill.mode=follow",             \
+        "fill.drop_height=0.1", "fill.region_height=0.8", "fill.interval=0.45",                  \
+        "settle.rest_speed=0.02", "settle.hold_time=0.1", "discharge.arch_time=2"
+#define BED_NKEYS 25
+static state_def st_spheres = {
+    "bed-spheres",
+    {BED_KEYS, "particles.shapes=sphere", "particles.count=24000", "vessel.diameter=0.6",
+     "vessel.height=3.5", "settle.max_time=2"},
+    BED_NKEYS + 5, NULL, 0, 2e-4};
+static state_def st_clusters = {
+    "bed-clusters",
+    {BED_KEYS, "particles.shapes=u(2:6,90)", "particles.count=3000", "vessel.diameter=0.6",
+     "vessel.height=3.5", "settle.max_time=2"},
+    BED_NKEYS + 5, NULL, 0, 2e-4};
+/* The quick case as it is (cases/quick.ini, embedded), made at dt = 1.5e-4 s
+ * (0.2 of its Rayleigh time with 10 mm elements), then re-settled at its
+ * own dt. */
+static state_def st_quick = {"quick", {"run.name=quick"}, 1, NULL, 0, 1.5e-4};
+static state_def st_s25 = {"scaling-25k", {""}, 0, &st_clusters, 25000, 0};
+static state_def st_s100 = {"scaling-100k", {""}, 0, &st_clusters, 100000, 0};
+static state_def st_s400 = {"scaling-400k", {""}, 0, &st_clusters, 400000, 0};
+
+/* --quick: small versions of the same scenes, for a smoke run. */
+static void make_quick(void)
+{
+    static state_def qs = {
+        "bed-spheres",
+        {BED_KEYS, "particles.shapes=sphere", "particles.count=1500", "vessel.diameter=0.3",
+         "vessel.outlet_diameter=0.18", "vessel.height=1.0", "settle.max_time=0.3"},
+        BED_NKEYS + 6, NULL, 0, 2e-4};
+    static state_def qc = {
+        "bed-clusters",
+        {BED_KEYS, "particles.shapes=u(2:6,90)", "particles.count=120", "vessel.diameter=0.3",
+         "vessel.outlet_diameter=0.18", "vessel.height=1.0", "settle.max_time=0.3"},
+        BED_NKEYS + 6, NULL, 0, 2e-4};
+    static state_def qq = {"quick", {"run.name=quick", "particles.count=120", "settle.max_time=0.3"}, 3, NULL, 0, 1.5e-4};
+    st_spheres = qs;
+    st_clusters = qc;
+    st_quick = qq;
+    st_s25.target = 1500;
+    st_s100.target = 3000;
+    st_s400.target = 6000;
+}
+
+static const scene_def scenes[] = {
+    {"bed-spheres", SC_BED, &st_spheres, ""},
+    {"bed-clusters", SC_BED, &st_clusters, ""},
+    {"discharge", SC_DISCHARGE, &st_quick, ""},
+    {"scaling-25k", SC_BED, &st_s25, "scaling"},
+    {"scaling-100k", SC_BED, &st_s100, "scaling"},
+    {"scaling-400k", SC_BED, &st_s400, "scaling"},
+    {"outputs", SC_OUTPUTS, &st_quick, ""},
+};
+#define NSCENES (int)(sizeof scenes / sizeof scenes[0])
+
+/* The cache file of a state: its name and a hash of what it is made from,
+ * the resolved case (every key's value, whatever the file or override that
+ * gave it) and how it is made. */
+static void state_path(const state_def *s, char *out, size_t n)
+{
+    uint64_t h = fnv(0xcbf29ce484222325ULL, "tangle-bench-2 " TG_VERSION);
+    h = fnv(h, cfg.quick ? " quick" : " full");
+    for (const state_def *d = s; d; d = d->base) {
+        char t[160];
+        snprintf(t, sizeof t, " %s target %d relax %d", d->name, d->target, d->base ? cfg.relax : 0);
+        h = fnv(h, t);
+        if (d->make_dt > 0) {
+            snprintf(t, sizeof t, " make_dt %g resettle %d", d->make_dt, cfg.resettle);
+            h = fnv(h, t);
+        }
+        if (!d->base) {
+            tg_case c;
+            tg_error err = {0};
+            if (tg_case_load(NULL, d->nov, (char **)d->ov, &c, &err) == TG_OK) {
+                const unsigned char *p = (const unsigned char *)&c;
+                for (size_t i = offsetof(tg_case, name); i < sizeof c; i++) {
+                    h ^= p[i];
+                    h *= 0x100000001b3ULL;
+                }
+            } else {
+                h = fnv(h, err.msg);
+            }
+        }
+    }
+    snprintf(out, n, "%s/%s%s-%016llx.ckpt", cfg.cache, s->name, cfg.quick ? "-quick" : "",
+             (unsigned long long)h);
+}
+
+/* ---- results, passed from the scene's process to the parent --------------- */
+
+typedef struct {
+    char scene[32];
+    int kind; /* 0: a timing, 1: the outputs measurement */
+    int threads, spheres, bodies;
+    long steps, sphere_steps, rebuilds;
+    double wall, rate;
+    double prof[TG_PROF_N];
+    double contacts, wall_contacts, pairs; /* per sphere, at the end */
+    long rss_kib, base_kib;
+    double alloc[6];   /* bytes: spheres, bodies, pair list, previous list, grid, run */
+    long state_bytes;  /* size of the cached state file */
+    /* outputs */
+    double wall_on, wall_off, out_time, rows;
+    double wall_on_all[4], wall_off_all[4];
+    int reps;
+} result;
+
+static int result_fd = -1;
+
+static void send_result(const result *r)
+{
+    if (result_fd >= 0 && write(result_fd, r, sizeof *r) != (ssize_t)sizeof *r)
+        fprintf(stderr, "tangle_bench: cannot pass a result to the parent\n");
+}
+
+/* What the simulation has allocated, from its capacities (bytes). */
+static void alloc_bytes(const tg_run *run, double out[6])
+{
+    const tg_sim *sim = run->sim;
+    const tg_spheres *S = &sim->s;
+    const tg_bodies *B = &sim->b;
+    double per_sph = 4 * sizeof(int32_t) + 20 * sizeof(double) + TG_WALL_SLOTS * sizeof(int32_t) +
+                     3 * TG_WALL_SLOTS * sizeof(double) * (S->wf ? 2 : 1);
+    out[0] = per_sph * S->cap;
+    double per_body = sizeof(int64_t) + 3 * sizeof(int32_t) + sizeof(double) + 6 * sizeof(tg_vec3) +
+                      sizeof(tg_quat);
+    out[1] = per_body * B->cap + sizeof(int32_t) * (double)B->sph_cap;
+    const tg_pairs *P[2] = {&sim->p, &sim->pold};
+    for (int k = 0; k < 2; k++) {
+        double per_pair = 2 * sizeof(int32_t) + sizeof(uint32_t) + 12 * sizeof(double) + 1;
+        out[2 + k] = per_pair * P[k]->cap + 2 * sizeof(int32_t) * (double)P[k]->cap_s;
+    }
+    const tg_grid *G = &sim->g;
+    out[4] = sizeof(int32_t) * ((double)G->head_cap + 2.0 * G->sph_cap + G->body_cap) +
+             (double)G->scratch_bytes;
+    out[5] = sizeof(tg_cluster_rec) * (double)run->c.count;
+}
+
+/* ---- making settled states -------------------------------------------------- */
+
+/* Largest cluster speed |v| + |omega| r_bound, as run.c measures it. */
+static double max_speed(const tg_run *run)
+{
+    const tg_sim *sim = run->sim;
+    const tg_bodies *B = &sim->b;
+    double vmax = 0.0;
+    for (int b = 0; b < B->n; b++) {
+        const tg_shape *sh = sim->shapes[B->shape[b]];
+        tg_vec3 w = tg_body_omega(sim, b);
+        double v = v3_norm(B->vel[b]) + v3_norm(w) * sh->bound_radius;
+        if (v > vmax)
+            vmax = v;
+    }
+    return vmax;
+}
+
+static tg_run *load_state(const char *path, const char *outdir, int quiet)
+{
+    tg_run *run = NULL;
+    tg_error err = {0};
+    if (tg_checkpoint_read(path, outdir, &run, &err) != TG_OK) {
+        if (!quiet)
+            fprintf(stderr, "tangle_bench: %s\n", err.msg);
+        return NULL;
+    }
+    return run;
+}
+
+static int save_state(tg_run *run, const char *path)
+{
+    tg_error err = {0};
+    if (mkdir_p(cfg.cache)) {
+        fprintf(stderr, "tangle_bench: cannot create %s: %s\n", cfg.cache, strerror(errno));
+        return -1;
+    }
+    if (tg_checkpoint_write(run, path, &err) != TG_OK) {
+        fprintf(stderr, "tangle_bench: %s\n", err.msg);
+        return -1;
+    }
+    return 0;
+}
+
+/* Fill and settle a case through tg_run_execute, and stop at the very step
+ * at which the run would open the outlet: the shutter stays closed. The
+ * settle test is the one of run.c (advance_phase), evaluated here on the
+ * state the next advance_phase will see. */
+static int make_settled(const state_def *d, const char *path)
+{
+    tg_case c;
+    tg_error err = {0};
+    if (tg_case_load(NULL, d->nov, (char **)d->ov, &c, &err) != TG_OK) {
+        fprintf(stderr, "tangle_bench: case of %s: %s\n", d->name, err.msg);
+        return -1;
+    }
+    c.threads = make_threads();
+    const double case_dt = c.dt;
+    if (d->make_dt > 0)
+        c.dt = d->make_dt;
+    tg_run *run;
+    if (tg_run_create(&c, NULL, &run, &err) != TG_OK) {
+        fprintf(stderr, "tangle_bench: %s\n", err.msg);
+        return -1;
+    }
+    tg_sim *sim = run->sim;
+    fprintf(stderr,
+            "bench: making the settled state of %s (once, then cached): %d clusters of %s, R = %g m, "
+            "vessel %g m wide, %g m cylinder, cone %g deg, outlet %g m; dt %g s (made at %g s); "
+            "%d thread%s\n",
+            d->name, c.count, c.shape[0], c.radius, c.bed_diameter, c.bed_height, c.cone_angle_deg,
+            c.outlet_diameter, case_dt, c.dt, c.threads, c.threads > 1 ? "s" : "");
+    double w0 = now(), wlast = w0;
+    long ss = 0;
+    int rc = 0;
+    const char *why = "";
+    while (rc == 0) {
+        double t = sim->t;
+        long n;
+        if (run->phase == TG_PHASE_FILL) {
+            n = 1000;
+        } else if (run->phase == TG_PHASE_SETTLE) {
+            double ms = max_speed(run), rs = run->rest_since;
+            if (ms < c.rest_speed) {
+                if (rs < 0.0)
+                    rs = t;
+            } else {
+                rs = -1.0;
+            }
+            if (rs >= 0.0 && t - rs >= c.hold_time) {
+                why = "at rest";
+                break;
+            }
+            if (t - run->t_fill_end >= c.settle_max_time) {
+                why = "settle.max_time reached";
+                break;
+            }
+            /* While something moves faster than rest_speed the run cannot
+             * open within hold_time: step in chunks shorter than that. */
+            n = 1;
+            if (ms >= c.rest_speed) {
+                n = (long)(0.5 * c.hold_time / c.dt);
+                long left = (long)((c.settle_max_time - (t - run->t_fill_end)) / c.dt) - 2;
+                if (n > left)
+                    n = left;
+                if (n < 1)
+                    n = 1;
+            }
+        } else {
+            fprintf(stderr, "tangle_bench: %s left the settle phase unexpectedly\n", d->name);
+            rc = -1;
+            break;
+        }
+        long s0 = sim->step;
+        int nsph = sim->s.n;
+        if (tg_run_execute(run, t + (double)n * c.dt, &err) != TG_OK) {
+            fprintf(stderr, "tangle_bench: making %s: %s\n", d->name, err.msg);
+            rc = -1;
+            break;
+        }
+        ss += (sim->step - s0) * (long)nsph;
+        if (run->phase == TG_PHASE_DISCHARGE) {
+            /* the run opened inside a chunk (should not happen): close the
+             * shutter again; at most one step ran with it open */
+            fprintf(stderr, "tangle_bench: warning: %s opened at t = %.4f s; shutter closed again\n",
+                    d->name, sim->t);
+            sim->walls[run->vessel].first_seg = 0;
+            run->phase = TG_PHASE_SETTLE;
+            run->t_open = -1.0;
+            why = "opened";
+            break;
+        }
+        double w = now();
+        if (w - wlast > 20.0) {
+            wlast = w;
+            tg_run_counts k;
+            tg_run_get_counts(run, &k);
+            fprintf(stderr, "bench:   %s t = %.3f s %-7s %d/%d clusters in, %d spheres, %.3g sphere-steps/s\n",
+                    d->name, sim->t, tg_phase_name(run->phase), k.inserted, c.count, sim->s.n,
+                    ss / (w - w0));
+        }
+    }
+    if (rc == 0 && d->make_dt > 0) {
+        /* back to the case's step: step count and times kept consistent
+         * (t = step dt), then re-settled at that step */
+        double t = sim->t;
+        sim->par.dt = case_dt;
+        run->c.dt = case_dt;
+        sim->step = lround(t / case_dt);
+        sim->t = sim->step * case_dt;
+        if (tg_sim_step(sim, cfg.resettle, &err) != TG_OK) {
+            fprintf(stderr, "tangle_bench: re-settling %s: %s\n", d->name, err.msg);
+            rc = -1;
+        }
+        fprintf(stderr, "bench:   %s: made at dt = %g s up to t = %.3f s, then %d steps at dt = %g s\n",
+                d->name, d->make_dt, t, cfg.resettle, case_dt);
+    }
+    if (rc == 0) {
+        double h = tg_bed_height(run);
+        double phi = tg_bed_packing(run, h);
+        tg_sim_stats st;
+        tg_sim_get_stats(sim, &st);
+        fprintf(stderr,
+                "bench: made %s: %d clusters, %d spheres, settled at t = %.3f s (%s; fill ended at "
+                "%.3f s), bed height %.3f m, packing fraction %.3f, max overlap %.3g R, max speed "
+                "%.3g m/s, %.0f s wall\n",
+                d->name, sim->b.n, sim->s.n, sim->t, why, run->t_fill_end, h, phi, st.max_overlap,
+                max_speed(run), now() - w0);
+        rc = save_state(run, path);
+    }
+    tg_run_free(run);
+    return rc;
+}
+
+/* A coarse hash grid of placed spheres, for the overlap test of stacking. */
+typedef struct {
+    double lo[3], cell;
+    int dim[3];
+    int *head, *next, n, cap;
+    double *x; /* x y z r */
+} hgrid;
+
+static int hg_init(hgrid *g, double cell, const double lo[3], const double hi[3])
+{
+    memset(g, 0, sizeof *g);
+    g->cell = cell;
+    size_t nc = 1;
+    for (int d = 0; d < 3; d++) {
+        g->lo[d] = lo[d] - cell;
+        g->dim[d] = (int)((hi[d] - lo[d] + 2 * cell) / cell) + 1;
+        nc *= (size_t)g->dim[d];
+    }
+    g->head = malloc(nc * sizeof *g->head);
+    if (!g->head)
+        return -1;
+    for (size_t k = 0; k < nc; k++)
+        g->head[k] = -1;
+    return 0;
+}
+
+static void hg_free(hgrid *g)
+{
+    free(g->head);
+    free(g->next);
+    free(g->x);
+}
+
+static int hg_cell(const hgrid *g, const double p[3], int c[3])
+{
+    for (int d = 0; d < 3; d++) {
+        c[d] = (int)floor((p[d] - g->lo[d]) / g->cell);
+        if (c[d] < 0) c[d] = 0;
+        if (c[d] >= g->dim[d]) c[d] = g->dim[d] - 1;
+    }
+    return (c[2] * g->dim[1] + c[1]) * g->dim[0] + c[0];
+}
+
+static int hg_add(hgrid *g, const double p[3], double r)
+{
+    if (g->n == g->cap) {
+        int cap = g->cap ? 2 * g->cap : 4096;
+        int *nn = realloc(g->next, (size_t)cap * sizeof *nn);
+        if (!nn) return -1;
+        g->next = nn;
+        double *nx = realloc(g->x, 4 * (size_t)cap * sizeof *nx);
+        if (!nx) return -1;
+        g->x = nx;
+        g->cap = cap;
+    }
+    int c[3];
+    int id = hg_cell(g, p, c);
+    memcpy(g->x + 4 * g->n, p, 3 * sizeof *p);
+    g->x[4 * g->n + 3] = r;
+    g->next[g->n] = g->head[id];
+    g->head[id] = g->n++;
+    return 0;
+}
+
+/* Largest overlap r + r' - d of a sphere with the placed ones. */
+static double hg_max_overlap(const hgrid *g, const double p[3], double r)
+{
+    int c[3];
+    hg_cell(g, p, c);
+    double worst = -1e300;
+    for (int z = c[2] - 1; z <= c[2] + 1; z++)
+        for (int y = c[1] - 1; y <= c[1] + 1; y++)
+            for (int x = c[0] - 1; x <= c[0] + 1; x++) {
+                if (x < 0 || y < 0 || z < 0 || x >= g->dim[0] || y >= g->dim[1] || z >= g->dim[2])
+                    continue;
+                for (int k = g->head[(z * g->dim[1] + y) * g->dim[0] + x]; k >= 0; k = g->next[k]) {
+                    const double *q = g->x + 4 * k;
+                    double dx = q[0] - p[0], dy = q[1] - p[1], dz = q[2] - p[2];
+                    double ov = q[3] + r - sqrt(dx * dx + dy * dy + dz * dz);
+                    if (ov > worst)
+                        worst = ov;
+                }
+            }
+    return worst;
+}
+
+/* Places the clusters of src whose centre of mass lies in [zlo, zhi),
+ * turned by phi about the vessel's axis and raised by shift, into dst,
+ * dropping any cluster with a sphere that overlaps a placed one by more
+ * than tol. With dry set, only counts the conflicts of the clusters in the
+ * bottom band [zlo, zlo + band) and places nothing. Returns the number
+ * dropped (or counted), -1 on failure. */
+static int place(tg_run *dst, hgrid *g, const tg_run *src, double zlo, double zhi, double shift,
+                 double phi, double tol, int dry, double band, int *placed, double *maxov)
+{
+    const tg_sim *ss = src->sim;
+    const tg_bodies *B = &ss->b;
+    const tg_spheres *S = &ss->s;
+    double cp = cos(phi), sp = sin(phi);
+    tg_quat qz = {cos(0.5 * phi), 0.0, 0.0, sin(0.5 * phi)};
+    int dropped = 0;
+    for (int b = 0; b < B->n; b++) {
+        double z = B->pos[b].z;
+        if (z < zlo || z >= zhi)
+            continue;
+        if (dry && z >= zlo + band)
+            continue;
+        const tg_shape *sh = ss->shapes[B->shape[b]];
+        double pos[64][3], worst = -1e300;
+        int ok = sh->n <= 64;
+        for (int k = 0; ok && k < sh->n; k++) {
+            int s = B->sph_of[B->first[b] + k];
+            pos[k][0] = cp * S->x[s] - sp * S->y[s];
+            pos[k][1] = sp * S->x[s] + cp * S->y[s];
+            pos[k][2] = S->z[s] + shift;
+            double ov = hg_max_overlap(g, pos[k], S->rad[s]);
+            if (ov > worst)
+                worst = ov;
+            if (ov > tol)
+                ok = 0;
+        }
+        if (!ok) {
+            dropped++;
+            continue;
+        }
+        if (dry)
+            continue;
+        if (worst > *maxov)
+            *maxov = worst;
+        tg_vec3 X = B->pos[b];
+        double com[3] = {cp * X.x - sp * X.y, sp * X.x + cp * X.y, X.z + shift};
+        tg_quat q = quat_mul(qz, B->q[b]);
+        double qq[4] = {q.w, q.x, q.y, q.z}, zero[3] = {0, 0, 0};
+        /* shapes are registered in the same order in both runs */
+        int64_t id = tg_sim_add_body(dst->sim, B->shape[b], dst->mat_p, com, qq, zero, zero);
+        if (id < 0 || id >= dst->c.count)
+            return -1;
+        for (int k = 0; k < sh->n; k++)
+            if (hg_add(g, pos[k], sh->rad[k]))
+                return -1;
+        tg_cluster_rec *cr = &dst->cl[id];
+        *cr = src->cl[B->id[b]];
+        cr->layer = -1;
+        cr->exit_time = -1.0;
+        dst->inserted++;
+        dst->inserted_mass += cr->mass;
+        (*placed)++;
+    }
+    return dropped;
+}
+
+/* A larger clusters bed made from the settled one (base):
+ *  - the base's clusters are split by the height of their centre of mass:
+ *    bottom B = [0, zb), slab M = [za, zb), top T = [zb, inf), with
+ *    za = z_cone + 2 r_bound (the slab lies wholly in the cylinder) and
+ *    zb = bed height - 3 r_bound (below the rough surface); L = zb - za;
+ *  - the new vessel is the base's, with the cylinder taller by k L;
+ *  - placed in order: B as it is; k copies of M raised by L, 2L, .. kL,
+ *    copy j turned about the axis by the angle phi_j (of 72 tried) that
+ *    least conflicts with what lies below it; T raised by kL and turned by
+ *    phi_k, so that T sits on copy k exactly as it sat on M (no seam);
+ *  - a cluster whose spheres would overlap a placed one by more than the
+ *    largest sphere-sphere overlap found in the settled base bed is left
+ *    out, so no overlap exceeds the contact overlaps of a settled bed;
+ *  - velocities are zero and contact springs start at zero, so the bed is
+ *    relaxed for cfg.relax steps (shutter closed) before it is saved.
+ * k is chosen to come closest to the target sphere count; k = 0 gives the
+ * base bed itself, made the same way. */
+static int make_stack(const state_def *d, const char *base_path, const char *path)
+{
+    tg_run *base = load_state(base_path, NULL, 0);
+    if (!base)
+        return -1;
+    const tg_sim *bs = base->sim;
+    const tg_bodies *B = &bs->b;
+    const tg_spheres *S = &bs->s;
+    double w0 = now();
+    double hb = tg_bed_height(base); /* rebuilds the grid of base: harmless */
+    double za = base->z_cone + 2.0 * base->bound, zb = hb - 3.0 * base->bound, L = zb - za;
+    int nM = 0, sM = 0;
+    for (int b = 0; b < B->n; b++)
+        if (B->pos[b].z >= za && B->pos[b].z < zb) {
+            nM++;
+            sM += bs->shapes[B->shape[b]]->n;
+        }
+    if (!(L > 0.0) || sM == 0) {
+        fprintf(stderr, "tangle_bench: base bed too shallow to stack\n");
+        tg_run_free(base);
+        return -1;
+    }
+    int k = d->target > S->n ? (int)lround((double)(d->target - S->n) / sM) : 0;
+    /* the largest sphere-sphere overlap of the settled bed */
+    double tol = 0.0;
+    const tg_pairs *P = &bs->p;
+    for (int i = 0; i < S->n; i++)
+        for (int p = P->start[i]; p < P->start[i + 1]; p++) {
+            int j = P->j[p];
+            double dx = S->x[j] - S->x[i], dy = S->y[j] - S->y[i], dz = S->z[j] - S->z[i];
+            double ov = S->rad[i] + S->rad[j] - sqrt(dx * dx + dy * dy + dz * dz);
+            if (ov > tol)
+                tol = ov;
+        }
+    tol = tol * (1.0 + 1e-6) + 1e-15; /* rounding of the turned copies */
+    tg_case c = base->c;
+    c.bed_height = base->c.bed_height + k * L;
+    c.count = B->n + k * nM;
+    c.threads = make_threads();
+    tg_run *run;
+    tg_error err = {0};
+    if (tg_run_create(&c, NULL, &run, &err) != TG_OK) {
+        fprintf(stderr, "tangle_bench: %s\n", err.msg);
+        tg_run_free(base);
+        return -1;
+    }
+    fprintf(stderr,
+            "bench: making %s: base %d clusters (%d spheres), bed height %.3f m; slab z = %.3f .. "
+            "%.3f m (%d clusters, %d spheres), %d copies; overlap limit %.3g R\n",
+            d->name, B->n, S->n, hb, za, zb, nM, sM, k, tol / bs->rmax);
+    hgrid g;
+    double lo[3] = {-run->R, -run->R, 0.0}, hi[3] = {run->R, run->R, run->z_top + 2 * run->bound};
+    if (hg_init(&g, 2.0 * bs->rmax, lo, hi)) {
+        tg_run_free(run);
+        tg_run_free(base);
+        return -1;
+    }
+    int placed = 0, rc = 0, dropped_all = 0;
+    double maxov = 0.0, phi = 0.0;
+    double band = 2.5 * base->bound;
+    if (place(run, &g, base, -1e300, zb, 0.0, 0.0, tol, 0, 0, &placed, &maxov) < 0)
+        rc = -1;
+    for (int j = 1; rc == 0 && j <= k; j++) {
+        int best = -1;
+        double best_phi = 0.0;
+        for (int a = 0; a < 72; a++) {
+            double ph = a * (2.0 * M_PI / 72.0);
+            int n = place(run, &g, base, za, zb, j * L, ph, tol, 1, band, &placed, &maxov);
+            if (best < 0 || n < best) {
+                best = n;
+                best_phi = ph;
+            }
+        }
+        phi = best_phi;
+        int n = place(run, &g, base, za, zb, j * L, phi, tol, 0, 0, &placed, &maxov);
+        if (n < 0)
+            rc = -1;
+        else
+            dropped_all += n;
+        fprintf(stderr, "bench:   copy %d at +%.3f m, turned %.0f deg: %d clusters left out at its seam\n",
+                j, j * L, phi * 180.0 / M_PI, n);
+    }
+    if (rc == 0) {
+        int n = place(run, &g, base, zb, 1e300, k * L, phi, tol, 0, 0, &placed, &maxov);
+        if (n < 0)
+            rc = -1;
+        else
+            dropped_all += n;
+    }
+    hg_free(&g);
+    tg_run_free(base);
+    if (rc != 0) {
+        fprintf(stderr, "tangle_bench: making %s failed (out of memory?)\n", d->name);
+        tg_run_free(run);
+        return -1;
+    }
+    run->phase = TG_PHASE_SETTLE;
+    run->t_fill_end = 0.0;
+    run->next_batch = 1e300;
+    tg_sim *sim = run->sim;
+    tg_sim_stats st0, st;
+    if (tg_sim_step(sim, 1, &err) != TG_OK) {
+        fprintf(stderr, "tangle_bench: %s\n", err.msg);
+        tg_run_free(run);
+        return -1;
+    }
+    tg_sim_get_stats(sim, &st0);
+    if (tg_sim_step(sim, cfg.relax, &err) != TG_OK) {
+        fprintf(stderr, "tangle_bench: relaxing %s: %s\n", d->name, err.msg);
+        tg_run_free(run);
+        return -1;
+    }
+    tg_sim_get_stats(sim, &st);
+    double h = tg_bed_height(run);
+    fprintf(stderr,
+            "bench: made %s: %d clusters, %d spheres (%d left out at seams), bed height %.3f m, "
+            "largest overlap at placing %.3g R, after one step %.3g R; after %d relaxing steps: "
+            "max overlap %.3g R, max speed %.3g m/s, kinetic energy %.3g J; %.0f s wall\n",
+            d->name, sim->b.n, sim->s.n, dropped_all, h, maxov / sim->rmax, st0.max_overlap,
+            cfg.relax, st.max_overlap, max_speed(run), st.kinetic_energy, now() - w0);
+    rc = save_state(run, path);
+    tg_run_free(run);
+    return rc;
+}
+
+/* Makes the state (and what it is made from) if it is not cached. */
+static int ensure_state(const state_def *d)
+{
+    char path[2048];
+    state_path(d, path, sizeof path);
+    if (file_exists(path)) {
+        tg_run *run = load_state(path, NULL, 1);
+        if (run) {
+            tg_run_free(run);
+            return 0;
+        }
+        fprintf(stderr, "bench: cached %s unreadable (older format?): made again\n", path);
+    }
+    if (d->base) {
+        if (ensure_state(d->base))
+            return -1;
+        char bp[2048];
+        state_path(d->base, bp, sizeof bp);
+        return make_stack(d, bp, path);
+    }
+    return make_settled(d, path);
+}
+
+/* ---- timing ---------------------------------------------------------------- */
+
+static void print_profile(const result *r)
+{
+    static const char *short_names[TG_PROF_N] = {"pairs", "walls+sums", "neighbour", "history",
+                                                  "integration"};
+    double known = 0.0;
+    printf("profile %s threads %d:", r->scene, r->threads);
+    for (int k = 0; k < TG_PROF_N; k++) {
+        printf(" %s %.1f%%", short_names[k], 100.0 * r->prof[k] / r->wall);
+        known += r->prof[k];
+    }
+    printf(" untimed %.1f%% | %ld rebuilds, %.2f pairs/sphere in the list, %.2f contacts/sphere, "
+           "%.3f wall contacts/sphere\n",
+           100.0 * (r->wall - known) / r->wall, r->rebuilds, r->pairs, r->contacts, r->wall_contacts);
+}
+
+static void print_bench(const result *r)
+{
+    printf("bench %s spheres %d threads %d steps %ld wall_s %.3f sphere_steps_per_s %.4g\n", r->scene,
+           r->spheres, r->threads, r->steps, r->wall, r->rate);
+    print_profile(r);
+    fflush(stdout);
+}
+
+static void finish_result(result *r, tg_run *run, const double *p0, long reb0, double wall)
+{
+    tg_sim *sim = run->sim;
+    const char *names[TG_PROF_N];
+    double p1[TG_PROF_N];
+    tg_sim_get_profile(sim, p1, names, TG_PROF_N);
+    for (int k = 0; k < TG_PROF_N; k++)
+        r->prof[k] = p1[k] - p0[k];
+    r->wall = wall;
+    r->rate = wall > 0 ? (double)r->sphere_steps / wall : 0.0;
+    r->rebuilds = sim->rebuilds - reb0;
+    tg_sim_stats st;
+    tg_sim_get_stats(sim, &st);
+    int n = sim->s.n > 0 ? sim->s.n : 1;
+    r->contacts = 2.0 * st.contacts / n;
+    r->wall_contacts = (double)st.wall_contacts / n;
+    r->pairs = (double)sim->p.n / n;
+    r->rss_kib = rss_kib();
+    alloc_bytes(run, r->alloc);
+}
+
+/* One timing of a scene at a thread count, from its cached state. */
+static int time_scene(const scene_def *sc, const char *path, int threads, long steps, result *r)
+{
+    memset(r, 0, sizeof *r);
+    snprintf(r->scene, sizeof r->scene, "%s", sc->name);
+    r->threads = threads;
+    r->base_kib = rss_kib();
+    struct stat fst;
+    if (stat(path, &fst) == 0)
+        r->state_bytes = (long)fst.st_size;
+    tg_run *run = load_state(path, NULL, 0);
+    if (!run)
+        return -1;
+    tg_sim *sim = run->sim;
+    tg_error err = {0};
+    tg_run_set_threads(run, threads);
+    /* a rebuild in the warm-up allocates both pair lists before the timing */
+    tg_sim_request_rebuild(sim);
+    const char *names[TG_PROF_N];
+    double p0[TG_PROF_N];
+    tg_status st = TG_OK;
+    if (sc->kind == SC_BED) {
+        if ((st = tg_sim_step(sim, cfg.warm, &err)) == TG_OK) {
+            tg_sim_get_profile(sim, p0, names, TG_PROF_N);
+            long reb0 = sim->rebuilds;
+            r->spheres = sim->s.n;
+            r->bodies = sim->b.n;
+            double w0 = now();
+            st = tg_sim_step(sim, steps, &err);
+            double w1 = now();
+            r->steps = steps;
+            r->sphere_steps = steps * (long)sim->s.n;
+            finish_result(r, run, p0, reb0, w1 - w0);
+        }
+    } else { /* discharge: the outlet opens at the first step of the warm-up */
+        double dt = run->c.dt;
+        if ((st = tg_run_execute(run, sim->t + cfg.warm * dt, &err)) == TG_OK) {
+            tg_sim_get_profile(sim, p0, names, TG_PROF_N);
+            long reb0 = sim->rebuilds, s0 = sim->step, ss0 = run->sphere_steps;
+            r->spheres = sim->s.n;
+            r->bodies = sim->b.n;
+            double w0 = now();
+            st = tg_run_execute(run, sim->t + steps * dt, &err);
+            double w1 = now();
+            r->steps = sim->step - s0;
+            r->sphere_steps = run->sphere_steps - ss0;
+            finish_result(r, run, p0, reb0, w1 - w0);
+        }
+    }
+    if (st != TG_OK)
+        fprintf(stderr, "tangle_bench: %s: %s\n", sc->name, err.msg);
+    tg_run_free(run);
+    return st == TG_OK ? 0 : -1;
+}
+
+/* One run of the quick case's discharge for cfg.outputs_interval of
+ * simulated time, with the outputs on (outdir, default intervals) or off. */
+static int outputs_once(const char *path, int on, double *wall, double *out_time, double *rows)
+{
+    char dir[1200];
+    snprintf(dir, sizeof dir, "%s/outputs-run", cfg.cache);
+    tg_run *run = load_state(path, on ? dir : NULL, 0);
+    if (!run)
+        return -1;
+    tg_sim *sim = run->sim;
+    tg_error err = {0};
+    tg_run_set_threads(run, 2);
+    if (!on) {
+        run->c.output_interval = 1e9;
+        run->c.snapshot_interval = 0.0;
+        run->next_output = 1e300;
+    }
+    tg_sim_request_rebuild(sim);
+    double dt = run->c.dt;
+    tg_status st = tg_run_execute(run, sim->t + cfg.warm * dt, &err);
+    double ot0 = run->output_time, t0 = sim->t;
+    double w0 = now();
+    if (st == TG_OK)
+        st = tg_run_execute(run, t0 + cfg.outputs_interval, &err);
+    *wall = now() - w0;
+    *out_time = run->output_time - ot0;
+    *rows = on ? floor((sim->t - t0) / run->c.output_interval + 0.5) : 0.0;
+    if (st != TG_OK)
+        fprintf(stderr, "tangle_bench: outputs: %s\n", err.msg);
+    tg_run_free(run);
+    if (on) {
+        char f[1300];
+        snprintf(f, sizeof f, "%s/timeseries.csv", dir);
+        remove(f);
+        rmdir(dir);
+    }
+    return st == TG_OK ? 0 : -1;
+}
+
+static int outputs_scene(const scene_def *sc, const char *path, result *r)
+{
+    memset(r, 0, sizeof *r);
+    snprintf(r->scene, sizeof r->scene, "%s", sc->name);
+    r->kind = 1;
+    r->threads = 2;
+    r->base_kib = rss_kib();
+    r->reps = cfg.outputs_reps;
+    double best_on = 1e300, best_off = 1e300, ot = 0.0;
+    for (int rep = 0; rep < cfg.outputs_reps; rep++) {
+        for (int v = 0; v < 2; v++) {
+            int on = (rep % 2 == 0) ? v == 0 : v == 1; /* on, off, off, on, ... */
+            double w, o, rows;
+            if (outputs_once(path, on, &w, &o, &rows))
+                return -1;
+            if (on) {
+                r->wall_on_all[rep] = w;
+                if (w < best_on) {
+                    best_on = w;
+                    ot = o;
+                    r->rows = rows;
+                }
+            } else {
+                r->wall_off_all[rep] = w;
+                if (w < best_off)
+                    best_off = w;
+            }
+        }
+    }
+    r->wall_on = best_on;
+    r->wall_off = best_off;
+    r->out_time = ot;
+    printf("bench outputs: quick case discharge, %.3g s simulated, threads 2, %d runs each way\n",
+           cfg.outputs_interval, cfg.outputs_reps);
+    printf("bench outputs: with outputs (time series every %.3g s, progress line, snapshots: none by "
+           "default): best wall_s %.3f, of which output code %.4f s (%.3f%%, %.0f rows)\n",
+           0.02, best_on, ot, 100.0 * ot / best_on, r->rows);
+    printf("bench outputs: without outputs (no directory, output_interval huge): best wall_s %.3f\n",
+           best_off);
+    printf("bench outputs: difference %+.2f%% of the run's time (noise of the machine included)\n",
+           100.0 * (best_on - best_off) / best_off);
+    fflush(stdout);
+    return 0;
+}
+
+static long steps_of(const scene_def *sc)
+{
+    if (cfg.steps_override > 0)
+        return cfg.steps_override;
+    if (sc->kind == SC_DISCHARGE)
+        return cfg.steps_discharge;
+    if (sc->state->base)
+        return cfg.steps_scaling;
+    return cfg.steps_bed;
+}
+
+/* The body of a scene's process. */
+static int run_scene(const scene_def *sc)
+{
+    char path[2048];
+    state_path(sc->state, path, sizeof path);
+    result r;
+    if (sc->kind == SC_OUTPUTS)
+        return outputs_scene(sc, path, &r) ? 1 : (send_result(&r), 0);
+    int rc = 0;
+    for (int t = 0; t < cfg.nthreads && rc == 0; t++) {
+        if (time_scene(sc, path, cfg.threads[t], steps_of(sc), &r)) {
+            rc = 1;
+            break;
+        }
+        print_bench(&r);
+        send_result(&r);
+    }
+    if (rc == 0) {
+        double n = r.spheres > 0 ? r.spheres : 1;
+        double tot = 0;
+        for (int k = 0; k < 6; k++) tot += r.alloc[k];
+        printf("memory %s: RSS %.1f MiB while stepping (%.1f MiB before loading): %.0f B/sphere; "
+               "allocated by the sim %.0f B/sphere = spheres %.0f + bodies %.0f + pair list %.0f + "
+               "previous pair list %.0f + grid %.0f + run %.0f; state file %.0f B/sphere\n",
+               sc->name, r.rss_kib / 1024.0, r.base_kib / 1024.0,
+               (r.rss_kib - r.base_kib) * 1024.0 / n, tot / n, r.alloc[0] / n, r.alloc[1] / n,
+               r.alloc[2] / n, r.alloc[3] / n, r.alloc[4] / n, r.alloc[5] / n, r.state_bytes / n);
+        fflush(stdout);
+    }
+    return rc;
+}
+
+/* Runs fn(sc) in a child; returns its exit status and its peak RSS. */
+static int in_child(int (*fn)(const scene_def *), const scene_def *sc, int fd, long *maxrss)
+{
+    fflush(stdout);
+    fflush(stderr);
+    pid_t pid = fork();
+    if (pid < 0) {
+        fprintf(stderr, "tangle_bench: fork: %s\n", strerror(errno));
+        return 1;
+    }
+    if (pid == 0) {
+        result_fd = fd;
+        int rc = fn(sc);
+        fflush(stdout);
+        fflush(stderr);
+        _exit(rc);
+    }
+    int status = 0;
+    struct rusage ru;
+    memset(&ru, 0, sizeof ru);
+    if (wait4(pid, &status, 0, &ru) < 0)
+        return 1;
+    if (maxrss)
+        *maxrss = ru.ru_maxrss;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+}
+
+static int prepare_scene(const scene_def *sc) { return ensure_state(sc->state) ? 1 : 0; }
+
+/* ---- summary ---------------------------------------------------------------- */
+
+#define MAX_RESULTS 64
+
+static void summary(const result *res, int nres, const long *peak, const int *ran, double load0[3])
+{
+    char cpu[256];
+    cpu_name(cpu, sizeof cpu);
+    double load1[3] = {0, 0, 0};
+    if (getloadavg(load1, 3) < 0)
+        load1[0] = load1[1] = load1[2] = -1;
+    printf("\nsummary (%s%s; %ld online CPUs; load average %.2f %.2f %.2f at the start, %.2f %.2f "
+           "%.2f at the end)\n",
+           cpu, cfg.quick ? "; --quick: small smoke-test scenes, not the benchmark" : "",
+           sysconf(_SC_NPROCESSORS_ONLN), load0[0], load0[1], load0[2], load1[0], load1[1], load1[2]);
+    printf("  %-14s %8s %14s %14s %9s   %s\n", "scene", "spheres", "1 thread", "2 threads",
+           "speed-up", "target 1.0e7 / 1.8e7 (bed scenes)");
+    for (int s = 0; s < NSCENES; s++) {
+        if (!ran[s] || scenes[s].kind == SC_OUTPUTS)
+            continue;
+        const result *r1 = NULL, *r2 = NULL;
+        for (int k = 0; k < nres; k++)
+            if (!strcmp(res[k].scene, scenes[s].name) && res[k].kind == 0) {
+                if (res[k].threads == 1) r1 = &res[k];
+                if (res[k].threads == 2) r2 = &res[k];
+            }
+        if (!r1 && !r2)
+            continue;
+        char a[32] = "-", b[32] = "-", sp[32] = "-", tg[96] = "";
+        if (r1) snprintf(a, sizeof a, "%.3g", r1->rate);
+        if (r2) snprintf(b, sizeof b, "%.3g", r2->rate);
+        if (r1 && r2) snprintf(sp, sizeof sp, "%.2f", r2->rate / r1->rate);
+        if (!strncmp(scenes[s].name, "bed-", 4))
+            snprintf(tg, sizeof tg, "%.0f%% / %.0f%% of target", r1 ? 100 * r1->rate / 1.0e7 : 0.0,
+                     r2 ? 100 * r2->rate / 1.8e7 : 0.0);
+        printf("  %-14s %8d %14s %14s %9s   %s\n", scenes[s].name, (r1 ? r1 : r2)->spheres, a, b, sp, tg);
+    }
+    /* scaling */
+    const char *sz[3] = {"scaling-25k", "scaling-100k", "scaling-400k"};
+    for (int t = 1; t <= 2; t++) {
+        double ref = 0.0;
+        int any = 0;
+        for (int i = 0; i < 3; i++)
+            for (int k = 0; k < nres; k++)
+                if (!strcmp(res[k].scene, sz[i]) && res[k].threads == t && res[k].rate > 0) {
+                    double ns = 1e9 / res[k].rate;
+                    if (i == 0) ref = ns;
+                    if (!any) printf("  scaling, %d thread%s: time per sphere-step", t, t > 1 ? "s" : "");
+                    any = 1;
+                    if (ref > 0 && i > 0)
+                        printf("; %d spheres %.1f ns (%+.1f%% vs 25k)", res[k].spheres, ns, 100 * (ns / ref - 1));
+                    else
+                        printf("; %d spheres %.1f ns", res[k].spheres, ns);
+                }
+        if (any) printf("  [target: 400k within 15%% of 25k]\n");
+    }
+    /* memory */
+    printf("  memory (target <= 512 B per element sphere):\n");
+    for (int s = 0; s < NSCENES; s++) {
+        if (!ran[s] || scenes[s].kind == SC_OUTPUTS)
+            continue;
+        const result *r = NULL;
+        for (int k = 0; k < nres; k++)
+            if (!strcmp(res[k].scene, scenes[s].name) && res[k].kind == 0) r = &res[k];
+        if (!r)
+            continue;
+        double n = r->spheres > 0 ? r->spheres : 1;
+        double tot = 0;
+        for (int k = 0; k < 6; k++) tot += r->alloc[k];
+        printf("    %-14s %8d spheres: peak RSS (ru_maxrss) %.1f MiB = %.0f B/sphere; while stepping "
+               "%.0f B/sphere above the empty process; allocated by the sim %.0f B/sphere\n",
+               scenes[s].name, r->spheres, peak[s] / 1024.0, peak[s] * 1024.0 / n,
+               (r->rss_kib - r->base_kib) * 1024.0 / n, tot / n);
+    }
+    for (int k = 0; k < nres; k++)
+        if (res[k].kind == 1)
+            printf("  outputs: output code %.3f%% of the run's time (measured inside the run); "
+                   "with - without outputs %+.2f%% (target < 2%%)\n",
+                   100.0 * res[k].out_time / res[k].wall_on,
+                   100.0 * (res[k].wall_on - res[k].wall_off) / res[k].wall_off);
+}
+
+/* ---- main -------------------------------------------------------------------- */
+
+static int usage(void)
+{
+    fprintf(stderr, "usage: tangle_bench [--quick] [--scene NAME] [--steps N] [--threads LIST] "
+                    "[--cache DIR] [--prepare] [--list]\n"
+                    "  --quick        small versions of the scenes, few steps: a smoke run\n"
+                    "  --scene NAME   one scene (or 'scaling' for the three sizes); --list names them\n"
+                    "  --steps N      timed steps of every scene (default 2000 beds, 4000 discharge,\n"
+                    "                 500 scaling)\n"
+                    "  --threads LIST thread counts, e.g. 1,2 (default)\n"
+                    "  --cache DIR    where settled states are kept (default bench-cache/ beside the "
+                    "program)\n"
+                    "  --prepare      only make the settled states that are not cached yet\n");
+    return 2;
+}
+
+int main(int argc, char **argv)
+{
+    const char *only = NULL, *cache = NULL;
+    int prepare_only = 0, list = 0;
+    memset(&cfg, 0, sizeof cfg);
+    cfg.steps_bed = 2000;
+    cfg.steps_discharge = 4000;
+    cfg.steps_scaling = 500;
+    cfg.warm = 20;
+    cfg.relax = 1000;
+    cfg.resettle = 1000;
+    cfg.outputs_interval = 0.5;
+    cfg.outputs_reps = 2;
+    cfg.threads[0] = 1;
+    cfg.threads[1] = 2;
+    cfg.nthreads = 2;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--quick")) {
+            cfg.quick = 1;
+        } else if (!strcmp(argv[i], "--scene") && i + 1 < argc) {
+            only = argv[++i];
+        } else if (!strcmp(argv[i], "--steps") && i + 1 < argc) {
+            char *end;
+            cfg.steps_override = strtol(argv[++i], &end, 10);
+            if (*end || cfg.steps_override <= 0) return usage();
+        } else if (!strcmp(argv[i], "--threads") && i + 1 < argc) {
+            cfg.nthreads = 0;
+            char buf[64];
+            snprintf(buf, sizeof buf, "%s", argv[++i]);
+            for (char *tok = strtok(buf, ","); tok && cfg.nthreads < 4; tok = strtok(NULL, ",")) {
+                int t = atoi(tok);
+                if (t <= 0) return usage();
+                cfg.threads[cfg.nthreads++] = t;
+            }
+            if (cfg.nthreads == 0) return usage();
+        } else if (!strcmp(argv[i], "--cache") && i + 1 < argc) {
+            cache = argv[++i];
+        } else if (!strcmp(argv[i], "--prepare")) {
+            prepare_only = 1;
+        } else if (!strcmp(argv[i], "--list")) {
+            list = 1;
+        } else {
+            return usage();
+        }
+    }
+    if (cfg.quick) {
+        make_quick();
+        cfg.steps_bed = cfg.steps_scaling = 50;
+        cfg.steps_discharge = 100;
+        cfg.warm = 5;
+        cfg.relax = 100;
+        cfg.resettle = 50;
+        cfg.outputs_interval = 0.02;
+    }
+    if (cache) {
+        snprintf(cfg.cache, sizeof cfg.cache, "%s", cache);
+    } else {
+        char exe[900];
+        ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+        if (n > 0) {
+            exe[n] = '\0';
+            char *slash = strrchr(exe, '/');
+            if (slash) *slash = '\0';
+            snprintf(cfg.cache, sizeof cfg.cache, "%s/bench-cache", exe);
+        } else {
+            snprintf(cfg.cache, sizeof cfg.cache, "bench-cache");
+        }
+    }
+    if (list) {
+        for (int s = 0; s < NSCENES; s++) {
+            char path[2048];
+            state_path(scenes[s].state, path, sizeof path);
+            printf("%-14s state %s (%s)\n", scenes[s].name, path, file_exists(path) ? "cached" : "not made yet");
+        }
+        printf("%-14s the three scaling-* scenes\n", "scaling");
+        return 0;
+    }
+    int ran[NSCENES] = {0}, any = 0;
+    for (int s = 0; s < NSCENES; s++)
+        if (!only || !strcmp(only, scenes[s].name) || !strcmp(only, scenes[s].group)) {
+            ran[s] = 1;
+            any = 1;
+        }
+    if (!any) {
+        fprintf(stderr, "tangle_bench: no scene '%s' (--list names them)\n", only);
+        return 2;
+    }
+    double load0[3] = {0, 0, 0};
+    if (getloadavg(load0, 3) < 0)
+        load0[0] = load0[1] = load0[2] = -1;
+    printf("tangle_bench %s%s: states cached in %s; load average %.2f %.2f %.2f\n", TG_VERSION,
+           cfg.quick ? " --quick" : "", cfg.cache, load0[0], load0[1], load0[2]);
+    fflush(stdout);
+
+    int fds[2];
+    if (pipe(fds)) {
+        fprintf(stderr, "tangle_bench: pipe: %s\n", strerror(errno));
+        return 1;
+    }
+    result res[MAX_RESULTS];
+    int nres = 0, fails = 0;
+    long peak[NSCENES] = {0};
+    for (int s = 0; s < NSCENES; s++) {
+        if (!ran[s])
+            continue;
+        if (in_child(prepare_scene, &scenes[s], -1, NULL)) {
+            fprintf(stderr, "tangle_bench: %s: no settled state\n", scenes[s].name);
+            ran[s] = 0;
+            fails++;
+            continue;
+        }
+        if (prepare_only)
+            continue;
+        if (in_child(run_scene, &scenes[s], fds[1], &peak[s]))
+            fails++;
+        /* collect what the child sent (a pipe holds far more than a scene's few records) */
+        for (;;) {
+            fd_set rd;
+            FD_ZERO(&rd);
+            FD_SET(fds[0], &rd);
+            struct timeval tv = {0, 0};
+            if (select(fds[0] + 1, &rd, NULL, NULL, &tv) <= 0)
+                break;
+            result r;
+            if (read(fds[0], &r, sizeof r) != (ssize_t)sizeof r)
+                break;
+            if (nres < MAX_RESULTS)
+                res[nres++] = r;
+        }
+    }
+    close(fds[0]);
+    close(fds[1]);
+    if (!prepare_only)
+        summary(res, nres, peak, ran, load0);
+    return fails ? 1 : 0;
+}
