@@ -63,6 +63,8 @@ void tg_body_kick(tg_sim *sim, double h)
     tg_bodies *B = &sim->b;
     const tg_vec3 g = v3(sim->par.gravity[0], sim->par.gravity[1], sim->par.gravity[2]);
     TG_FOR(B->n, b,
+        if (B->mass[b] <= 0.0)
+            continue; /* removed: dropped at the coming rebuild */
         B->vel[b] = v3_axpy(B->vel[b], h, v3_axpy(g, 1.0 / B->mass[b], B->force[b]));
         B->angmom[b] = v3_axpy(B->angmom[b], h, B->torque[b]);
     );
