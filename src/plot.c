@@ -9,6 +9,7 @@
  * the summary does not say. The picture is two panels side by side drawn
  * with cairo, PNG or SVG by the file's extension.
  */
+#include "sim.h"
 #include "viz.h"
 #ifdef CAIRO_HAS_SVG_SURFACE
 #include <cairo-svg.h>
@@ -25,18 +26,6 @@
 #define U_BETA "\xce\xb2"
 #define U_THETA "\xce\xb8"
 #define U_DEG "\xc2\xb0"
-
-static tg_status fail(tg_error *err, tg_status code, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
-static tg_status fail(tg_error *err, tg_status code, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(err->msg, sizeof err->msg, fmt, ap);
-    va_end(ap);
-    err->code = code;
-    return code;
-}
 
 /* ---- surfaces -------------------------------------------------------------- */
 
@@ -60,7 +49,7 @@ static int ext_is(const char *path, const char *ext)
 cairo_surface_t *tg_viz_surface(const char *path, int width, int height, tg_error *err)
 {
     if (width < 16 || height < 16 || width > 20000 || height > 20000) {
-        fail(err, TG_EINPUT, "%s: picture size %d x %d must be 16..20000 on each side", path,
+        tg_error_set(err, TG_EINPUT, "%s: picture size %d x %d must be 16..20000 on each side", path,
              width, height);
         return NULL;
     }
@@ -71,15 +60,15 @@ cairo_surface_t *tg_viz_surface(const char *path, int width, int height, tg_erro
 #ifdef CAIRO_HAS_SVG_SURFACE
         s = cairo_svg_surface_create(path, width, height);
 #else
-        fail(err, TG_EINPUT, "%s: this cairo has no SVG surface; write a .png", path);
+        tg_error_set(err, TG_EINPUT, "%s: this cairo has no SVG surface; write a .png", path);
         return NULL;
 #endif
     } else {
-        fail(err, TG_EINPUT, "%s: the picture's name must end in .png or .svg", path);
+        tg_error_set(err, TG_EINPUT, "%s: the picture's name must end in .png or .svg", path);
         return NULL;
     }
     if (cairo_surface_status(s) != CAIRO_STATUS_SUCCESS) {
-        fail(err, TG_EIO, "cannot write %s: %s", path,
+        tg_error_set(err, TG_EIO, "cannot write %s: %s", path,
              cairo_status_to_string(cairo_surface_status(s)));
         cairo_surface_destroy(s);
         return NULL;
@@ -99,7 +88,7 @@ tg_status tg_viz_finish(cairo_surface_t *surf, const char *path, tg_error *err)
     }
     cairo_surface_destroy(surf);
     if (cs != CAIRO_STATUS_SUCCESS)
-        return fail(err, TG_EIO, "cannot write %s: %s", path, cairo_status_to_string(cs));
+        return tg_error_set(err, TG_EIO, "cannot write %s: %s", path, cairo_status_to_string(cs));
     return TG_OK;
 }
 
@@ -294,7 +283,7 @@ tg_status tg_series_load(const char *rundir, double window, tg_series *out, tg_e
     snprintf(path, sizeof path, "%s/timeseries.csv", rundir);
     char *text = slurp(path);
     if (!text)
-        return fail(err, TG_EINPUT, "%s: cannot read %s: %s", rundir, path, strerror(errno));
+        return tg_error_set(err, TG_EINPUT, "%s: cannot read %s: %s", rundir, path, strerror(errno));
     /* header: find the columns */
     enum { C_TIME, C_PHASE, C_RES, C_DIS, C_RATE, C_N };
     static const char *names[C_N] = {"time_s", "phase", "resident", "discharged",
@@ -315,7 +304,7 @@ tg_status tg_series_load(const char *rundir, double window, tg_series *out, tg_e
     for (int j = 0; j < C_N; j++)
         if (col[j] < 0 && !(j == C_DIS && window <= 0.0) && !(j == C_RATE && window > 0.0)) {
             free(text);
-            return fail(err, TG_EINPUT, "%s: no column %s in the header", path, names[j]);
+            return tg_error_set(err, TG_EINPUT, "%s: no column %s in the header", path, names[j]);
         }
     size_t cap = 1024;
     int n = 0;
@@ -346,7 +335,7 @@ tg_status tg_series_load(const char *rundir, double window, tg_series *out, tg_e
                         char *e;
                         v[j] = strtod(p, &e);
                         if (e == p && nl) /* the last row may be cut short: skipped */
-                            st = fail(err, TG_EINPUT, "%s:%d: column %s is not a number", path,
+                            st = tg_error_set(err, TG_EINPUT, "%s:%d: column %s is not a number", path,
                                       lineno, names[j]);
                         else if (e == p)
                             cut = 1;
@@ -373,9 +362,9 @@ tg_status tg_series_load(const char *rundir, double window, tg_series *out, tg_e
             double *b = realloc(res, cap * sizeof *res); if (b) res = b;
             double *c = realloc(dis, cap * sizeof *dis); if (c) dis = c;
             double *d = realloc(rate, cap * sizeof *rate); if (d) rate = d;
-            if (!a || !b || !c || !d) { st = fail(err, TG_ENOMEM, "out of memory"); break; }
+            if (!a || !b || !c || !d) { st = tg_error_set(err, TG_ENOMEM, "out of memory"); break; }
         }
-        if (!t || !res || !dis || !rate) { st = fail(err, TG_ENOMEM, "out of memory"); break; }
+        if (!t || !res || !dis || !rate) { st = tg_error_set(err, TG_ENOMEM, "out of memory"); break; }
         t[n] = v[C_TIME] - t_open;
         res[n] = v[C_RES];
         dis[n] = v[C_DIS];
@@ -384,7 +373,7 @@ tg_status tg_series_load(const char *rundir, double window, tg_series *out, tg_e
     }
     free(text);
     if (st == TG_OK && n == 0)
-        st = fail(err, TG_EINPUT, "%s: no rows of the discharge phase (has the outlet opened?)", path);
+        st = tg_error_set(err, TG_EINPUT, "%s: no rows of the discharge phase (has the outlet opened?)", path);
     if (st != TG_OK) {
         free(t); free(res); free(dis); free(rate);
         return st;
@@ -561,7 +550,7 @@ tg_status tg_plot_draw(const tg_series *runs, int n, const char *title, int widt
                        const char *path, tg_plot_map *map, tg_error *err)
 {
     if (n < 1)
-        return fail(err, TG_EINPUT, "nothing to plot");
+        return tg_error_set(err, TG_EINPUT, "nothing to plot");
     cairo_surface_t *surf = tg_viz_surface(path, width, height, err);
     if (!surf)
         return err->code;
@@ -667,7 +656,7 @@ tg_status tg_plot_draw(const tg_series *runs, int n, const char *title, int widt
     cairo_destroy(cr);
     if (cs != CAIRO_STATUS_SUCCESS) {
         cairo_surface_destroy(surf);
-        return fail(err, TG_EIO, "drawing %s: %s", path, cairo_status_to_string(cs));
+        return tg_error_set(err, TG_EIO, "drawing %s: %s", path, cairo_status_to_string(cs));
     }
     if (map)
         *map = m;

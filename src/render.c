@@ -11,24 +11,13 @@
  *                   cluster, spheres shaded as lit from the upper left and
  *                   drawn back to front (painter's algorithm).
  */
+#include "sim.h"
 #include "viz.h"
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-static tg_status fail(tg_error *err, tg_status code, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
-static tg_status fail(tg_error *err, tg_status code, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(err->msg, sizeof err->msg, fmt, ap);
-    va_end(ap);
-    err->code = code;
-    return code;
-}
 
 void tg_layer_colour(int layer, double rgb[3])
 {
@@ -60,7 +49,7 @@ tg_status tg_render_bed(const tg_snap *snap, const tg_profile *vessel, const cha
                         tg_error *err)
 {
     if (height < 64 || height > 20000)
-        return fail(err, TG_EINPUT, "picture height %d must be 64..20000 pixels", height);
+        return tg_error_set(err, TG_EINPUT, "picture height %d must be 64..20000 pixels", height);
     /* what to show: the vessel, and whatever spheres are cut */
     double xr = 0.0, zlo = 0.0, zhi = 0.0;
     if (vessel)
@@ -84,7 +73,7 @@ tg_status tg_render_bed(const tg_snap *snap, const tg_profile *vessel, const cha
     if (zmax > 0.0)
         zhi = zmax;
     if (!(xr > 0.0) || !(zhi > zlo))
-        return fail(err, TG_EINPUT, "nothing to draw: no vessel and no sphere cut by the plane y = 0");
+        return tg_error_set(err, TG_EINPUT, "nothing to draw: no vessel and no sphere cut by the plane y = 0");
     double H = height, fs = fmax(10.0, H * 0.022);
     double top = title && title[0] ? 2.8 * fs : 1.0 * fs, bottom = 1.0 * fs, side = 1.0 * fs;
     int nkey = maxlayer + 1 + grey;
@@ -178,7 +167,7 @@ tg_status tg_render_bed(const tg_snap *snap, const tg_profile *vessel, const cha
     cairo_destroy(cr);
     if (cs != CAIRO_STATUS_SUCCESS) {
         cairo_surface_destroy(surf);
-        return fail(err, TG_EIO, "drawing %s: %s", path, cairo_status_to_string(cs));
+        return tg_error_set(err, TG_EIO, "drawing %s: %s", path, cairo_status_to_string(cs));
     }
     if (map)
         *map = m;
@@ -201,10 +190,10 @@ static int cmp_depth(const void *a, const void *b)
 tg_status tg_render_shape(const tg_shape *sh, int size, const char *path, tg_error *err)
 {
     if (size < 64 || size > 8000)
-        return fail(err, TG_EINPUT, "picture size %d must be 64..8000 pixels", size);
+        return tg_error_set(err, TG_EINPUT, "picture size %d must be 64..8000 pixels", size);
     disc *d = malloc((size_t)sh->n * sizeof *d);
     if (!d)
-        return fail(err, TG_ENOMEM, "out of memory");
+        return tg_error_set(err, TG_ENOMEM, "out of memory");
     /* the frame the spheres were given in (u, z: base along x, arms towards
      * +y), about the centre of mass, turned for an oblique view: about y by
      * az, then about x by el; the viewer looks down -z */
@@ -285,7 +274,7 @@ tg_status tg_render_shape(const tg_shape *sh, int size, const char *path, tg_err
     cairo_destroy(cr);
     if (cs != CAIRO_STATUS_SUCCESS) {
         cairo_surface_destroy(surf);
-        return fail(err, TG_EIO, "drawing %s: %s", path, cairo_status_to_string(cs));
+        return tg_error_set(err, TG_EIO, "drawing %s: %s", path, cairo_status_to_string(cs));
     }
     return tg_viz_finish(surf, path, err);
 }

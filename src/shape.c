@@ -16,18 +16,6 @@
 #include <string.h>
 #include <sys/stat.h>
 
-static tg_status fail(tg_error *err, tg_status code, const char *fmt, ...)
-{
-    if (err) {
-        va_list ap;
-        va_start(ap, fmt);
-        vsnprintf(err->msg, sizeof err->msg, fmt, ap);
-        va_end(ap);
-        err->code = code;
-    }
-    return code;
-}
-
 /* ---- numerical integration of the overlap excess ------------------------ */
 
 typedef struct { double a, b; } interval;
@@ -314,13 +302,13 @@ tg_status tg_shape_from_spheres(const char *name, int n, const double *centres,
 {
     *out = NULL;
     if (n < 1)
-        return fail(err, TG_EINPUT, "shape %s: no spheres", name);
+        return tg_error_set(err, TG_EINPUT, "shape %s: no spheres", name);
     if (!(density > 0.0))
-        return fail(err, TG_EINPUT, "shape %s: density %g must be > 0", name, density);
+        return tg_error_set(err, TG_EINPUT, "shape %s: density %g must be > 0", name, density);
     int overlap = 0;
     for (int i = 0; i < n; i++) {
         if (!(radii[i] > 0.0))
-            return fail(err, TG_EINPUT, "shape %s: sphere %d has radius %g, must be > 0", name,
+            return tg_error_set(err, TG_EINPUT, "shape %s: sphere %d has radius %g, must be > 0", name,
                         i + 1, radii[i]);
         for (int j = 0; j < i; j++) {
             double dx = centres[3 * i] - centres[3 * j], dy = centres[3 * i + 1] - centres[3 * j + 1],
@@ -328,7 +316,7 @@ tg_status tg_shape_from_spheres(const char *name, int n, const double *centres,
             double d = sqrt(dx * dx + dy * dy + dz * dz);
             double rmin = radii[i] < radii[j] ? radii[i] : radii[j];
             if (d < 1e-6 * rmin)
-                return fail(err, TG_EINPUT,
+                return tg_error_set(err, TG_EINPUT,
                             "shape %s: spheres %d and %d coincide (centres %.3g m apart); "
                             "every sphere needs its own centre",
                             name, j + 1, i + 1, d);
@@ -337,19 +325,19 @@ tg_status tg_shape_from_spheres(const char *name, int n, const double *centres,
         }
     }
     if (!connected(n, centres, radii))
-        return fail(err, TG_EINPUT,
+        return tg_error_set(err, TG_EINPUT,
                     "shape %s: the spheres do not form one connected cluster "
                     "(each sphere must touch or overlap another)",
                     name);
 
     tg_shape *s = calloc(1, sizeof *s);
     if (!s)
-        return fail(err, TG_ENOMEM, "out of memory");
+        return tg_error_set(err, TG_ENOMEM, "out of memory");
     s->pos = malloc(3 * (size_t)n * sizeof *s->pos);
     s->rad = malloc((size_t)n * sizeof *s->rad);
     if (!s->pos || !s->rad) {
         tg_shape_free(s);
-        return fail(err, TG_ENOMEM, "out of memory");
+        return tg_error_set(err, TG_ENOMEM, "out of memory");
     }
     snprintf(s->name, sizeof s->name, "%s", name);
     s->n = n;
@@ -420,7 +408,7 @@ static tg_status read_sphere_file(const char *spec, const char *path, double den
 {
     FILE *f = fopen(path, "r");
     if (!f)
-        return fail(err, TG_EINPUT, "shape %s: cannot open %s: %s", spec, path, strerror(errno));
+        return tg_error_set(err, TG_EINPUT, "shape %s: cannot open %s: %s", spec, path, strerror(errno));
     int cap = 16, n = 0, line = 0;
     double *c = malloc(3 * (size_t)cap * sizeof *c), *r = malloc((size_t)cap * sizeof *r);
     char buf[512];
@@ -430,12 +418,12 @@ static tg_status read_sphere_file(const char *spec, const char *path, double den
         fclose(f);
         free(c);
         free(r);
-        return fail(err, TG_EINPUT, "shape %s: %s is not a regular file", spec, path);
+        return tg_error_set(err, TG_EINPUT, "shape %s: %s is not a regular file", spec, path);
     }
     while (c && r && fgets(buf, sizeof buf, f)) {
         line++;
         if (!buf[0]) {
-            st = fail(err, TG_EINPUT, "%s:%d: not a text file (NUL byte)", path, line);
+            st = tg_error_set(err, TG_EINPUT, "%s:%d: not a text file (NUL byte)", path, line);
             break;
         }
         char *p = buf;
@@ -445,13 +433,13 @@ static tg_status read_sphere_file(const char *spec, const char *path, double den
         double v[4];
         char tail[2];
         if (sscanf(p, "%lf %lf %lf %lf %1s", &v[0], &v[1], &v[2], &v[3], tail) != 4) {
-            st = fail(err, TG_EINPUT,
+            st = tg_error_set(err, TG_EINPUT,
                       "%s:%d: expected four numbers 'x y z radius' (metres, body frame)", path,
                       line);
             break;
         }
         if (!(v[3] > 0.0)) {
-            st = fail(err, TG_EINPUT, "%s:%d: radius %g must be > 0", path, line, v[3]);
+            st = tg_error_set(err, TG_EINPUT, "%s:%d: radius %g must be > 0", path, line, v[3]);
             break;
         }
         if (n == cap) {
@@ -459,16 +447,16 @@ static tg_status read_sphere_file(const char *spec, const char *path, double den
             double *nc = realloc(c, 3 * (size_t)cap * sizeof *c), *nr = realloc(r, (size_t)cap * sizeof *r);
             if (nc) c = nc;
             if (nr) r = nr;
-            if (!nc || !nr) { st = fail(err, TG_ENOMEM, "out of memory"); break; }
+            if (!nc || !nr) { st = tg_error_set(err, TG_ENOMEM, "out of memory"); break; }
         }
         memcpy(c + 3 * n, v, 3 * sizeof *v);
         r[n++] = v[3];
     }
     fclose(f);
     if (st == TG_OK && (!c || !r))
-        st = fail(err, TG_ENOMEM, "out of memory");
+        st = tg_error_set(err, TG_ENOMEM, "out of memory");
     if (st == TG_OK && n == 0)
-        st = fail(err, TG_EINPUT, "%s: no spheres (lines 'x y z radius')", path);
+        st = tg_error_set(err, TG_EINPUT, "%s: no spheres (lines 'x y z radius')", path);
     if (st == TG_OK)
         st = tg_shape_from_spheres(spec, n, c, r, density, out, err);
     free(c);
@@ -481,7 +469,7 @@ tg_status tg_shape_create(const char *spec, double radius, double density, tg_sh
 {
     *out = NULL;
     if (!(radius > 0.0))
-        return fail(err, TG_EINPUT, "shape %s: element radius %g must be > 0", spec, radius);
+        return tg_error_set(err, TG_EINPUT, "shape %s: element radius %g must be > 0", spec, radius);
     while (isspace((unsigned char)*spec)) spec++;
     if (strncmp(spec, "file:", 5) == 0)
         return read_sphere_file(spec, spec + 5, density, out, err);
@@ -495,7 +483,7 @@ tg_status tg_shape_create(const char *spec, double radius, double density, tg_sh
         c[0] = c[1] = c[2] = 0.0;
     } else if (sscanf(spec, " rod ( %d ) %n", &n, &consumed) == 1 && spec[consumed] == '\0') {
         if (n < 1 || n > 64)
-            return fail(err, TG_EINPUT, "shape %s: rod length %d must be 1..64", spec, n);
+            return tg_error_set(err, TG_EINPUT, "shape %s: rod length %d must be 1..64", spec, n);
         for (int i = 0; i < n; i++) {
             c[3 * i] = i * s;
             c[3 * i + 1] = c[3 * i + 2] = 0.0;
@@ -506,24 +494,24 @@ tg_status tg_shape_create(const char *spec, double radius, double density, tg_sh
         consumed = 0;
         if (sscanf(spec, " %15[a-z] ( %d : %d , %lf ) %n", kind, &a, &b, &ang, &consumed) != 4 ||
             spec[consumed] != '\0' || (strcmp(kind, "u") && strcmp(kind, "z")))
-            return fail(err, TG_EINPUT,
+            return tg_error_set(err, TG_EINPUT,
                         "shape '%s' not understood; use sphere, rod(n), u(a:b,beta_deg), "
                         "z(a:b,theta_deg) or file:PATH",
                         spec);
         if (a < 1 || b < 1 || a > 64 || b > 64 || b + 2 * (a - 1) > 64)
-            return fail(err, TG_EINPUT,
+            return tg_error_set(err, TG_EINPUT,
                         "shape %s: aspect ratio a:b needs a >= 1, b >= 1 and b + 2(a-1) <= 64 "
                         "spheres",
                         spec);
         if (b < 2 && a > 1)
-            return fail(err, TG_EINPUT, "shape %s: the base needs b >= 2 spheres to carry two arms",
+            return tg_error_set(err, TG_EINPUT, "shape %s: the base needs b >= 2 spheres to carry two arms",
                         spec);
         double th = ang * M_PI / 180.0;
         if (kind[0] == 'u' && !(ang > 0.0 && ang < 180.0))
-            return fail(err, TG_EINPUT, "shape %s: included angle beta must be in (0, 180) degrees",
+            return tg_error_set(err, TG_EINPUT, "shape %s: included angle beta must be in (0, 180) degrees",
                         spec);
         if (kind[0] == 'z' && !(ang >= 0.0 && ang <= 180.0))
-            return fail(err, TG_EINPUT, "shape %s: entangle angle theta must be in [0, 180] degrees",
+            return tg_error_set(err, TG_EINPUT, "shape %s: entangle angle theta must be in [0, 180] degrees",
                         spec);
         /* base along x from the left corner (0,0,0) to the right (b-1)s */
         for (int i = 0; i < b; i++) {
@@ -560,7 +548,7 @@ tg_status tg_shape_write_vtk(const tg_shape *s, const char *path, tg_error *err)
     snprintf(tmp, sizeof tmp, "%s.tmp", path);
     FILE *f = fopen(tmp, "w");
     if (!f)
-        return fail(err, TG_EIO, "cannot write %s: %s", tmp, strerror(errno));
+        return tg_error_set(err, TG_EIO, "cannot write %s: %s", tmp, strerror(errno));
     fprintf(f, "<?xml version=\"1.0\"?>\n"
                "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\">\n"
                "<PolyData>\n<Piece NumberOfPoints=\"%d\" NumberOfVerts=\"%d\">\n"
@@ -583,7 +571,7 @@ tg_status tg_shape_write_vtk(const tg_shape *s, const char *path, tg_error *err)
     int bad = ferror(f);
     if (fclose(f) != 0 || bad || rename(tmp, path) != 0) {
         remove(tmp);
-        return fail(err, TG_EIO, "cannot write %s", path);
+        return tg_error_set(err, TG_EIO, "cannot write %s", path);
     }
     return TG_OK;
 }

@@ -176,6 +176,10 @@ struct tg_sim {
     double prof[TG_PROF_N]; /* seconds */
 };
 
+/* error.c: sets err (if not NULL) and returns code */
+tg_status tg_error_set(tg_error *err, tg_status code, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
 /* contact.c */
 void tg_pairconst_set(tg_pairconst *pc, const tg_material *a, const tg_material *b);
 void tg_contact_pairs(tg_sim *sim);

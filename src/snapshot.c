@@ -36,18 +36,6 @@
 
 #define TG_VESSEL_SEGMENTS 64
 
-static tg_status fail(tg_error *err, tg_status code, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
-static tg_status fail(tg_error *err, tg_status code, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(err->msg, sizeof err->msg, fmt, ap);
-    va_end(ap);
-    err->code = code;
-    return code;
-}
-
 static int host_little_endian(void)
 {
     uint16_t one = 1;
@@ -209,7 +197,7 @@ static char *read_file(const char *path, size_t *len, tg_error *err)
 {
     FILE *f = fopen(path, "rb");
     if (!f) {
-        fail(err, TG_EIO, "cannot read %s: %s", path, strerror(errno));
+        tg_error_set(err, TG_EIO, "cannot read %s: %s", path, strerror(errno));
         return NULL;
     }
     tbuf b = {0};
@@ -226,7 +214,7 @@ static char *read_file(const char *path, size_t *len, tg_error *err)
     fclose(f);
     if (b.bad || bad || !b.s) {
         free(b.s);
-        fail(err, b.bad ? TG_ENOMEM : TG_EIO, "cannot read %s%s", path,
+        tg_error_set(err, b.bad ? TG_ENOMEM : TG_EIO, "cannot read %s%s", path,
              b.bad ? ": out of memory" : (bad ? "" : ": empty file"));
         return NULL;
     }
@@ -305,7 +293,7 @@ static tg_status write_pvd(const tg_run *run, int index, double time, tg_error *
                   time, index);
     tb_printf(&b, "</Collection>\n</VTKFile>\n");
     free(old);
-    tg_status st = b.bad ? fail(err, TG_ENOMEM, "out of memory") : tg_write_atomic(path, b.s, b.n, err);
+    tg_status st = b.bad ? tg_error_set(err, TG_ENOMEM, "out of memory") : tg_write_atomic(path, b.s, b.n, err);
     free(b.s);
     return st;
 }
@@ -325,7 +313,7 @@ tg_status tg_snapshot_walls(tg_run *run, tg_error *err)
     int32_t *part = malloc(ncells * sizeof *part);
     if (!pts || !conn || !offs || !part) {
         free(pts); free(conn); free(offs); free(part);
-        return fail(err, TG_ENOMEM, "out of memory");
+        return tg_error_set(err, TG_ENOMEM, "out of memory");
     }
     for (int k = 0; k < np; k++)
         for (int j = 0; j < M; j++) {
@@ -379,14 +367,14 @@ tg_status tg_snapshot_walls(tg_run *run, tg_error *err)
     char path[2048];
     snprintf(path, sizeof path, "%s/vessel.vtp", run->outdir);
     if (b.bad)
-        st = fail(err, TG_ENOMEM, "out of memory");
+        st = tg_error_set(err, TG_ENOMEM, "out of memory");
     else
         st = tg_write_atomic(path, b.s, b.n, err);
     free(b.s);
     if (st == TG_OK && run->c.snapshot_interval > 0.0) {
         snprintf(path, sizeof path, "%s/snapshots", run->outdir);
         if (make_dir(path))
-            return fail(err, TG_EIO, "cannot create %s: %s", path, strerror(errno));
+            return tg_error_set(err, TG_EIO, "cannot create %s: %s", path, strerror(errno));
         st = write_pvd(run, -1, 0.0, err); /* a new run: an empty collection */
     }
     return st;
@@ -412,7 +400,7 @@ tg_status tg_snapshot_write(tg_run *run, tg_error *err)
     tg_status st = TG_OK;
     tbuf b = {0};
     if (!pos || !vel || !rad || !cid || !conn || !offs || !shp || !lay) {
-        st = fail(err, TG_ENOMEM, "out of memory");
+        st = tg_error_set(err, TG_ENOMEM, "out of memory");
         goto done;
     }
     size_t i = 0;
@@ -456,13 +444,13 @@ tg_status tg_snapshot_write(tg_run *run, tg_error *err)
     put_array(&b, "Int64", "offsets", 1, -1, offs, n * sizeof *offs);
     tb_printf(&b, "</Verts>\n</Piece>\n</PolyData>\n</VTKFile>\n");
     if (b.bad) {
-        st = fail(err, TG_ENOMEM, "out of memory");
+        st = tg_error_set(err, TG_ENOMEM, "out of memory");
         goto done;
     }
     char path[2048];
     snprintf(path, sizeof path, "%s/snapshots", run->outdir);
     if (make_dir(path)) {
-        st = fail(err, TG_EIO, "cannot create %s: %s", path, strerror(errno));
+        st = tg_error_set(err, TG_EIO, "cannot create %s: %s", path, strerror(errno));
         goto done;
     }
     int index = run->snapshots;
@@ -595,12 +583,12 @@ static tg_status vtp_parse(const char *path, char *text, size_t len, vfile *out,
     while (st == TG_OK && (p = memchr(p, '<', (size_t)(end - p))) != NULL) {
         if (!strncmp(p, "<?", 2) || !strncmp(p, "<!--", 4)) {
             const char *q = strstr(p, p[1] == '?' ? "?>" : "-->");
-            if (!q) { st = fail(err, TG_EIO, "%s: unterminated markup", path); break; }
+            if (!q) { st = tg_error_set(err, TG_EIO, "%s: unterminated markup", path); break; }
             p = q + 2;
             continue;
         }
         const char *te = memchr(p, '>', (size_t)(end - p));
-        if (!te) { st = fail(err, TG_EIO, "%s: unterminated tag", path); break; }
+        if (!te) { st = tg_error_set(err, TG_EIO, "%s: unterminated tag", path); break; }
         char tag[32];
         int closing = p[1] == '/';
         size_t k = 0;
@@ -623,7 +611,7 @@ static tg_status vtp_parse(const char *path, char *text, size_t len, vfile *out,
         if (!strcmp(tag, "VTKFile")) {
             seen_vtk = 1;
             if (tag_attr(p, te, "type", val, sizeof val) || strcmp(val, "PolyData")) {
-                st = fail(err, TG_EIO, "%s: not a VTK PolyData file", path);
+                st = tg_error_set(err, TG_EIO, "%s: not a VTK PolyData file", path);
                 break;
             }
             if (!tag_attr(p, te, "header_type", val, sizeof val))
@@ -631,14 +619,14 @@ static tg_status vtp_parse(const char *path, char *text, size_t len, vfile *out,
             if (!tag_attr(p, te, "byte_order", val, sizeof val))
                 swap = (!strcmp(val, "BigEndian")) == host_little_endian();
             if (!tag_attr(p, te, "compressor", val, sizeof val) && val[0]) {
-                st = fail(err, TG_EIO, "%s: compressed data (%s) not supported", path, val);
+                st = tg_error_set(err, TG_EIO, "%s: compressed data (%s) not supported", path, val);
                 break;
             }
         } else if (!strcmp(tag, "Piece")) {
             if (out->npoints < 0 && !tag_attr(p, te, "NumberOfPoints", val, sizeof val))
                 out->npoints = atol(val);
         } else if (!strcmp(tag, "AppendedData")) {
-            st = fail(err, TG_EIO, "%s: appended data not supported", path);
+            st = tg_error_set(err, TG_EIO, "%s: appended data not supported", path);
             break;
         } else if (is_section && !selfclose) {
             snprintf(section, sizeof section, "%s", tag);
@@ -654,11 +642,11 @@ static tg_status vtp_parse(const char *path, char *text, size_t len, vfile *out,
             for (size_t t = 0; t < sizeof vtypes / sizeof *vtypes; t++)
                 if (!strcmp(type, vtypes[t].name)) vt = &vtypes[t];
             if (!vt || ncomp < 1) {
-                st = fail(err, TG_EIO, "%s: DataArray %s: type '%s' not supported", path, nm, type);
+                st = tg_error_set(err, TG_EIO, "%s: DataArray %s: type '%s' not supported", path, nm, type);
                 break;
             }
             const char *cs = te + 1, *ce = selfclose ? cs : strstr(cs, "</DataArray>");
-            if (!ce) { st = fail(err, TG_EIO, "%s: DataArray %s not closed", path, nm); break; }
+            if (!ce) { st = tg_error_set(err, TG_EIO, "%s: DataArray %s not closed", path, nm); break; }
             varray a;
             memset(&a, 0, sizeof a);
             snprintf(a.section, sizeof a.section, "%s", section);
@@ -667,11 +655,11 @@ static tg_status vtp_parse(const char *path, char *text, size_t len, vfile *out,
             if (!strcmp(format, "binary")) {
                 size_t chars = (size_t)(ce - cs);
                 unsigned char *nb = realloc(buf, chars * 3 / 4 + 8);
-                if (!nb) { st = fail(err, TG_ENOMEM, "out of memory"); break; }
+                if (!nb) { st = tg_error_set(err, TG_ENOMEM, "out of memory"); break; }
                 buf = nb;
                 long nbytes = b64_decode(cs, ce, buf);
                 if (nbytes < hsize) {
-                    st = fail(err, TG_EIO, "%s: DataArray %s: bad base64", path, nm);
+                    st = tg_error_set(err, TG_EIO, "%s: DataArray %s: bad base64", path, nm);
                     break;
                 }
                 uint64_t h = 0;
@@ -683,13 +671,13 @@ static tg_status vtp_parse(const char *path, char *text, size_t len, vfile *out,
                     h = (uint64_t)convert(buf, &ut, swap);
                 }
                 if (h > (uint64_t)(nbytes - hsize) || h % (uint64_t)vt->size) {
-                    st = fail(err, TG_EIO, "%s: DataArray %s: header says %llu bytes, %ld present",
+                    st = tg_error_set(err, TG_EIO, "%s: DataArray %s: header says %llu bytes, %ld present",
                               path, nm, (unsigned long long)h, nbytes - hsize);
                     break;
                 }
                 a.nv = (size_t)(h / (uint64_t)vt->size);
                 a.v = malloc((a.nv ? a.nv : 1) * sizeof *a.v);
-                if (!a.v) { st = fail(err, TG_ENOMEM, "out of memory"); break; }
+                if (!a.v) { st = tg_error_set(err, TG_ENOMEM, "out of memory"); break; }
                 for (size_t q = 0; q < a.nv; q++)
                     a.v[q] = convert(buf + hsize + q * (size_t)vt->size, vt, swap);
             } else if (!strcmp(format, "ascii")) {
@@ -710,15 +698,15 @@ static tg_status vtp_parse(const char *path, char *text, size_t len, vfile *out,
                     a.v[a.nv++] = d;
                     q = qe;
                 }
-                if (!a.v) { st = fail(err, TG_ENOMEM, "out of memory"); break; }
+                if (!a.v) { st = tg_error_set(err, TG_ENOMEM, "out of memory"); break; }
             } else {
-                st = fail(err, TG_EIO, "%s: DataArray %s: format '%s' not supported", path, nm, format);
+                st = tg_error_set(err, TG_EIO, "%s: DataArray %s: format '%s' not supported", path, nm, format);
                 break;
             }
             if (out->n == cap) {
                 cap = cap ? 2 * cap : 16;
                 varray *na = realloc(out->a, (size_t)cap * sizeof *na);
-                if (!na) { free(a.v); st = fail(err, TG_ENOMEM, "out of memory"); break; }
+                if (!na) { free(a.v); st = tg_error_set(err, TG_ENOMEM, "out of memory"); break; }
                 out->a = na;
             }
             out->a[out->n++] = a;
@@ -729,7 +717,7 @@ static tg_status vtp_parse(const char *path, char *text, size_t len, vfile *out,
     }
     free(buf);
     if (st == TG_OK && !seen_vtk)
-        st = fail(err, TG_EIO, "%s: not a VTK XML file", path);
+        st = tg_error_set(err, TG_EIO, "%s: not a VTK XML file", path);
     if (st != TG_OK)
         vfile_free(out);
     return st;
@@ -773,12 +761,12 @@ tg_status tg_snap_read(const char *path, tg_snap *out, tg_error *err)
         {P, "Points", 3}, {r, "radius", 1}, {c, "cluster_id", 1}, {s, "shape_id", 1},
         {v, "velocity", 3}, {l, "layer", 1}};
     if (n < 0)
-        st = fail(err, TG_EIO, "%s: no Piece with NumberOfPoints", path);
+        st = tg_error_set(err, TG_EIO, "%s: no Piece with NumberOfPoints", path);
     for (size_t k = 0; st == TG_OK && k < sizeof need / sizeof *need; k++) {
         if (!need[k].a)
-            st = fail(err, TG_EIO, "%s: no point array %s (not a tangle snapshot?)", path, need[k].name);
+            st = tg_error_set(err, TG_EIO, "%s: no point array %s (not a tangle snapshot?)", path, need[k].name);
         else if (need[k].a->ncomp != need[k].nc || need[k].a->nv != (size_t)n * (size_t)need[k].nc)
-            st = fail(err, TG_EIO, "%s: array %s has %zu values, want %ld x %d", path, need[k].name,
+            st = tg_error_set(err, TG_EIO, "%s: array %s has %zu values, want %ld x %d", path, need[k].name,
                       need[k].a->nv, n, need[k].nc);
     }
     if (st == TG_OK) {
@@ -794,7 +782,7 @@ tg_status tg_snap_read(const char *path, tg_snap *out, tg_error *err)
         out->layer = malloc(m * sizeof *out->layer);
         if (!out->pos || !out->vel || !out->radius || !out->cluster || !out->shape || !out->layer) {
             tg_snap_free(out);
-            st = fail(err, TG_ENOMEM, "out of memory");
+            st = tg_error_set(err, TG_ENOMEM, "out of memory");
         } else {
             memcpy(out->pos, P->v, 3 * (size_t)n * sizeof(double));
             memcpy(out->vel, v->v, 3 * (size_t)n * sizeof(double));
@@ -827,7 +815,7 @@ tg_status tg_snap_list(const char *rundir, tg_snap_entry **list, int *n, tg_erro
     size_t len;
     char *text = read_file(path, &len, err);
     if (!text)
-        return fail(err, TG_EIO, "%s: cannot read %s (was the run made with run.snapshot_interval > 0?)",
+        return tg_error_set(err, TG_EIO, "%s: cannot read %s (was the run made with run.snapshot_interval > 0?)",
                     rundir, path);
     pvd_line *lines = NULL;
     int nl = pvd_entries(text, &lines);
@@ -835,7 +823,7 @@ tg_status tg_snap_list(const char *rundir, tg_snap_entry **list, int *n, tg_erro
     tg_snap_entry *e = malloc((size_t)(nl > 0 ? nl : 1) * sizeof *e);
     if (!e) {
         free(lines);
-        return fail(err, TG_ENOMEM, "out of memory");
+        return tg_error_set(err, TG_ENOMEM, "out of memory");
     }
     int m = 0;
     for (int k = 0; k < nl; k++) {
@@ -851,7 +839,7 @@ tg_status tg_snap_list(const char *rundir, tg_snap_entry **list, int *n, tg_erro
     free(lines);
     if (m == 0) {
         free(e);
-        return fail(err, TG_EINPUT, "%s lists no snapshots", path);
+        return tg_error_set(err, TG_EINPUT, "%s lists no snapshots", path);
     }
     qsort(e, (size_t)m, sizeof *e, cmp_entry);
     *list = e;
@@ -872,7 +860,7 @@ tg_status tg_vessel_read(const char *rundir, tg_profile *out, tg_error *err)
     const varray *sh = vfind(&f, "FieldData", "shutter_segments");
     int cap = (int)(sizeof out->r / sizeof out->r[0]);
     if (!r || !z || r->nv != z->nv || r->nv < 2 || r->nv > (size_t)cap) {
-        st = fail(err, TG_EIO, "%s: no vessel profile (FieldData profile_r, profile_z)", path);
+        st = tg_error_set(err, TG_EIO, "%s: no vessel profile (FieldData profile_r, profile_z)", path);
     } else {
         out->npts = (int)r->nv;
         memcpy(out->r, r->v, r->nv * sizeof(double));
