@@ -35,7 +35,7 @@ add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/quick_ini.c
           -DOUT=${CMAKE_BINARY_DIR}/quick_ini.c -DNAME=tg_quick_ini -P ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
   DEPENDS ${CMAKE_SOURCE_DIR}/cases/quick.ini ${CMAKE_SOURCE_DIR}/cmake/embed.cmake)
 
-file(GLOB TG_LIB_SOURCES ${CMAKE_SOURCE_DIR}/src/*.c)
+file(GLOB TG_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.c)
 add_library(tangle STATIC ${TG_LIB_SOURCES} ${CMAKE_BINARY_DIR}/quick_ini.c)
 target_include_directories(tangle PUBLIC include PRIVATE src)
 target_link_libraries(tangle PUBLIC m PkgConfig::INIH PkgConfig::CAIRO)
@@ -44,13 +44,13 @@ if(TG_OPENMP)
   target_link_libraries(tangle PUBLIC OpenMP::OpenMP_C)
 endif()
 
-file(GLOB TG_CLI_SOURCES ${CMAKE_SOURCE_DIR}/cli/*.c)
+file(GLOB TG_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.c)
 add_executable(tangle_cli ${TG_CLI_SOURCES})
 set_target_properties(tangle_cli PROPERTIES OUTPUT_NAME tangle)
 target_link_libraries(tangle_cli PRIVATE tangle)
 
 enable_testing()
-file(GLOB TG_TESTS ${CMAKE_SOURCE_DIR}/tests/test_*.c)
+file(GLOB TG_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/test_*.c)
 foreach(src ${TG_TESTS})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
