@@ -1,7 +1,7 @@
 /* bench.c: tangle_bench, the fixed benchmark scenes of docs/performance.md.
  *
  *   tangle_bench [--quick] [--scene NAME] [--steps N] [--threads LIST]
- *                [--cache DIR] [--prepare] [--list]
+ *                [--repeat N] [--cache DIR] [--prepare] [--list]
  *
  * Every scene is built with the same code as a run (case file -> tg_run ->
  * fill -> settle) and timed at 1 and 2 threads. Each timing prints one line
@@ -44,12 +44,14 @@
  * the arrays, and uses tg_checkpoint_read/write (run.h).
  */
 #include "run.h"
+#include <dirent.h>
 #include <errno.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/select.h>
 #include <sys/stat.h>
@@ -158,10 +160,12 @@ typedef struct {
     int quick;
     long steps_bed, steps_discharge, steps_scaling, steps_override;
     int warm;
-    int relax;              /* steps to relax a stacked bed */
+    int relax;              /* steps to relax a stacked bed, after */
+    int relax_damped;       /* steps with velocity damping */
     int resettle;           /* steps at the case's dt after a make_dt settle */
     double outputs_interval;/* s of simulated discharge, outputs scene */
     int outputs_reps;
+    int repeat;             /* timings per scene and thread count */
     int threads[4], nthreads;
     char cache[1024];
 } config;
@@ -261,7 +265,8 @@ static void state_path(const state_def *s, char *out, size_t n)
     h = fnv(h, cfg.quick ? " quick" : " full");
     for (const state_def *d = s; d; d = d->base) {
         char t[160];
-        snprintf(t, sizeof t, " %s target %d relax %d", d->name, d->target, d->base ? cfg.relax : 0);
+        snprintf(t, sizeof t, " %s target %d relax %d damped %d", d->name, d->target,
+                 d->base ? cfg.relax : 0, d->base ? cfg.relax_damped : 0);
         h = fnv(h, t);
         if (d->make_dt > 0) {
             snprintf(t, sizeof t, " make_dt %g resettle %d", d->make_dt, cfg.resettle);
@@ -299,12 +304,13 @@ typedef struct {
     double alloc[6];   /* bytes: spheres, bodies, pair list, previous list, grid, run */
     long state_bytes;  /* size of the cached state file */
     /* outputs */
-    double wall_on, wall_off, out_time, rows;
+    double wall_on, wall_off, out_time, rows, snaps, ckpt_write, sim_time, ckpt_interval;
     double wall_on_all[4], wall_off_all[4];
     int reps;
 } result;
 
 static int result_fd = -1;
+static long child_base_kib; /* RSS of the scene's process before it loads anything */
 
 static void send_result(const result *r)
 {
@@ -318,15 +324,16 @@ static void alloc_bytes(const tg_run *run, double out[6])
     const tg_sim *sim = run->sim;
     const tg_spheres *S = &sim->s;
     const tg_bodies *B = &sim->b;
+    /* the arrays of sim.h as of this writing: an estimate if they change */
     double per_sph = 4 * sizeof(int32_t) + 20 * sizeof(double) + TG_WALL_SLOTS * sizeof(int32_t) +
-                     3 * TG_WALL_SLOTS * sizeof(double) * (S->wf ? 2 : 1);
+                     3 * TG_WALL_SLOTS * sizeof(double) * (S->wf ? 2 : 1) + 1;
     out[0] = per_sph * S->cap;
     double per_body = sizeof(int64_t) + 3 * sizeof(int32_t) + sizeof(double) + 6 * sizeof(tg_vec3) +
                       sizeof(tg_quat);
     out[1] = per_body * B->cap + sizeof(int32_t) * (double)B->sph_cap;
     const tg_pairs *P[2] = {&sim->p, &sim->pold};
     for (int k = 0; k < 2; k++) {
-        double per_pair = 2 * sizeof(int32_t) + sizeof(uint32_t) + 12 * sizeof(double) + 1;
+        double per_pair = 3 * sizeof(int32_t) + sizeof(uint32_t) + 12 * sizeof(double) + 1;
         out[2 + k] = per_pair * P[k]->cap + 2 * sizeof(int32_t) * (double)P[k]->cap_s;
     }
     const tg_grid *G = &sim->g;
@@ -601,8 +608,20 @@ static double hg_max_overlap(const hgrid *g, const double p[3], double r)
  * than tol. With dry set, only counts the conflicts of the clusters in the
  * bottom band [zlo, zlo + band) and places nothing. Returns the number
  * dropped (or counted), -1 on failure. */
+/* Where each placed body came from: its body in the base bed and its group
+ * (bodies of one group were moved alike, so their relative state is the
+ * base's). */
+typedef struct {
+    int *base_body, *group;
+    double phi[1024];
+    int ngroups;
+} stack_map;
+
+static tg_vec3 turn(tg_vec3 v, double cp, double sp) { return v3(cp * v.x - sp * v.y, sp * v.x + cp * v.y, v.z); }
+
 static int place(tg_run *dst, hgrid *g, const tg_run *src, double zlo, double zhi, double shift,
-                 double phi, double tol, int dry, double band, int *placed, double *maxov)
+                 double phi, double tol, int dry, double band, int *placed, double *maxov,
+                 stack_map *map, int group)
 {
     const tg_sim *ss = src->sim;
     const tg_bodies *B = &ss->b;
@@ -641,11 +660,17 @@ static int place(tg_run *dst, hgrid *g, const tg_run *src, double zlo, double zh
         tg_vec3 X = B->pos[b];
         double com[3] = {cp * X.x - sp * X.y, sp * X.x + cp * X.y, X.z + shift};
         tg_quat q = quat_mul(qz, B->q[b]);
-        double qq[4] = {q.w, q.x, q.y, q.z}, zero[3] = {0, 0, 0};
+        double qq[4] = {q.w, q.x, q.y, q.z};
+        /* the base's velocities, turned with the copy */
+        tg_vec3 v = turn(B->vel[b], cp, sp), w = turn(tg_body_omega(ss, b), cp, sp);
+        double vv[3] = {v.x, v.y, v.z}, ww[3] = {w.x, w.y, w.z};
         /* shapes are registered in the same order in both runs */
-        int64_t id = tg_sim_add_body(dst->sim, B->shape[b], dst->mat_p, com, qq, zero, zero);
+        int64_t id = tg_sim_add_body(dst->sim, B->shape[b], dst->mat_p, com, qq, vv, ww);
         if (id < 0 || id >= dst->c.count)
             return -1;
+        int nb = dst->sim->b.n - 1;
+        map->base_body[nb] = b;
+        map->group[nb] = group;
         for (int k = 0; k < sh->n; k++)
             if (hg_add(g, pos[k], sh->rad[k]))
                 return -1;
@@ -658,6 +683,67 @@ static int place(tg_run *dst, hgrid *g, const tg_run *src, double zlo, double zh
         (*placed)++;
     }
     return dropped;
+}
+
+/* The contact springs (pair and wall) of the base bed, turned with each
+ * copy, for every pair of spheres whose clusters belong to one group. */
+static void copy_histories(tg_run *run, const tg_run *base, const stack_map *map, int *copied,
+                           int *fresh)
+{
+    tg_sim *sim = run->sim;
+    tg_spheres *S = &sim->s;
+    tg_pairs *P = &sim->p;
+    const tg_sim *bs = base->sim;
+    const tg_spheres *BS = &bs->s;
+    const tg_pairs *BP = &bs->p;
+    const tg_bodies *BB = &bs->b;
+    int *bsph = malloc((size_t)(S->n > 0 ? S->n : 1) * sizeof *bsph);
+    if (!bsph)
+        return;
+    for (int i = 0; i < S->n; i++) {
+        int b = map->base_body[S->body[i]];
+        bsph[i] = BB->sph_of[BB->first[b] + S->local[i]];
+    }
+    for (int i = 0; i < S->n; i++) {
+        int gi = map->group[S->body[i]];
+        double cp = cos(map->phi[gi]), sp = sin(map->phi[gi]);
+        for (int p = P->start[i]; p < P->start[i + 1]; p++) {
+            int j = P->j[p];
+            if (map->group[S->body[j]] != gi) {
+                double dx = S->x[j] - S->x[i], dy = S->y[j] - S->y[i], dz = S->z[j] - S->z[i];
+                if (dx * dx + dy * dy + dz * dz < (S->rad[i] + S->rad[j]) * (S->rad[i] + S->rad[j]))
+                    (*fresh)++;
+                continue;
+            }
+            int bi = bsph[i], bj = bsph[j], q = -1;
+            double sign = 1.0;
+            for (int r = BP->start[bi]; r < BP->start[bi + 1] && q < 0; r++)
+                if (BP->j[r] == bj) q = r;
+            if (q < 0) { /* kept under the other sphere: the spring of j relative to i */
+                sign = -1.0;
+                for (int r = BP->start[bj]; r < BP->start[bj + 1] && q < 0; r++)
+                    if (BP->j[r] == bi) q = r;
+            }
+            if (q < 0 || !BP->touch[q])
+                continue;
+            tg_vec3 x = turn(v3(BP->xi[3 * (size_t)q], BP->xi[3 * (size_t)q + 1], BP->xi[3 * (size_t)q + 2]), cp, sp);
+            P->xi[3 * (size_t)p] = sign * x.x;
+            P->xi[3 * (size_t)p + 1] = sign * x.y;
+            P->xi[3 * (size_t)p + 2] = sign * x.z;
+            P->touch[p] = 1;
+            (*copied)++;
+        }
+        /* wall springs: the vessel's features are numbered alike in both */
+        for (int k = 0; k < TG_WALL_SLOTS; k++) {
+            size_t a = (size_t)i * TG_WALL_SLOTS + k, e = (size_t)bsph[i] * TG_WALL_SLOTS + k;
+            S->wkey[a] = BS->wkey[e];
+            tg_vec3 x = turn(v3(BS->wxi[3 * e], BS->wxi[3 * e + 1], BS->wxi[3 * e + 2]), cp, sp);
+            S->wxi[3 * a] = x.x;
+            S->wxi[3 * a + 1] = x.y;
+            S->wxi[3 * a + 2] = x.z;
+        }
+    }
+    free(bsph);
 }
 
 /* A larger clusters bed made from the settled one (base):
@@ -673,8 +759,12 @@ static int place(tg_run *dst, hgrid *g, const tg_run *src, double zlo, double zh
  *  - a cluster whose spheres would overlap a placed one by more than the
  *    largest sphere-sphere overlap found in the settled base bed is left
  *    out, so no overlap exceeds the contact overlaps of a settled bed;
- *  - velocities are zero and contact springs start at zero, so the bed is
- *    relaxed for cfg.relax steps (shutter closed) before it is saved.
+ *  - each copy keeps the base's velocities and contact springs (pair and
+ *    wall), turned with it, wherever both clusters of a contact were moved
+ *    alike; contacts across a seam start with no spring. The bed is then
+ *    relaxed (shutter closed): cfg.relax_damped steps with every body's
+ *    velocity and angular momentum damped by 0.995 a step, then cfg.relax
+ *    steps of plain dynamics, and saved.
  * k is chosen to come closest to the target sphere count; k = 0 gives the
  * base bed itself, made the same way. */
 static int make_stack(const state_def *d, const char *base_path, const char *path)
@@ -737,21 +827,30 @@ static int make_stack(const state_def *d, const char *base_path, const char *pat
     int placed = 0, rc = 0, dropped_all = 0;
     double maxov = 0.0, phi = 0.0;
     double band = 2.5 * base->bound;
-    if (place(run, &g, base, -1e300, zb, 0.0, 0.0, tol, 0, 0, &placed, &maxov) < 0)
+    stack_map map;
+    memset(&map, 0, sizeof map);
+    map.base_body = malloc((size_t)c.count * sizeof *map.base_body);
+    map.group = malloc((size_t)c.count * sizeof *map.group);
+    if (!map.base_body || !map.group || k + 1 > 1024)
+        rc = -1;
+    map.phi[0] = 0.0;
+    map.ngroups = k + 1;
+    if (rc == 0 && place(run, &g, base, -1e300, zb, 0.0, 0.0, tol, 0, 0, &placed, &maxov, &map, 0) < 0)
         rc = -1;
     for (int j = 1; rc == 0 && j <= k; j++) {
         int best = -1;
         double best_phi = 0.0;
         for (int a = 0; a < 72; a++) {
             double ph = a * (2.0 * M_PI / 72.0);
-            int n = place(run, &g, base, za, zb, j * L, ph, tol, 1, band, &placed, &maxov);
+            int n = place(run, &g, base, za, zb, j * L, ph, tol, 1, band, &placed, &maxov, &map, j);
             if (best < 0 || n < best) {
                 best = n;
                 best_phi = ph;
             }
         }
         phi = best_phi;
-        int n = place(run, &g, base, za, zb, j * L, phi, tol, 0, 0, &placed, &maxov);
+        map.phi[j] = phi;
+        int n = place(run, &g, base, za, zb, j * L, phi, tol, 0, 0, &placed, &maxov, &map, j);
         if (n < 0)
             rc = -1;
         else
@@ -760,31 +859,63 @@ static int make_stack(const state_def *d, const char *base_path, const char *pat
                 j, j * L, phi * 180.0 / M_PI, n);
     }
     if (rc == 0) {
-        int n = place(run, &g, base, zb, 1e300, k * L, phi, tol, 0, 0, &placed, &maxov);
+        /* T sits on copy k as it sat on M: one group with it */
+        int n = place(run, &g, base, zb, 1e300, k * L, phi, tol, 0, 0, &placed, &maxov, &map, k);
         if (n < 0)
             rc = -1;
         else
             dropped_all += n;
     }
     hg_free(&g);
+    tg_sim *sim = run->sim;
+    tg_sim_stats st0, st;
+    int copied = 0, fresh = 0;
+    /* build the pair list (forces with zero springs), then give every
+     * contact whose two clusters were moved alike the base's spring */
+    if (rc == 0 && tg_sim_step(sim, 0, &err) != TG_OK) {
+        fprintf(stderr, "tangle_bench: %s\n", err.msg);
+        rc = -1;
+    }
+    if (rc == 0)
+        copy_histories(run, base, &map, &copied, &fresh);
+    free(map.base_body);
+    free(map.group);
     tg_run_free(base);
     if (rc != 0) {
         fprintf(stderr, "tangle_bench: making %s failed (out of memory?)\n", d->name);
         tg_run_free(run);
         return -1;
     }
+    sim->forces_valid = 0; /* forces again, with the springs */
     run->phase = TG_PHASE_SETTLE;
     run->t_fill_end = 0.0;
     run->next_batch = 1e300;
-    tg_sim *sim = run->sim;
-    tg_sim_stats st0, st;
     if (tg_sim_step(sim, 1, &err) != TG_OK) {
         fprintf(stderr, "tangle_bench: %s\n", err.msg);
         tg_run_free(run);
         return -1;
     }
     tg_sim_get_stats(sim, &st0);
-    if (tg_sim_step(sim, cfg.relax, &err) != TG_OK) {
+    fprintf(stderr, "bench:   %s: %d contact springs copied from the base bed, %d contacts new at seams\n",
+            d->name, copied, fresh);
+    /* The seams are not in equilibrium: with few contacts across them, the
+     * compressed bottom of each copy springs loose and rings (restitution
+     * 0.97 damps little). Settle them with a velocity damping applied
+     * between steps (every body's velocity and angular momentum times
+     * 0.995 a step: a 10 ms time constant), then go on without it. */
+    for (int n = 0; n < cfg.relax_damped; n++) {
+        if (tg_sim_step(sim, 1, &err) != TG_OK)
+            break;
+        tg_bodies *SB = &sim->b;
+        for (int b = 0; b < SB->n; b++) {
+            SB->vel[b] = v3_scale(SB->vel[b], 0.995);
+            SB->angmom[b] = v3_scale(SB->angmom[b], 0.995);
+        }
+    }
+    double ms_damped = max_speed(run);
+    if (err.code == TG_OK && tg_sim_step(sim, cfg.relax, &err) != TG_OK)
+        err.code = TG_EHEALTH;
+    if (err.code != TG_OK) {
         fprintf(stderr, "tangle_bench: relaxing %s: %s\n", d->name, err.msg);
         tg_run_free(run);
         return -1;
@@ -793,10 +924,12 @@ static int make_stack(const state_def *d, const char *base_path, const char *pat
     double h = tg_bed_height(run);
     fprintf(stderr,
             "bench: made %s: %d clusters, %d spheres (%d left out at seams), bed height %.3f m, "
-            "largest overlap at placing %.3g R, after one step %.3g R; after %d relaxing steps: "
-            "max overlap %.3g R, max speed %.3g m/s, kinetic energy %.3g J; %.0f s wall\n",
+            "largest overlap at placing %.3g R, after one step %.3g R; max speed %.3g m/s after %d "
+            "damped steps; after %d more steps: max overlap %.3g R, max speed %.3g m/s, kinetic "
+            "energy %.3g J; %.0f s wall\n",
             d->name, sim->b.n, sim->s.n, dropped_all, h, maxov / sim->rmax, st0.max_overlap,
-            cfg.relax, st.max_overlap, max_speed(run), st.kinetic_energy, now() - w0);
+            ms_damped, cfg.relax_damped, cfg.relax, st.max_overlap, max_speed(run), st.kinetic_energy,
+            now() - w0);
     rc = save_state(run, path);
     tg_run_free(run);
     return rc;
@@ -877,7 +1010,7 @@ static int time_scene(const scene_def *sc, const char *path, int threads, long s
     memset(r, 0, sizeof *r);
     snprintf(r->scene, sizeof r->scene, "%s", sc->name);
     r->threads = threads;
-    r->base_kib = rss_kib();
+    r->base_kib = child_base_kib;
     struct stat fst;
     if (stat(path, &fst) == 0)
         r->state_bytes = (long)fst.st_size;
@@ -926,42 +1059,84 @@ static int time_scene(const scene_def *sc, const char *path, int threads, long s
     return st == TG_OK ? 0 : -1;
 }
 
+/* Removes a folder and what it holds (a run's output folder). */
+static void remove_tree(const char *dir)
+{
+    DIR *d = opendir(dir);
+    if (d) {
+        struct dirent *e;
+        while ((e = readdir(d))) {
+            if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, ".."))
+                continue;
+            char p[2048];
+            snprintf(p, sizeof p, "%s/%s", dir, e->d_name);
+            struct stat st;
+            if (lstat(p, &st) == 0 && S_ISDIR(st.st_mode))
+                remove_tree(p);
+            else
+                remove(p);
+        }
+        closedir(d);
+    }
+    rmdir(dir);
+}
+
+typedef struct {
+    double wall, out_time, rows, snaps, ckpt_write, sim_time;
+} outputs_run;
+
 /* One run of the quick case's discharge for cfg.outputs_interval of
- * simulated time, with the outputs on (outdir, default intervals) or off. */
-static int outputs_once(const char *path, int on, double *wall, double *out_time, double *rows)
+ * simulated time, with the outputs on (an output folder, the case's
+ * intervals: time series, progress line, snapshots; checkpoints off, timed
+ * apart) or off (no folder, output_interval huge). */
+static int outputs_once(const char *path, int on, outputs_run *o)
 {
     char dir[1200];
     snprintf(dir, sizeof dir, "%s/outputs-run", cfg.cache);
+    remove_tree(dir);
     tg_run *run = load_state(path, on ? dir : NULL, 0);
     if (!run)
         return -1;
+    memset(o, 0, sizeof *o);
     tg_sim *sim = run->sim;
     tg_error err = {0};
     tg_run_set_threads(run, 2);
+    double dt = run->c.dt;
+    run->c.checkpoint_interval = 0.0;
     if (!on) {
         run->c.output_interval = 1e9;
         run->c.snapshot_interval = 0.0;
         run->next_output = 1e300;
+    } else if (run->c.snapshot_interval > 0.0) {
+        /* the state was made without an output folder, so no snapshot was
+         * taken: the next one is where a run with a folder would take it */
+        double si = run->c.snapshot_interval;
+        run->next_snapshot = si * ceil((sim->t + 0.5 * dt) / si);
     }
     tg_sim_request_rebuild(sim);
-    double dt = run->c.dt;
     tg_status st = tg_run_execute(run, sim->t + cfg.warm * dt, &err);
     double ot0 = run->output_time, t0 = sim->t;
+    int sn0 = run->snapshots;
     double w0 = now();
     if (st == TG_OK)
         st = tg_run_execute(run, t0 + cfg.outputs_interval, &err);
-    *wall = now() - w0;
-    *out_time = run->output_time - ot0;
-    *rows = on ? floor((sim->t - t0) / run->c.output_interval + 0.5) : 0.0;
+    o->wall = now() - w0;
+    o->out_time = run->output_time - ot0;
+    o->sim_time = sim->t - t0;
+    o->rows = on ? floor(o->sim_time / run->c.output_interval + 0.5) : 0.0;
+    o->snaps = run->snapshots - sn0;
+    if (st == TG_OK && on) {
+        char f[1300];
+        snprintf(f, sizeof f, "%s/checkpoint-test.bin", dir);
+        double c0 = now();
+        st = tg_checkpoint_write(run, f, &err);
+        o->ckpt_write = now() - c0;
+    }
     if (st != TG_OK)
         fprintf(stderr, "tangle_bench: outputs: %s\n", err.msg);
     tg_run_free(run);
-    if (on) {
-        char f[1300];
-        snprintf(f, sizeof f, "%s/timeseries.csv", dir);
-        remove(f);
-        rmdir(dir);
-    }
+    if (on)
+        remove_tree(dir);
     return st == TG_OK ? 0 : -1;
 }
 
@@ -971,41 +1146,57 @@ static int outputs_scene(const scene_def *sc, const char *path, result *r)
     snprintf(r->scene, sizeof r->scene, "%s", sc->name);
     r->kind = 1;
     r->threads = 2;
-    r->base_kib = rss_kib();
+    r->base_kib = child_base_kib;
     r->reps = cfg.outputs_reps;
-    double best_on = 1e300, best_off = 1e300, ot = 0.0;
-    for (int rep = 0; rep < cfg.outputs_reps; rep++) {
+    tg_case c;
+    tg_error err = {0};
+    tg_case_load(NULL, st_quick.nov, (char **)st_quick.ov, &c, &err);
+    outputs_run best_on = {1e300, 0, 0, 0, 0, 0}, best_off = {1e300, 0, 0, 0, 0, 0};
+    for (int rep = 0; rep < cfg.outputs_reps && rep < 4; rep++) {
         for (int v = 0; v < 2; v++) {
             int on = (rep % 2 == 0) ? v == 0 : v == 1; /* on, off, off, on, ... */
-            double w, o, rows;
-            if (outputs_once(path, on, &w, &o, &rows))
+            outputs_run o;
+            if (outputs_once(path, on, &o))
                 return -1;
             if (on) {
-                r->wall_on_all[rep] = w;
-                if (w < best_on) {
-                    best_on = w;
-                    ot = o;
-                    r->rows = rows;
-                }
+                r->wall_on_all[rep] = o.wall;
+                if (o.wall < best_on.wall) best_on = o;
             } else {
-                r->wall_off_all[rep] = w;
-                if (w < best_off)
-                    best_off = w;
+                r->wall_off_all[rep] = o.wall;
+                if (o.wall < best_off.wall) best_off = o;
             }
         }
     }
-    r->wall_on = best_on;
-    r->wall_off = best_off;
-    r->out_time = ot;
-    printf("bench outputs: quick case discharge, %.3g s simulated, threads 2, %d runs each way\n",
-           cfg.outputs_interval, cfg.outputs_reps);
-    printf("bench outputs: with outputs (time series every %.3g s, progress line, snapshots: none by "
-           "default): best wall_s %.3f, of which output code %.4f s (%.3f%%, %.0f rows)\n",
-           0.02, best_on, ot, 100.0 * ot / best_on, r->rows);
-    printf("bench outputs: without outputs (no directory, output_interval huge): best wall_s %.3f\n",
-           best_off);
-    printf("bench outputs: difference %+.2f%% of the run's time (noise of the machine included)\n",
-           100.0 * (best_on - best_off) / best_off);
+    r->wall_on = best_on.wall;
+    r->wall_off = best_off.wall;
+    r->out_time = best_on.out_time;
+    r->rows = best_on.rows;
+    r->snaps = best_on.snaps;
+    r->ckpt_write = best_on.ckpt_write;
+    r->sim_time = best_on.sim_time;
+    r->ckpt_interval = c.checkpoint_interval;
+    printf("bench outputs: quick case discharge, %.3g s simulated, threads 2, %d runs each way "
+           "(best of each)\n", best_on.sim_time, cfg.outputs_reps);
+    printf("bench outputs: with outputs (time series every %g s: %.0f rows; progress line every %g s "
+           "of wall time, 0.5 s on a terminal; snapshots every %g s: %.0f written): wall_s %.3f, of "
+           "which the output code %.4f s = %.3f%%\n",
+           c.output_interval, best_on.rows, c.progress_interval, c.snapshot_interval, best_on.snaps,
+           best_on.wall, best_on.out_time, 100.0 * best_on.out_time / best_on.wall);
+    printf("bench outputs: without outputs (no folder, output_interval huge): wall_s %.3f\n",
+           best_off.wall);
+    printf("bench outputs: with - without: %+.2f%% of the run's time (machine noise included; all "
+           "runs: on", 100.0 * (best_on.wall - best_off.wall) / best_off.wall);
+    for (int k = 0; k < r->reps && k < 4; k++) printf(" %.3f", r->wall_on_all[k]);
+    printf(", off");
+    for (int k = 0; k < r->reps && k < 4; k++) printf(" %.3f", r->wall_off_all[k]);
+    printf(")\n");
+    if (c.checkpoint_interval > 0)
+        printf("bench outputs: not included above: one checkpoint write takes %.3f s; at the case's "
+               "checkpoint_interval = %g s of simulated time that is %.2f%% of the run's time\n",
+               best_on.ckpt_write, c.checkpoint_interval,
+               100.0 * best_on.ckpt_write / (best_on.wall / best_on.sim_time * c.checkpoint_interval));
+    else
+        printf("bench outputs: not included above: one checkpoint write takes %.3f s\n", best_on.ckpt_write);
     fflush(stdout);
     return 0;
 }
@@ -1024,30 +1215,38 @@ static long steps_of(const scene_def *sc)
 /* The body of a scene's process. */
 static int run_scene(const scene_def *sc)
 {
+    child_base_kib = rss_kib();
     char path[2048];
     state_path(sc->state, path, sizeof path);
-    result r;
+    result r, first;
+    memset(&first, 0, sizeof first);
     if (sc->kind == SC_OUTPUTS)
         return outputs_scene(sc, path, &r) ? 1 : (send_result(&r), 0);
     int rc = 0;
-    for (int t = 0; t < cfg.nthreads && rc == 0; t++) {
-        if (time_scene(sc, path, cfg.threads[t], steps_of(sc), &r)) {
-            rc = 1;
-            break;
+    for (int t = 0; t < cfg.nthreads && rc == 0; t++)
+        for (int rep = 0; rep < cfg.repeat && rc == 0; rep++) {
+            if (time_scene(sc, path, cfg.threads[t], steps_of(sc), &r)) {
+                rc = 1;
+                break;
+            }
+            if (t == 0 && rep == 0)
+                first = r;
+            print_bench(&r);
+            send_result(&r);
         }
-        print_bench(&r);
-        send_result(&r);
-    }
     if (rc == 0) {
-        double n = r.spheres > 0 ? r.spheres : 1;
+        /* the first timing's process: what a run holds (later ones may
+         * reuse what the allocator kept of the earlier ones) */
+        const result *m = &first;
+        double n = m->spheres > 0 ? m->spheres : 1;
         double tot = 0;
-        for (int k = 0; k < 6; k++) tot += r.alloc[k];
+        for (int k = 0; k < 6; k++) tot += m->alloc[k];
         printf("memory %s: RSS %.1f MiB while stepping (%.1f MiB before loading): %.0f B/sphere; "
                "allocated by the sim %.0f B/sphere = spheres %.0f + bodies %.0f + pair list %.0f + "
                "previous pair list %.0f + grid %.0f + run %.0f; state file %.0f B/sphere\n",
-               sc->name, r.rss_kib / 1024.0, r.base_kib / 1024.0,
-               (r.rss_kib - r.base_kib) * 1024.0 / n, tot / n, r.alloc[0] / n, r.alloc[1] / n,
-               r.alloc[2] / n, r.alloc[3] / n, r.alloc[4] / n, r.alloc[5] / n, r.state_bytes / n);
+               sc->name, m->rss_kib / 1024.0, m->base_kib / 1024.0,
+               (m->rss_kib - m->base_kib) * 1024.0 / n, tot / n, m->alloc[0] / n, m->alloc[1] / n,
+               m->alloc[2] / n, m->alloc[3] / n, m->alloc[4] / n, m->alloc[5] / n, m->state_bytes / n);
         fflush(stdout);
     }
     return rc;
@@ -1064,6 +1263,10 @@ static int in_child(int (*fn)(const scene_def *), const scene_def *sc, int fd, l
         return 1;
     }
     if (pid == 0) {
+        /* a scene does not outlive the benchmark (timeout, Ctrl-C) */
+        prctl(PR_SET_PDEATHSIG, SIGTERM);
+        if (getppid() == 1)
+            _exit(1);
         result_fd = fd;
         int rc = fn(sc);
         fflush(stdout);
@@ -1084,7 +1287,32 @@ static int prepare_scene(const scene_def *sc) { return ensure_state(sc->state) ?
 
 /* ---- summary ---------------------------------------------------------------- */
 
-#define MAX_RESULTS 64
+#define MAX_RESULTS 128
+
+static int cmp_d(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* Median, lowest and highest rate of a scene's timings at a thread count;
+ * returns how many there are. */
+static int median_rate(const result *res, int nres, const char *scene, int threads, double *med,
+                       double *lo, double *hi)
+{
+    double v[MAX_RESULTS];
+    int n = 0;
+    for (int k = 0; k < nres; k++)
+        if (res[k].kind == 0 && res[k].threads == threads && !strcmp(res[k].scene, scene))
+            v[n++] = res[k].rate;
+    if (!n)
+        return 0;
+    qsort(v, (size_t)n, sizeof *v, cmp_d);
+    *med = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+    *lo = v[0];
+    *hi = v[n - 1];
+    return n;
+}
 
 static void summary(const result *res, int nres, const long *peak, const int *ran, double load0[3])
 {
@@ -1097,45 +1325,50 @@ static void summary(const result *res, int nres, const long *peak, const int *ra
            "%.2f at the end)\n",
            cpu, cfg.quick ? "; --quick: small smoke-test scenes, not the benchmark" : "",
            sysconf(_SC_NPROCESSORS_ONLN), load0[0], load0[1], load0[2], load1[0], load1[1], load1[2]);
-    printf("  %-14s %8s %14s %14s %9s   %s\n", "scene", "spheres", "1 thread", "2 threads",
+    printf("  sphere-steps/s%s:\n", cfg.repeat > 1 ? " (median of the repeats, and their range)" : "");
+    printf("  %-14s %8s %24s %24s %9s   %s\n", "scene", "spheres", "1 thread", "2 threads",
            "speed-up", "target 1.0e7 / 1.8e7 (bed scenes)");
     for (int s = 0; s < NSCENES; s++) {
         if (!ran[s] || scenes[s].kind == SC_OUTPUTS)
             continue;
-        const result *r1 = NULL, *r2 = NULL;
-        for (int k = 0; k < nres; k++)
-            if (!strcmp(res[k].scene, scenes[s].name) && res[k].kind == 0) {
-                if (res[k].threads == 1) r1 = &res[k];
-                if (res[k].threads == 2) r2 = &res[k];
-            }
-        if (!r1 && !r2)
+        double m1, m2, lo1, hi1, lo2, hi2;
+        int n1 = median_rate(res, nres, scenes[s].name, 1, &m1, &lo1, &hi1);
+        int n2 = median_rate(res, nres, scenes[s].name, 2, &m2, &lo2, &hi2);
+        if (!n1 && !n2)
             continue;
-        char a[32] = "-", b[32] = "-", sp[32] = "-", tg[96] = "";
-        if (r1) snprintf(a, sizeof a, "%.3g", r1->rate);
-        if (r2) snprintf(b, sizeof b, "%.3g", r2->rate);
-        if (r1 && r2) snprintf(sp, sizeof sp, "%.2f", r2->rate / r1->rate);
+        int nsph = 0;
+        for (int k = 0; k < nres; k++)
+            if (!strcmp(res[k].scene, scenes[s].name)) nsph = res[k].spheres;
+        char a[48] = "-", b[48] = "-", sp[32] = "-", tg[96] = "";
+        if (n1) snprintf(a, sizeof a, n1 > 1 ? "%.3g (%.3g-%.3g)" : "%.3g", m1, lo1, hi1);
+        if (n2) snprintf(b, sizeof b, n2 > 1 ? "%.3g (%.3g-%.3g)" : "%.3g", m2, lo2, hi2);
+        if (n1 && n2) snprintf(sp, sizeof sp, "%.2f", m2 / m1);
         if (!strncmp(scenes[s].name, "bed-", 4))
-            snprintf(tg, sizeof tg, "%.0f%% / %.0f%% of target", r1 ? 100 * r1->rate / 1.0e7 : 0.0,
-                     r2 ? 100 * r2->rate / 1.8e7 : 0.0);
-        printf("  %-14s %8d %14s %14s %9s   %s\n", scenes[s].name, (r1 ? r1 : r2)->spheres, a, b, sp, tg);
+            snprintf(tg, sizeof tg, "%.0f%% / %.0f%% of target", n1 ? 100 * m1 / 1.0e7 : 0.0,
+                     n2 ? 100 * m2 / 1.8e7 : 0.0);
+        printf("  %-14s %8d %24s %24s %9s   %s\n", scenes[s].name, nsph, a, b, sp, tg);
     }
     /* scaling */
     const char *sz[3] = {"scaling-25k", "scaling-100k", "scaling-400k"};
     for (int t = 1; t <= 2; t++) {
         double ref = 0.0;
         int any = 0;
-        for (int i = 0; i < 3; i++)
+        for (int i = 0; i < 3; i++) {
+            double m, lo, hi;
+            if (!median_rate(res, nres, sz[i], t, &m, &lo, &hi) || !(m > 0))
+                continue;
+            int nsph = 0;
             for (int k = 0; k < nres; k++)
-                if (!strcmp(res[k].scene, sz[i]) && res[k].threads == t && res[k].rate > 0) {
-                    double ns = 1e9 / res[k].rate;
-                    if (i == 0) ref = ns;
-                    if (!any) printf("  scaling, %d thread%s: time per sphere-step", t, t > 1 ? "s" : "");
-                    any = 1;
-                    if (ref > 0 && i > 0)
-                        printf("; %d spheres %.1f ns (%+.1f%% vs 25k)", res[k].spheres, ns, 100 * (ns / ref - 1));
-                    else
-                        printf("; %d spheres %.1f ns", res[k].spheres, ns);
-                }
+                if (!strcmp(res[k].scene, sz[i])) nsph = res[k].spheres;
+            double ns = 1e9 / m;
+            if (i == 0) ref = ns;
+            if (!any) printf("  scaling, %d thread%s: time per sphere-step", t, t > 1 ? "s" : "");
+            any = 1;
+            if (ref > 0 && i > 0)
+                printf("; %d spheres %.1f ns (%+.1f%% vs 25k)", nsph, ns, 100 * (ns / ref - 1));
+            else
+                printf("; %d spheres %.1f ns", nsph, ns);
+        }
         if (any) printf("  [target: 400k within 15%% of 25k]\n");
     }
     /* memory */
@@ -1143,8 +1376,8 @@ static void summary(const result *res, int nres, const long *peak, const int *ra
     for (int s = 0; s < NSCENES; s++) {
         if (!ran[s] || scenes[s].kind == SC_OUTPUTS)
             continue;
-        const result *r = NULL;
-        for (int k = 0; k < nres; k++)
+        const result *r = NULL; /* the scene's first timing: see run_scene */
+        for (int k = 0; k < nres && !r; k++)
             if (!strcmp(res[k].scene, scenes[s].name) && res[k].kind == 0) r = &res[k];
         if (!r)
             continue;
@@ -1158,10 +1391,11 @@ static void summary(const result *res, int nres, const long *peak, const int *ra
     }
     for (int k = 0; k < nres; k++)
         if (res[k].kind == 1)
-            printf("  outputs: output code %.3f%% of the run's time (measured inside the run); "
-                   "with - without outputs %+.2f%% (target < 2%%)\n",
+            printf("  outputs (time series, progress, snapshots at the quick case's intervals; target < 2%%): "
+                   "output code %.3f%% of the run's time (timed inside the run); with - without "
+                   "outputs %+.2f%%; a checkpoint write %.3f s\n",
                    100.0 * res[k].out_time / res[k].wall_on,
-                   100.0 * (res[k].wall_on - res[k].wall_off) / res[k].wall_off);
+                   100.0 * (res[k].wall_on - res[k].wall_off) / res[k].wall_off, res[k].ckpt_write);
 }
 
 /* ---- main -------------------------------------------------------------------- */
@@ -1169,12 +1403,14 @@ static void summary(const result *res, int nres, const long *peak, const int *ra
 static int usage(void)
 {
     fprintf(stderr, "usage: tangle_bench [--quick] [--scene NAME] [--steps N] [--threads LIST] "
-                    "[--cache DIR] [--prepare] [--list]\n"
+                    "[--repeat N] [--cache DIR] [--prepare] [--list]\n"
                     "  --quick        small versions of the scenes, few steps: a smoke run\n"
                     "  --scene NAME   one scene (or 'scaling' for the three sizes); --list names them\n"
                     "  --steps N      timed steps of every scene (default 2000 beds, 4000 discharge,\n"
                     "                 500 scaling)\n"
                     "  --threads LIST thread counts, e.g. 1,2 (default)\n"
+                    "  --repeat N     time each scene N times per thread count (1..9); the summary\n"
+                    "                 gives the median and the range\n"
                     "  --cache DIR    where settled states are kept (default bench-cache/ beside the "
                     "program)\n"
                     "  --prepare      only make the settled states that are not cached yet\n");
@@ -1191,9 +1427,11 @@ int main(int argc, char **argv)
     cfg.steps_scaling = 500;
     cfg.warm = 20;
     cfg.relax = 1000;
+    cfg.relax_damped = 2000;
     cfg.resettle = 1000;
     cfg.outputs_interval = 0.5;
     cfg.outputs_reps = 2;
+    cfg.repeat = 1;
     cfg.threads[0] = 1;
     cfg.threads[1] = 2;
     cfg.nthreads = 2;
@@ -1218,6 +1456,9 @@ int main(int argc, char **argv)
             if (cfg.nthreads == 0) return usage();
         } else if (!strcmp(argv[i], "--cache") && i + 1 < argc) {
             cache = argv[++i];
+        } else if (!strcmp(argv[i], "--repeat") && i + 1 < argc) {
+            cfg.repeat = atoi(argv[++i]);
+            if (cfg.repeat < 1 || cfg.repeat > 9) return usage();
         } else if (!strcmp(argv[i], "--prepare")) {
             prepare_only = 1;
         } else if (!strcmp(argv[i], "--list")) {
@@ -1232,6 +1473,7 @@ int main(int argc, char **argv)
         cfg.steps_discharge = 100;
         cfg.warm = 5;
         cfg.relax = 100;
+        cfg.relax_damped = 100;
         cfg.resettle = 50;
         cfg.outputs_interval = 0.02;
     }
