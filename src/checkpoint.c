@@ -124,7 +124,7 @@ static void pack_blocks(tg_run *run, sim_block *sb, run_block *rb, int32_t *ws)
     rb->next_checkpoint = run->next_checkpoint; rb->next_snapshot = run->next_snapshot;
     rb->sphere_steps = run->sphere_steps; rb->ts_offset = run->ts_offset; rb->snapshots = run->snapshots;
     memcpy(rb->rng, run->rng, sizeof rb->rng);
-    rb->settle_code = !run->settle_end[0] ? 0 : (!strcmp(run->settle_end, "at rest") ? 1 : 2);
+    rb->settle_code = !run->settle_end[0] ? 0 : (!strcmp(run->settle_end, TG_SETTLE_REST) ? 1 : 2);
     for (int w = 0; w < sim->nwalls; w++) {
         ws[2 * w] = sim->walls[w].first_seg;
         ws[2 * w + 1] = sim->walls[w].enabled;
@@ -151,7 +151,7 @@ static void unpack_blocks(tg_run *run, const sim_block *sb, const run_block *rb,
     run->next_checkpoint = rb->next_checkpoint; run->next_snapshot = rb->next_snapshot;
     run->sphere_steps = rb->sphere_steps; run->ts_offset = rb->ts_offset; run->snapshots = rb->snapshots;
     memcpy(run->rng, rb->rng, sizeof run->rng);
-    run->settle_end = rb->settle_code == 0 ? "" : (rb->settle_code == 1 ? "at rest" : "settle.max_time reached, not at rest");
+    run->settle_end = rb->settle_code == 0 ? "" : (rb->settle_code == 1 ? TG_SETTLE_REST : TG_SETTLE_TIMEOUT);
     for (int w = 0; w < sim->nwalls && w < sb->nwalls; w++) {
         sim->walls[w].first_seg = ws[2 * w];
         sim->walls[w].enabled = ws[2 * w + 1];

@@ -296,10 +296,10 @@ static void advance_phase(tg_run *run)
             run->rest_since = -1.0;
         }
         if (run->rest_since >= 0.0 && t - run->rest_since >= c->hold_time) {
-            run->settle_end = "at rest";
+            run->settle_end = TG_SETTLE_REST;
             open_outlet(run);
         } else if (t - run->t_fill_end >= c->settle_max_time) {
-            run->settle_end = "settle.max_time reached, not at rest";
+            run->settle_end = TG_SETTLE_TIMEOUT;
             open_outlet(run);
         }
         break;

@@ -7,6 +7,9 @@
 #include <signal.h>
 #include <stdio.h>
 
+#define TG_SETTLE_REST "at rest"
+#define TG_SETTLE_TIMEOUT "settle.max_time reached, not at rest"
+
 /* Per-cluster record, indexed by body id (ids are 0, 1, 2 ... in insertion
  * order). */
 typedef struct tg_cluster_rec {
@@ -38,7 +41,7 @@ struct tg_run {
     double t_fill_end, t_open, t_last_exit;
     int arched;
     const char *end_reason;
-    const char *settle_end; /* why settling ended */
+    const char *settle_end; /* why settling ended: "", TG_SETTLE_REST or TG_SETTLE_TIMEOUT */
     double max_overlap_fill;
     double bed_height, packing_fraction;
     int settled_count;
