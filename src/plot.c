@@ -76,9 +76,14 @@ cairo_surface_t *tg_viz_surface(const char *path, int width, int height, tg_erro
     return s;
 }
 
-tg_status tg_viz_finish(cairo_surface_t *surf, const char *path, tg_error *err)
+tg_status tg_viz_finish(cairo_t *cr, cairo_surface_t *surf, const char *path, tg_error *err)
 {
-    cairo_status_t cs;
+    cairo_status_t cs = cairo_status(cr);
+    cairo_destroy(cr);
+    if (cs != CAIRO_STATUS_SUCCESS) {
+        cairo_surface_destroy(surf);
+        return tg_error_set(err, TG_EIO, "drawing %s: %s", path, cairo_status_to_string(cs));
+    }
     if (cairo_surface_get_type(surf) == CAIRO_SURFACE_TYPE_IMAGE) {
         cairo_surface_flush(surf);
         cs = cairo_surface_write_to_png(surf, path);
@@ -652,13 +657,7 @@ tg_status tg_plot_draw(const tg_series *runs, int n, const char *title, int widt
         cairo_set_font_size(cr, 1.2 * fs);
         text_at(cr, title, 0.5 * W, 0.6 * fs, 0.5, 0.0);
     }
-    cairo_status_t cs = cairo_status(cr);
-    cairo_destroy(cr);
-    if (cs != CAIRO_STATUS_SUCCESS) {
-        cairo_surface_destroy(surf);
-        return tg_error_set(err, TG_EIO, "drawing %s: %s", path, cairo_status_to_string(cs));
-    }
     if (map)
         *map = m;
-    return tg_viz_finish(surf, path, err);
+    return tg_viz_finish(cr, surf, path, err);
 }

@@ -163,15 +163,9 @@ tg_status tg_render_bed(const tg_snap *snap, const tg_profile *vessel, const cha
             cairo_set_font_size(cr, 1.1 * fs * (W - fs) / te.x_advance);
         text_at(cr, title, 0.5 * W, 0.8 * fs, 0.5, 0.0);
     }
-    cairo_status_t cs = cairo_status(cr);
-    cairo_destroy(cr);
-    if (cs != CAIRO_STATUS_SUCCESS) {
-        cairo_surface_destroy(surf);
-        return tg_error_set(err, TG_EIO, "drawing %s: %s", path, cairo_status_to_string(cs));
-    }
     if (map)
         *map = m;
-    return tg_viz_finish(surf, path, err);
+    return tg_viz_finish(cr, surf, path, err);
 }
 
 /* ---- a cluster ------------------------------------------------------------- */
@@ -270,11 +264,5 @@ tg_status tg_render_shape(const tg_shape *sh, int size, const char *path, tg_err
     cairo_set_font_size(cr, fs);
     cairo_set_source_rgb(cr, 0, 0, 0);
     text_at(cr, label, 0.5 * S, S - 1.6 * fs, 0.5, 0.0);
-    cairo_status_t cs = cairo_status(cr);
-    cairo_destroy(cr);
-    if (cs != CAIRO_STATUS_SUCCESS) {
-        cairo_surface_destroy(surf);
-        return tg_error_set(err, TG_EIO, "drawing %s: %s", path, cairo_status_to_string(cs));
-    }
-    return tg_viz_finish(surf, path, err);
+    return tg_viz_finish(cr, surf, path, err);
 }

@@ -14,8 +14,9 @@
 /* A cairo surface for path: ".png" (an image, width x height pixels) or
  * ".svg" (width x height points); NULL with err filled otherwise. */
 cairo_surface_t *tg_viz_surface(const char *path, int width, int height, tg_error *err);
-/* Writes the picture out and frees the surface. */
-tg_status tg_viz_finish(cairo_surface_t *surf, const char *path, tg_error *err);
+/* Checks the drawing, frees the context, writes the picture out and frees
+ * the surface. */
+tg_status tg_viz_finish(cairo_t *cr, cairo_surface_t *surf, const char *path, tg_error *err);
 
 /* ---- snapshots (snapshot.c) ---------------------------------------------- */
 
