@@ -15,8 +15,12 @@ option(TG_OPENMP "Use OpenMP threads" ON)
 # whatever the compiler decides to fuse (restart and determinism tests).
 # snprintf truncation is how long names are cut safely, so that warning is off.
 # -fno-math-errno: sqrt need not set errno, so it compiles to one instruction
-# (results are the same).
-add_compile_options(-Wall -Wextra -Werror -Wno-format-truncation -ffp-contract=off -fno-math-errno)
+# (results are the same). -fno-trapping-math: a select may compute both arms
+# (a divide or sqrt whose result is then discarded), which lets the pair pass
+# be vectorised; every operation still rounds as IEEE says, so the results are
+# the same bits.
+add_compile_options(-Wall -Wextra -Werror -Wno-format-truncation -ffp-contract=off -fno-math-errno
+                    -fno-trapping-math)
 add_compile_definitions(_POSIX_C_SOURCE=200809L _DEFAULT_SOURCE)
 set(CMAKE_C_FLAGS_RELEASE "-O2 -g")
 if(TG_SANITIZE)
@@ -39,6 +43,16 @@ file(GLOB TG_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.c)
 add_library(tangle STATIC ${TG_LIB_SOURCES} ${CMAKE_BINARY_DIR}/quick_ini.c)
 target_include_directories(tangle PUBLIC include PRIVATE src)
 target_link_libraries(tangle PUBLIC m PkgConfig::INIH PkgConfig::CAIRO)
+# The pair pass at three instruction-set levels (src/pairs.h); contact.c picks
+# the widest the processor has at run time. The icelake-server tuning makes GCC
+# use hardware gathers, which its generic tuning avoids.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_definitions(tangle PRIVATE TG_SIMD_LEVELS=1)
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/src/pairs_x86v3.c PROPERTIES
+    COMPILE_OPTIONS "-march=x86-64-v3;-mtune=skylake")
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/src/pairs_x86v4.c PROPERTIES
+    COMPILE_OPTIONS "-march=x86-64-v4;-mtune=icelake-server;-mprefer-vector-width=512")
+endif()
 if(TG_OPENMP)
   find_package(OpenMP REQUIRED)
   target_link_libraries(tangle PUBLIC OpenMP::OpenMP_C)

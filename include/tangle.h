@@ -165,6 +165,10 @@ int tg_sim_get_profile(const tg_sim *sim, double *seconds, const char **names, i
 /* FNV-1a hash of the whole dynamic state (bodies, spheres in their order,
  * contact histories): equal hashes mean bitwise equal states. */
 uint64_t tg_sim_state_hash(const tg_sim *sim);
+/* The instruction set the pair pass runs with: "x86-64-v4", "x86-64-v3" or
+ * "baseline" (the widest the processor has; the environment variable
+ * TG_SIMD = 0 or 3 caps it when the simulation is created). */
+const char *tg_sim_simd_name(const tg_sim *sim);
 
 
 /* ---- case files ---------------------------------------------------------- */

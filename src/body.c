@@ -6,7 +6,11 @@
  * exact rotations about the body axes, R3(h/2) R2(h/2) R1(h) R2(h/2) R3(h/2).
  * The free rotation keeps the world-frame angular momentum fixed, so it is
  * stored in the world frame and the conjugate quaternion momentum
- * p = 2 q (0, L_body) is formed only inside the drift.
+ * p = 2 q (0, L_body) is formed only inside the drift. A body with three
+ * equal moments (a single sphere) rotates exactly at omega = L / I instead.
+ * A step touches each body twice: tg_body_advance (half kick, drift, place
+ * the spheres) before the forces, tg_body_finish (sum the sphere forces, half
+ * kick, finiteness check) after them.
  */
 #include "sim.h"
 #include <stdlib.h>
@@ -58,16 +62,11 @@ int tg_spheres_reserve(tg_spheres *s, int n)
     return 0;
 }
 
-void tg_body_kick(tg_sim *sim, double h)
+/* One half kick of body b by its force, torque and gravity. */
+static inline void kick(tg_bodies *B, int b, tg_vec3 g, double h)
 {
-    tg_bodies *B = &sim->b;
-    const tg_vec3 g = v3(sim->par.gravity[0], sim->par.gravity[1], sim->par.gravity[2]);
-    TG_FOR(B->n, b,
-        if (B->mass[b] <= 0.0)
-            continue; /* removed: dropped at the coming rebuild */
-        B->vel[b] = v3_axpy(B->vel[b], h, v3_axpy(g, 1.0 / B->mass[b], B->force[b]));
-        B->angmom[b] = v3_axpy(B->angmom[b], h, B->torque[b]);
-    );
+    B->vel[b] = v3_axpy(B->vel[b], h, v3_axpy(g, 1.0 / B->mass[b], B->force[b]));
+    B->angmom[b] = v3_axpy(B->angmom[b], h, B->torque[b]);
 }
 
 /* q <- cos(a) q + sin(a) P_k q, p likewise, with a = h (p . P_k q) / (4 I_k).
@@ -77,79 +76,117 @@ static void rotate_k(int k, double h, double I, tg_quat *q, tg_quat *p)
     tg_quat e = {0, k == 1, k == 2, k == 3};
     tg_quat pq = quat_mul(*q, e), pp = quat_mul(*p, e);
     double zeta = (p->w * pq.w + p->x * pq.x + p->y * pq.y + p->z * pq.z) / (4.0 * I);
-    double c = cos(zeta * h), s = sin(zeta * h);
+    double s, c;
+    tg_sincos(zeta * h, &s, &c);
     tg_quat nq = {c * q->w + s * pq.w, c * q->x + s * pq.x, c * q->y + s * pq.y, c * q->z + s * pq.z};
     tg_quat np = {c * p->w + s * pp.w, c * p->x + s * pp.x, c * p->y + s * pp.y, c * p->z + s * pp.z};
     *q = nq;
     *p = np;
 }
 
-void tg_body_drift(tg_sim *sim, double h)
+/* The free rotation of body b over h. A body with three equal moments (a
+ * single sphere, or any spherical top) turns at the constant rate
+ * omega = L / I about a fixed axis, so its exact rotation is used:
+ * q <- (cos x, sin(x) omega / |omega|) q with x = h |omega| / 2, written in
+ * x^2 so that it needs no square root. Any other body takes the NO_SQUISH
+ * sequence. */
+static inline void rotate(tg_bodies *B, int b, double h)
 {
-    tg_bodies *B = &sim->b;
-    TG_FOR(B->n, b,
-        B->pos[b] = v3_axpy(B->pos[b], h, B->vel[b]);
-        tg_vec3 L = B->angmom[b];
-        if (L.x == 0.0 && L.y == 0.0 && L.z == 0.0)
-            continue;
-        tg_quat q = B->q[b];
-        double m[9];
-        quat_to_mat(q, m);
-        tg_vec3 Lb = mat_tmul(m, L);
-        tg_quat lb = {0.0, 2.0 * Lb.x, 2.0 * Lb.y, 2.0 * Lb.z};
-        tg_quat p = quat_mul(q, lb);
-        const tg_vec3 I = B->inertia[b];
-        rotate_k(3, 0.5 * h, I.z, &q, &p);
-        rotate_k(2, 0.5 * h, I.y, &q, &p);
-        rotate_k(1, h, I.x, &q, &p);
-        rotate_k(2, 0.5 * h, I.y, &q, &p);
-        rotate_k(3, 0.5 * h, I.z, &q, &p);
-        B->q[b] = quat_normalize(q);
-    );
+    tg_vec3 L = B->angmom[b];
+    if (L.x == 0.0 && L.y == 0.0 && L.z == 0.0)
+        return;
+    tg_quat q = B->q[b];
+    const tg_vec3 I = B->inertia[b];
+    if (I.x == I.y && I.y == I.z) {
+        tg_vec3 w = v3_scale(L, 1.0 / I.x);
+        double hh = 0.5 * h, c, sx;
+        tg_cos_sinc2(hh * hh * v3_dot(w, w), &c, &sx);
+        tg_quat r = {c, hh * sx * w.x, hh * sx * w.y, hh * sx * w.z};
+        B->q[b] = quat_normalize(quat_mul(r, q));
+        return;
+    }
+    double m[9];
+    quat_to_mat(q, m);
+    tg_vec3 Lb = mat_tmul(m, L);
+    tg_quat lb = {0.0, 2.0 * Lb.x, 2.0 * Lb.y, 2.0 * Lb.z};
+    tg_quat p = quat_mul(q, lb);
+    rotate_k(3, 0.5 * h, I.z, &q, &p);
+    rotate_k(2, 0.5 * h, I.y, &q, &p);
+    rotate_k(1, h, I.x, &q, &p);
+    rotate_k(2, 0.5 * h, I.y, &q, &p);
+    rotate_k(3, 0.5 * h, I.z, &q, &p);
+    B->q[b] = quat_normalize(q);
+}
+
+/* The world-frame angular velocity of body b, with its rotation matrix m. */
+static inline tg_vec3 omega(const tg_bodies *B, int b, const double m[9])
+{
+    tg_vec3 L = B->angmom[b], I = B->inertia[b];
+    if (I.x == I.y && I.y == I.z)
+        return v3_scale(L, 1.0 / I.x);
+    tg_vec3 Lb = mat_tmul(m, L);
+    return mat_mul(m, v3(Lb.x / I.x, Lb.y / I.y, Lb.z / I.z));
 }
 
 tg_vec3 tg_body_omega(const tg_sim *sim, int b)
 {
-    const tg_bodies *B = &sim->b;
     double m[9];
-    quat_to_mat(B->q[b], m);
-    tg_vec3 Lb = mat_tmul(m, B->angmom[b]);
-    tg_vec3 I = B->inertia[b];
-    return mat_mul(m, v3(Lb.x / I.x, Lb.y / I.y, Lb.z / I.z));
+    quat_to_mat(sim->b.q[b], m);
+    return omega(&sim->b, b, m);
 }
 
-void tg_body_update_spheres(tg_sim *sim)
+/* Positions and velocities of body b's spheres from the body's state. */
+static inline void place(tg_sim *sim, int b)
+{
+    const tg_bodies *B = &sim->b;
+    tg_spheres *S = &sim->s;
+    const tg_shape *sh = sim->shapes[B->shape[b]];
+    double m[9];
+    quat_to_mat(B->q[b], m);
+    tg_vec3 w = omega(B, b, m);
+    tg_vec3 X = B->pos[b], V = B->vel[b];
+    const int32_t *sph = B->sph_of + B->first[b];
+    for (int k = 0; k < sh->n; k++) {
+        int s = sph[k];
+        tg_vec3 r = mat_mul(m, v3(sh->pos[3 * k], sh->pos[3 * k + 1], sh->pos[3 * k + 2]));
+        tg_vec3 v = v3_add(V, v3_cross(w, r));
+        S->x[s] = X.x + r.x; S->y[s] = X.y + r.y; S->z[s] = X.z + r.z;
+        S->vx[s] = v.x; S->vy[s] = v.y; S->vz[s] = v.z;
+        S->wx[s] = w.x; S->wy[s] = w.y; S->wz[s] = w.z;
+    }
+}
+
+void tg_body_place_spheres(tg_sim *sim)
+{
+    TG_FOR(sim->b.n, b, place(sim, b););
+}
+
+void tg_body_advance(tg_sim *sim, double dt)
 {
     tg_bodies *B = &sim->b;
-    tg_spheres *S = &sim->s;
+    const tg_vec3 g = v3(sim->par.gravity[0], sim->par.gravity[1], sim->par.gravity[2]);
     TG_FOR(B->n, b,
-        const tg_shape *sh = sim->shapes[B->shape[b]];
-        double m[9];
-        quat_to_mat(B->q[b], m);
-        tg_vec3 Lb = mat_tmul(m, B->angmom[b]);
-        tg_vec3 I = B->inertia[b];
-        tg_vec3 w = mat_mul(m, v3(Lb.x / I.x, Lb.y / I.y, Lb.z / I.z));
-        tg_vec3 X = B->pos[b], V = B->vel[b];
-        for (int k = 0; k < sh->n; k++) {
-            int s = B->sph_of[B->first[b] + k];
-            tg_vec3 r = mat_mul(m, v3(sh->pos[3 * k], sh->pos[3 * k + 1], sh->pos[3 * k + 2]));
-            tg_vec3 v = v3_add(V, v3_cross(w, r));
-            S->x[s] = X.x + r.x; S->y[s] = X.y + r.y; S->z[s] = X.z + r.z;
-            S->vx[s] = v.x; S->vy[s] = v.y; S->vz[s] = v.z;
-            S->wx[s] = w.x; S->wy[s] = w.y; S->wz[s] = w.z;
+        if (B->mass[b] > 0.0) { /* else removed: dropped at the coming rebuild */
+            kick(B, b, g, 0.5 * dt);
+            B->pos[b] = v3_axpy(B->pos[b], dt, B->vel[b]);
+            rotate(B, b, dt);
         }
+        place(sim, b);
     );
 }
 
-void tg_body_sum_forces(tg_sim *sim)
+int tg_body_finish(tg_sim *sim, double h)
 {
     tg_bodies *B = &sim->b;
     const tg_spheres *S = &sim->s;
-    TG_FOR(B->n, b,
+    const tg_vec3 g = v3(sim->par.gravity[0], sim->par.gravity[1], sim->par.gravity[2]);
+    int bad = B->n;
+    TG_FOR_R(B->n, b, reduction(min : bad),
         int n = sim->shapes[B->shape[b]]->n;
         tg_vec3 F = v3(0, 0, 0), T = v3(0, 0, 0), X = B->pos[b];
+        const int32_t *sph = B->sph_of + B->first[b];
         for (int k = 0; k < n; k++) {
-            int s = B->sph_of[B->first[b] + k];
+            int s = sph[k];
             tg_vec3 f = v3(S->fx[s], S->fy[s], S->fz[s]);
             tg_vec3 r = v3(S->x[s] - X.x, S->y[s] - X.y, S->z[s] - X.z);
             F = v3_add(F, f);
@@ -157,7 +194,14 @@ void tg_body_sum_forces(tg_sim *sim)
         }
         B->force[b] = F;
         B->torque[b] = T;
+        if (h > 0.0 && B->mass[b] > 0.0) {
+            kick(B, b, g, h);
+            double s = B->pos[b].x + B->pos[b].y + B->pos[b].z + B->vel[b].x + B->vel[b].y +
+                       B->vel[b].z + B->angmom[b].x + B->angmom[b].y + B->angmom[b].z;
+            bad = isfinite(s) || b > bad ? bad : b;
+        }
     );
+    return bad < B->n ? bad : -1;
 }
 
 /* Recomputes first[] and sph_of[] from the spheres' (body, local) tags. */

@@ -7,7 +7,15 @@
  * the schedule.
  */
 #include "contact.h"
+#include "pairs.h"
+#include <stdlib.h>
 #include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#else
+static int omp_get_num_threads(void) { return 1; }
+static int omp_get_thread_num(void) { return 0; }
+#endif
 
 void tg_pairconst_set(tg_pairconst *pc, const tg_material *a, const tg_material *b)
 {
@@ -24,65 +32,64 @@ void tg_pairconst_set(tg_pairconst *pc, const tg_material *a, const tg_material 
     pc->t_over_n = sqrt(4.0 * pc->Gstar / pc->Ystar);
 }
 
+int tg_simd_level(void)
+{
+    int level = 0;
+#ifdef TG_SIMD_LEVELS
+    __builtin_cpu_init();
+    level = __builtin_cpu_supports("x86-64-v4") ? 4 : __builtin_cpu_supports("x86-64-v3") ? 3 : 0;
+#endif
+    const char *cap = getenv("TG_SIMD");
+    if (cap && *cap) {
+        int c = atoi(cap);
+        if (c < level)
+            level = c >= 4 ? 4 : c >= 3 ? 3 : 0;
+    }
+    return level;
+}
+
+const char *tg_sim_simd_name(const tg_sim *sim)
+{
+    return sim->simd >= 4 ? "x86-64-v4" : sim->simd >= 3 ? "x86-64-v3" : "baseline";
+}
+
+static void pair_chunk(tg_sim *sim, int lo, int hi, const tg_pairconst *pc1, int *contacts,
+                       double *maxov)
+{
+#ifdef TG_SIMD_LEVELS
+    if (sim->simd >= 4) {
+        tg_pairs_x86v4(sim, lo, hi, pc1, contacts, maxov);
+        return;
+    }
+    if (sim->simd >= 3) {
+        tg_pairs_x86v3(sim, lo, hi, pc1, contacts, maxov);
+        return;
+    }
+#endif
+    tg_pairs_base(sim, lo, hi, pc1, contacts, maxov);
+}
+
 void tg_contact_pairs(tg_sim *sim)
 {
-    const tg_spheres *S = &sim->s;
-    tg_pairs *P = &sim->p;
-    const double dt = sim->par.dt;
-    const int no_pull = sim->par.no_pull;
-    const int np = P->n;
-    /* local restrict pointers: nothing aliases, which lets the compiler
-     * vectorise the pass */
-    const double *restrict X = S->x, *restrict Y = S->y, *restrict Z = S->z;
-    const double *restrict VX = S->vx, *restrict VY = S->vy, *restrict VZ = S->vz;
-    const double *restrict WX = S->wx, *restrict WY = S->wy, *restrict WZ = S->wz;
-    const double *restrict RAD = S->rad, *restrict MASS = S->mass;
-    const int32_t *restrict MAT = S->mat, *restrict PI = P->i, *restrict PJ = P->j;
-    double *restrict XI = P->xi, *restrict REC = P->rec;
-    uint8_t *restrict TOUCH = P->touch;
-    const tg_pairconst(*pcs)[TG_MAX_MAT] = sim->pc;
+    const int np = sim->p.n;
     int contacts = 0;
     double maxov = 0.0;
-
-    /* One flat pass over the pairs, without branches: pairs apart go through
-     * the same arithmetic with zero overlap and their results are masked. */
-    TG_FOR_R(np, p, reduction(+ : contacts) reduction(max : maxov),
-        int i = PI[p], j = PJ[p];
-        double dx = X[j] - X[i], dy = Y[j] - Y[i], dz = Z[j] - Z[i];
-        double ri = RAD[i], rj = RAD[j], rs = ri + rj;
-        double d2 = dx * dx + dy * dy + dz * dz;
-        int touch = d2 < rs * rs;
-        double d = sqrt(touch ? d2 : rs * rs);
-        double delta = touch ? rs - d : 0.0;
-        double inv_d = 1.0 / d;
-        tg_vec3 n = v3(dx * inv_d, dy * inv_d, dz * inv_d);
-        double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;
-        /* contact-point velocity of i relative to j:
-         * v_i + w_i x (a_i n) - v_j - w_j x (-a_j n) = dv + (a_i w_i + a_j w_j) x n */
-        tg_vec3 W = v3(ai * WX[i] + aj * WX[j], ai * WY[i] + aj * WY[j], ai * WZ[i] + aj * WZ[j]);
-        tg_vec3 dv = v3(VX[i] - VX[j], VY[i] - VY[j], VZ[i] - VZ[j]);
-        tg_vec3 vrel = v3_add(dv, v3_cross(W, n));
-        double Rstar = ri * rj / rs;
-        double mstar = MASS[i] * MASS[j] / (MASS[i] + MASS[j]);
-        const tg_pairconst *pc = &pcs[MAT[i]][MAT[j]];
-        double *hist = XI + 3 * (size_t)p;
-        double fn;
-        tg_vec3 f = tg_hertz_mindlin(n, delta, vrel, Rstar, mstar, pc, hist, dt, no_pull, &fn);
-        /* apart: the contact and its history end; the sums skip the record */
-        hist[0] = touch ? hist[0] : 0.0;
-        hist[1] = touch ? hist[1] : 0.0;
-        hist[2] = touch ? hist[2] : 0.0;
-        /* torques about each centre: the normal part has no lever */
-        tg_vec3 nf = v3_cross(n, f);
-        double *rec = REC + 9 * (size_t)p;
-        rec[0] = f.x; rec[1] = f.y; rec[2] = f.z;
-        rec[3] = ai * nf.x; rec[4] = ai * nf.y; rec[5] = ai * nf.z;
-        rec[6] = aj * nf.x; rec[7] = aj * nf.y; rec[8] = aj * nf.z;
-        TOUCH[p] = (uint8_t)touch;
-        contacts += touch;
-        double ov = delta / (ri < rj ? ri : rj);
-        maxov = ov > maxov ? ov : maxov;
-    );
+    const tg_spheres *S = &sim->s;
+    /* all spheres of one material: the kernel takes its constants once */
+    int mat1 = S->n > 0 ? S->mat[0] : -1;
+    for (int s = 1; s < S->n && mat1 >= 0; s++)
+        mat1 = S->mat[s] == mat1 ? mat1 : -1;
+    const tg_pairconst *pc1 = mat1 >= 0 ? &sim->pc[mat1][mat1] : NULL;
+    if (np <= TG_OMP_MIN) {
+        pair_chunk(sim, 0, np, pc1, &contacts, &maxov);
+    } else {
+        TG_PRAGMA(omp parallel reduction(+ : contacts) reduction(max : maxov))
+        {
+            int nt = omp_get_num_threads(), t = omp_get_thread_num();
+            int lo = (int)((long)np * t / nt), hi = (int)((long)np * (t + 1) / nt);
+            pair_chunk(sim, lo, hi, pc1, &contacts, &maxov);
+        }
+    }
     sim->contacts = contacts;
     sim->max_overlap = maxov;
 }
@@ -169,19 +176,19 @@ void tg_contact_walls_and_sum(tg_sim *sim)
     int wall_contacts = 0;
     double maxov = sim->max_overlap;
 
+    const int32_t *restrict start = P->start, *restrict rstart = P->rstart, *restrict rlist = P->rlist;
+    const double *restrict REC = P->rec;
+    /* Records of pairs apart hold exact zeros (tg_contact_pairs), so they
+     * are added like the others: no branch to mispredict. */
     TG_FOR_R(S->n, s, reduction(+ : wall_contacts) reduction(max : maxov),
         tg_vec3 f = v3(0, 0, 0), t = v3(0, 0, 0);
-        for (int p = P->start[s]; p < P->start[s + 1]; p++) {
-            if (!P->touch[p])
-                continue;
-            const double *rec = P->rec + 9 * (size_t)p;
+        for (int p = start[s]; p < start[s + 1]; p++) {
+            const double *rec = REC + 9 * (size_t)p;
             f = v3_add(f, v3(rec[0], rec[1], rec[2]));
             t = v3_add(t, v3(rec[3], rec[4], rec[5]));
         }
-        for (int k = P->rstart[s]; k < P->rstart[s + 1]; k++) {
-            if (!P->touch[P->rlist[k]])
-                continue;
-            const double *rec = P->rec + 9 * (size_t)P->rlist[k];
+        for (int k = rstart[s]; k < rstart[s + 1]; k++) {
+            const double *rec = REC + 9 * (size_t)rlist[k];
             f = v3_sub(f, v3(rec[0], rec[1], rec[2]));
             t = v3_add(t, v3(rec[6], rec[7], rec[8]));
         }

@@ -54,6 +54,7 @@ tg_status tg_sim_create(const tg_sim_params *p, tg_sim **out, tg_error *err)
     }
     sim->par = *p;
     sim->need_rebuild = 1;
+    sim->simd = tg_simd_level();
     *out = sim;
     return TG_OK;
 }
@@ -205,29 +206,21 @@ void tg_sim_remove_body(tg_sim *sim, int index)
     sim->need_rebuild = 1;
 }
 
-static tg_status health(tg_sim *sim, tg_error *err)
+static tg_status blow_up(const tg_sim *sim, int bad, tg_error *err)
 {
-    const tg_bodies *B = &sim->b;
-    int bad = -1;
-    for (int b = 0; b < B->n && bad < 0; b++) {
-        double s = B->pos[b].x + B->pos[b].y + B->pos[b].z + B->vel[b].x + B->vel[b].y +
-                   B->vel[b].z + B->angmom[b].x + B->angmom[b].y + B->angmom[b].z;
-        if (!isfinite(s))
-            bad = b;
-    }
-    if (bad < 0)
-        return TG_OK;
     if (err) {
         err->code = TG_EHEALTH;
         snprintf(err->msg, sizeof err->msg,
                  "numerical blow-up: cluster %lld has a non-finite position, velocity or "
                  "angular momentum at t = %.6f s (step %ld)",
-                 (long long)B->id[bad], sim->t, sim->step);
+                 (long long)sim->b.id[bad], sim->t, sim->step);
     }
     return TG_EHEALTH;
 }
 
-static tg_status forces(tg_sim *sim, tg_error *err)
+/* Contact forces of the current state, summed onto the bodies, then the
+ * closing half kick by h (none when h = 0). */
+static tg_status forces(tg_sim *sim, double h, int *bad, tg_error *err)
 {
     if (sim->need_rebuild || tg_grid_needs_rebuild(sim)) {
         if (tg_grid_rebuild(sim)) {
@@ -243,7 +236,7 @@ static tg_status forces(tg_sim *sim, tg_error *err)
     double t1 = tg_now();
     tg_contact_walls_and_sum(sim);
     double t2 = tg_now();
-    tg_body_sum_forces(sim);
+    *bad = tg_body_finish(sim, h);
     sim->prof[TG_PROF_PAIRS] += t1 - t0;
     sim->prof[TG_PROF_WALLS] += t2 - t1;
     sim->prof[TG_PROF_INTEGRATE] += tg_now() - t2;
@@ -260,27 +253,24 @@ tg_status tg_sim_step(tg_sim *sim, long nsteps, tg_error *err)
         sim->par.skin = 0.2 * (sim->rmax > 0 ? sim->rmax : 1.0);
     tg_status st;
     if (!sim->forces_valid) {
-        tg_body_update_spheres(sim);
-        if ((st = forces(sim, err)) != TG_OK)
+        tg_body_place_spheres(sim);
+        int none;
+        if ((st = forces(sim, 0.0, &none, err)) != TG_OK)
             return st;
         sim->forces_valid = 1;
     }
     const double dt = sim->par.dt;
     for (long k = 0; k < nsteps; k++) {
         double t0 = tg_now();
-        tg_body_kick(sim, 0.5 * dt);
-        tg_body_drift(sim, dt);
-        tg_body_update_spheres(sim);
+        tg_body_advance(sim, dt);
         sim->prof[TG_PROF_INTEGRATE] += tg_now() - t0;
-        if ((st = forces(sim, err)) != TG_OK)
+        int bad = -1;
+        if ((st = forces(sim, 0.5 * dt, &bad, err)) != TG_OK)
             return st;
-        t0 = tg_now();
-        tg_body_kick(sim, 0.5 * dt);
-        sim->prof[TG_PROF_INTEGRATE] += tg_now() - t0;
         sim->step++;
         sim->t = sim->step * dt;
-        if ((st = health(sim, err)) != TG_OK)
-            return st;
+        if (bad >= 0)
+            return blow_up(sim, bad, err);
     }
     return TG_OK;
 }

@@ -37,6 +37,14 @@
     } while (0)
 #define TG_FOR(n, i, ...) TG_FOR_R(n, i, , __VA_ARGS__)
 
+/* The pair pass (pairs.h) is compiled three times on x86-64 with GCC or
+ * Clang (CMakeLists.txt defines TG_SIMD_LEVELS there): for the baseline, for
+ * x86-64-v3 (AVX2) and for x86-64-v4 (AVX-512), and the widest the processor
+ * has is used (sim->simd, set at creation; the environment variable
+ * TG_SIMD = 0, 3 or 4 caps it, for tests). With -ffp-contract=off every
+ * version computes the same bits: only the width of the lanes differs
+ * (tests/test_determinism.c checks it). */
+
 /* Constants of a material pair, computed once (SPEC §1.2). */
 typedef struct tg_pairconst {
     double Ystar; /* effective Young's modulus */
@@ -174,6 +182,7 @@ struct tg_sim {
     int contacts, wall_contacts;
     double max_overlap;
     double prof[TG_PROF_N]; /* seconds */
+    int simd;             /* 0, 3 or 4: the pair pass's lane width (above) */
 };
 
 /* error.c: sets err (if not NULL) and returns code */
@@ -183,13 +192,16 @@ tg_status tg_error_set(tg_error *err, tg_status code, const char *fmt, ...)
 /* contact.c */
 void tg_pairconst_set(tg_pairconst *pc, const tg_material *a, const tg_material *b);
 void tg_contact_pairs(tg_sim *sim);
+int tg_simd_level(void); /* what the processor and TG_SIMD allow */
 void tg_contact_walls_and_sum(tg_sim *sim);
 
 /* body.c */
-void tg_body_kick(tg_sim *sim, double h);
-void tg_body_drift(tg_sim *sim, double h);
-void tg_body_update_spheres(tg_sim *sim);
-void tg_body_sum_forces(tg_sim *sim);
+/* first half of a step: kick by dt/2, drift by dt, place the spheres */
+void tg_body_advance(tg_sim *sim, double dt);
+void tg_body_place_spheres(tg_sim *sim);
+/* sum the sphere forces onto the bodies, then (h > 0) kick by h; returns the
+ * first body with a non-finite state after the kick, or -1 */
+int tg_body_finish(tg_sim *sim, double h);
 tg_vec3 tg_body_omega(const tg_sim *sim, int b);
 int tg_body_reserve(tg_bodies *b, int n);
 int tg_spheres_reserve(tg_spheres *s, int n);

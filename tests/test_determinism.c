@@ -13,7 +13,9 @@
  *     256 clusters, so that the per-body loops run in parallel too,
  *     hundreds of sphere contacts, wall contacts and neighbour rebuilds.
  *     tg_sim_state_hash is
- *     the same at 1, 2 and 3 threads: forces are summed in a fixed order.
+ *     the same at 1, 2 and 3 threads: forces are summed in a fixed order;
+ *     and the same with the pair pass capped (TG_SIMD) at x86-64-v3 and at
+ *     the baseline instruction set: its vector lanes round like scalar code.
  *     The runs follow one another in this process, each on a heap that the
  *     one before left full of stale data, so that a read of memory the
  *     state does not own shows as a difference (or a crash).
@@ -152,8 +154,17 @@ static void threads(void)
     tg_case c;
     if (load(sets, 5, &c) != TG_OK)
         return;
-    uint64_t h[4] = {0};
-    for (int th = 1; th <= 3; th++) {
+    /* runs: 1, 2, 3 threads at the widest pair pass the processor has, then
+     * the pair pass capped at x86-64-v3 and at the baseline (TG_SIMD) */
+    const int run_threads[5] = {1, 2, 3, 2, 1};
+    const char *run_simd[5] = {NULL, NULL, NULL, "3", "0"};
+    uint64_t h[5] = {0};
+    for (int k = 0; k < 5; k++) {
+        int th = run_threads[k];
+        if (run_simd[k])
+            setenv("TG_SIMD", run_simd[k], 1);
+        else
+            unsetenv("TG_SIMD");
         tg_run *run;
         tg_error err = {0};
         if (tg_run_create(&c, NULL, &run, &err) != TG_OK) {
@@ -167,15 +178,16 @@ static void threads(void)
         tg_sim *sim = tg_run_sim(run);
         tg_sim_stats s;
         tg_sim_get_stats(sim, &s);
-        h[th] = tg_sim_state_hash(sim);
-        printf("     %d thread%s: t = %.4f s, %ld steps, %d clusters, %d contacts, %d wall contacts, "
-               "%ld rebuilds, hash %016llx (%.1f s)\n",
-               th, th > 1 ? "s" : "", tg_sim_time(sim), s.steps, tg_sim_body_count(sim), s.contacts,
-               s.wall_contacts, s.rebuilds, (unsigned long long)h[th], tg_wall_now() - w0);
+        h[k] = tg_sim_state_hash(sim);
+        printf("     %d thread%s, pair pass %s: t = %.4f s, %ld steps, %d clusters, %d contacts, "
+               "%d wall contacts, %ld rebuilds, hash %016llx (%.1f s)\n",
+               th, th > 1 ? "s" : "", tg_sim_simd_name(sim), tg_sim_time(sim), s.steps,
+               tg_sim_body_count(sim), s.contacts, s.wall_contacts, s.rebuilds,
+               (unsigned long long)h[k], tg_wall_now() - w0);
         char what[200];
-        snprintf(what, sizeof what, "%d threads: tg_run_execute status", th);
+        snprintf(what, sizeof what, "run %d (%d threads): tg_run_execute status", k + 1, th);
         CHECK_ABS(what, st, TG_OK, 0);
-        if (th == 1) {
+        if (k == 0) {
             /* what the test needs to mean anything */
             CHECK("more than 256 clusters (per-body loops run in parallel)", tg_sim_body_count(sim) > 256);
             CHECK("at least 200 sphere-sphere contacts", s.contacts >= 200);
@@ -184,8 +196,11 @@ static void threads(void)
         }
         tg_run_free(run);
     }
-    CHECK("state hash: 2 threads == 1 thread", h[2] == h[1]);
-    CHECK("state hash: 3 threads == 1 thread", h[3] == h[1]);
+    unsetenv("TG_SIMD");
+    CHECK("state hash: 2 threads == 1 thread", h[1] == h[0]);
+    CHECK("state hash: 3 threads == 1 thread", h[2] == h[0]);
+    CHECK("state hash: pair pass at x86-64-v3 (or less), 2 threads == widest, 1 thread", h[3] == h[0]);
+    CHECK("state hash: pair pass at the baseline, 1 thread == widest, 1 thread", h[4] == h[0]);
 }
 
 /* (3) */

@@ -1,0 +1,105 @@
+/* pairs.h: the pair pass, the hot loop of a step (SPEC §1.2 for every pair of
+ * the Verlet list). It is written once here and compiled by pairs_base.c,
+ * pairs_x86v3.c and pairs_x86v4.c at three instruction-set levels;
+ * contact.c picks the widest the processor has (sim->simd).
+ */
+#ifndef TG_PAIRS_H
+#define TG_PAIRS_H
+
+#include "contact.h"
+#include <stddef.h>
+
+/* The pairs [lo, hi): one flat pass without branches, so that the compiler
+ * vectorises it. Pairs apart go through the same arithmetic with zero
+ * overlap and their results are masked. Every operation is an IEEE add,
+ * multiply, divide or square root (no contraction into FMA: the build sets
+ * -ffp-contract=off), so the vector lanes give bitwise the scalar result. */
+static inline __attribute__((always_inline)) void tg_pair_range(tg_sim *sim, int lo, int hi,
+                                                                const tg_pairconst *pc1,
+                                                                int *contacts_out,
+                                                                double *maxov_out)
+{
+    const tg_spheres *S = &sim->s;
+    tg_pairs *P = &sim->p;
+    const double dt = sim->par.dt;
+    const int no_pull = sim->par.no_pull;
+    /* local restrict pointers: nothing aliases */
+    const double *restrict X = S->x, *restrict Y = S->y, *restrict Z = S->z;
+    const double *restrict VX = S->vx, *restrict VY = S->vy, *restrict VZ = S->vz;
+    const double *restrict WX = S->wx, *restrict WY = S->wy, *restrict WZ = S->wz;
+    const double *restrict RAD = S->rad, *restrict MASS = S->mass;
+    const int32_t *restrict MAT = S->mat, *restrict PI = P->i, *restrict PJ = P->j;
+    double *restrict XI = P->xi, *restrict REC = P->rec;
+    uint8_t *restrict TOUCH = P->touch;
+    const tg_pairconst *restrict pcs = &sim->pc[0][0];
+    int contacts = 0;
+    double maxov = 0.0;
+    TG_PRAGMA(omp simd reduction(+ : contacts) reduction(max : maxov))
+    for (int p = lo; p < hi; p++) {
+        int i = PI[p], j = PJ[p];
+        double dx = X[j] - X[i], dy = Y[j] - Y[i], dz = Z[j] - Z[i];
+        double ri = RAD[i], rj = RAD[j], rs = ri + rj;
+        double d2 = dx * dx + dy * dy + dz * dz;
+        int touch = d2 < rs * rs;
+        double d = sqrt(touch ? d2 : rs * rs);
+        double delta = touch ? rs - d : 0.0;
+        double inv_d = 1.0 / d;
+        tg_vec3 n = v3(dx * inv_d, dy * inv_d, dz * inv_d);
+        double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;
+        /* contact-point velocity of i relative to j:
+         * v_i + w_i x (a_i n) - v_j - w_j x (-a_j n) = dv + (a_i w_i + a_j w_j) x n */
+        tg_vec3 W = v3(ai * WX[i] + aj * WX[j], ai * WY[i] + aj * WY[j], ai * WZ[i] + aj * WZ[j]);
+        tg_vec3 dv = v3(VX[i] - VX[j], VY[i] - VY[j], VZ[i] - VZ[j]);
+        tg_vec3 vrel = v3_add(dv, v3_cross(W, n));
+        double Rstar = ri * rj / rs;
+        double mstar = MASS[i] * MASS[j] / (MASS[i] + MASS[j]);
+        /* pc1: all spheres of one material, the same constants in every lane */
+        const tg_pairconst *pc = pc1 ? pc1 : &pcs[MAT[i] * TG_MAX_MAT + MAT[j]];
+        double *hist = XI + 3 * (size_t)p;
+        double fn;
+        tg_vec3 f = tg_hertz_mindlin(n, delta, vrel, Rstar, mstar, pc, hist, dt, no_pull, &fn);
+        /* apart: the contact and its history end, and the record holds
+         * zeros, so that the sums add it without a branch */
+        hist[0] = touch ? hist[0] : 0.0;
+        hist[1] = touch ? hist[1] : 0.0;
+        hist[2] = touch ? hist[2] : 0.0;
+        f = v3(touch ? f.x : 0.0, touch ? f.y : 0.0, touch ? f.z : 0.0);
+        /* torques about each centre: the normal part has no lever (masked
+         * too: n is not finite when a position is not, and a non-finite
+         * sphere must not spread into its neighbours before the health
+         * check names it) */
+        tg_vec3 nf = v3_cross(n, f);
+        nf = v3(touch ? nf.x : 0.0, touch ? nf.y : 0.0, touch ? nf.z : 0.0);
+        double *rec = REC + 9 * (size_t)p;
+        rec[0] = f.x; rec[1] = f.y; rec[2] = f.z;
+        rec[3] = ai * nf.x; rec[4] = ai * nf.y; rec[5] = ai * nf.z;
+        rec[6] = aj * nf.x; rec[7] = aj * nf.y; rec[8] = aj * nf.z;
+        TOUCH[p] = (uint8_t)touch;
+        contacts += touch;
+        double ov = delta / (ri < rj ? ri : rj);
+        maxov = ov > maxov ? ov : maxov;
+    }
+    *contacts_out = contacts;
+    *maxov_out = maxov;
+}
+
+/* One level's entry point: pc1 != NULL when every sphere is of one material,
+ * compiled apart so that its constants are not gathered per pair. */
+#define TG_PAIR_LEVEL(name)                                                                   \
+    void name(tg_sim *sim, int lo, int hi, const tg_pairconst *pc1, int *contacts,            \
+              double *maxov)                                                                  \
+    {                                                                                         \
+        if (pc1)                                                                              \
+            tg_pair_range(sim, lo, hi, pc1, contacts, maxov);                                 \
+        else                                                                                  \
+            tg_pair_range(sim, lo, hi, NULL, contacts, maxov);                                \
+    }
+
+void tg_pairs_base(tg_sim *sim, int lo, int hi, const tg_pairconst *pc1, int *contacts,
+                   double *maxov);
+void tg_pairs_x86v3(tg_sim *sim, int lo, int hi, const tg_pairconst *pc1, int *contacts,
+                    double *maxov);
+void tg_pairs_x86v4(tg_sim *sim, int lo, int hi, const tg_pairconst *pc1, int *contacts,
+                    double *maxov);
+
+#endif

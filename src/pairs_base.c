@@ -1,0 +1,4 @@
+/* pairs_base.c: the pair pass (pairs.h) for the baseline instruction set of the build (SSE2 on x86-64). */
+#include "pairs.h"
+
+TG_PAIR_LEVEL(tg_pairs_base)
