@@ -32,7 +32,7 @@ int tg_body_reserve(tg_bodies *b, int n)
     while (cap < n)
         cap *= 2;
     GROW(b->id, cap); GROW(b->shape, cap); GROW(b->mat, cap); GROW(b->mass, cap);
-    GROW(b->inertia, cap); GROW(b->pos, cap); GROW(b->vel, cap); GROW(b->q, cap);
+    GROW(b->inertia, cap); GROW(b->inv_mass, cap); GROW(b->inv_inertia, cap); GROW(b->pos, cap); GROW(b->vel, cap); GROW(b->q, cap);
     GROW(b->angmom, cap); GROW(b->force, cap); GROW(b->torque, cap); GROW(b->first, cap);
     b->cap = cap;
     return 0;
@@ -62,10 +62,17 @@ int tg_spheres_reserve(tg_spheres *s, int n)
     return 0;
 }
 
+void tg_body_derive(tg_bodies *B, int b)
+{
+    tg_vec3 I = B->inertia[b];
+    B->inv_mass[b] = 1.0 / B->mass[b];
+    B->inv_inertia[b] = v3(1.0 / I.x, 1.0 / I.y, 1.0 / I.z);
+}
+
 /* One half kick of body b by its force, torque and gravity. */
 static inline void kick(tg_bodies *B, int b, tg_vec3 g, double h)
 {
-    B->vel[b] = v3_axpy(B->vel[b], h, v3_axpy(g, 1.0 / B->mass[b], B->force[b]));
+    B->vel[b] = v3_axpy(B->vel[b], h, v3_axpy(g, B->inv_mass[b], B->force[b]));
     B->angmom[b] = v3_axpy(B->angmom[b], h, B->torque[b]);
 }
 
@@ -90,7 +97,7 @@ static void rotate_k(int k, double h, double I, tg_quat *q, tg_quat *p)
  * q <- (cos x, sin(x) omega / |omega|) q with x = h |omega| / 2, written in
  * x^2 so that it needs no square root. Any other body takes the NO_SQUISH
  * sequence. */
-static inline void rotate(tg_bodies *B, int b, double h)
+static inline __attribute__((always_inline)) void rotate(tg_bodies *B, int b, double h)
 {
     tg_vec3 L = B->angmom[b];
     if (L.x == 0.0 && L.y == 0.0 && L.z == 0.0)
@@ -98,11 +105,11 @@ static inline void rotate(tg_bodies *B, int b, double h)
     tg_quat q = B->q[b];
     const tg_vec3 I = B->inertia[b];
     if (I.x == I.y && I.y == I.z) {
-        tg_vec3 w = v3_scale(L, 1.0 / I.x);
+        tg_vec3 w = v3_scale(L, B->inv_inertia[b].x);
         double hh = 0.5 * h, c, sx;
         tg_cos_sinc2(hh * hh * v3_dot(w, w), &c, &sx);
         tg_quat r = {c, hh * sx * w.x, hh * sx * w.y, hh * sx * w.z};
-        B->q[b] = quat_normalize(quat_mul(r, q));
+        B->q[b] = quat_renorm(quat_mul(r, q));
         return;
     }
     double m[9];
@@ -115,17 +122,17 @@ static inline void rotate(tg_bodies *B, int b, double h)
     rotate_k(1, h, I.x, &q, &p);
     rotate_k(2, 0.5 * h, I.y, &q, &p);
     rotate_k(3, 0.5 * h, I.z, &q, &p);
-    B->q[b] = quat_normalize(q);
+    B->q[b] = quat_renorm(q);
 }
 
 /* The world-frame angular velocity of body b, with its rotation matrix m. */
 static inline tg_vec3 omega(const tg_bodies *B, int b, const double m[9])
 {
-    tg_vec3 L = B->angmom[b], I = B->inertia[b];
+    tg_vec3 L = B->angmom[b], I = B->inertia[b], iI = B->inv_inertia[b];
     if (I.x == I.y && I.y == I.z)
-        return v3_scale(L, 1.0 / I.x);
+        return v3_scale(L, iI.x);
     tg_vec3 Lb = mat_tmul(m, L);
-    return mat_mul(m, v3(Lb.x / I.x, Lb.y / I.y, Lb.z / I.z));
+    return mat_mul(m, v3(Lb.x * iI.x, Lb.y * iI.y, Lb.z * iI.z));
 }
 
 tg_vec3 tg_body_omega(const tg_sim *sim, int b)
@@ -135,8 +142,10 @@ tg_vec3 tg_body_omega(const tg_sim *sim, int b)
     return omega(&sim->b, b, m);
 }
 
-/* Positions and velocities of body b's spheres from the body's state. */
-static inline void place(tg_sim *sim, int b)
+/* Positions and velocities of body b's spheres from the body's state.
+ * Returns 1 if one of them has moved more than half the skin since the last
+ * neighbour rebuild (lim2 = (skin/2)^2): the list must be rebuilt. */
+static inline __attribute__((always_inline)) int place(tg_sim *sim, int b, double lim2)
 {
     const tg_bodies *B = &sim->b;
     tg_spheres *S = &sim->s;
@@ -146,33 +155,41 @@ static inline void place(tg_sim *sim, int b)
     tg_vec3 w = omega(B, b, m);
     tg_vec3 X = B->pos[b], V = B->vel[b];
     const int32_t *sph = B->sph_of + B->first[b];
+    int moved = 0;
     for (int k = 0; k < sh->n; k++) {
         int s = sph[k];
         tg_vec3 r = mat_mul(m, v3(sh->pos[3 * k], sh->pos[3 * k + 1], sh->pos[3 * k + 2]));
         tg_vec3 v = v3_add(V, v3_cross(w, r));
-        S->x[s] = X.x + r.x; S->y[s] = X.y + r.y; S->z[s] = X.z + r.z;
+        double x = X.x + r.x, y = X.y + r.y, z = X.z + r.z;
+        S->x[s] = x; S->y[s] = y; S->z[s] = z;
         S->vx[s] = v.x; S->vy[s] = v.y; S->vz[s] = v.z;
         S->wx[s] = w.x; S->wy[s] = w.y; S->wz[s] = w.z;
+        double dx = x - S->x0[s], dy = y - S->y0[s], dz = z - S->z0[s];
+        moved |= dx * dx + dy * dy + dz * dz > lim2;
     }
+    return moved;
 }
 
 void tg_body_place_spheres(tg_sim *sim)
 {
-    TG_FOR(sim->b.n, b, place(sim, b););
+    TG_FOR(sim->b.n, b, place(sim, b, 0.0););
 }
 
-void tg_body_advance(tg_sim *sim, double dt)
+int tg_body_advance(tg_sim *sim, double dt)
 {
     tg_bodies *B = &sim->b;
     const tg_vec3 g = v3(sim->par.gravity[0], sim->par.gravity[1], sim->par.gravity[2]);
-    TG_FOR(B->n, b,
+    const double lim2 = 0.25 * sim->par.skin * sim->par.skin;
+    int moved = 0;
+    TG_FOR_R(B->n, b, reduction(| : moved),
         if (B->mass[b] > 0.0) { /* else removed: dropped at the coming rebuild */
             kick(B, b, g, 0.5 * dt);
             B->pos[b] = v3_axpy(B->pos[b], dt, B->vel[b]);
             rotate(B, b, dt);
         }
-        place(sim, b);
+        moved |= place(sim, b, lim2);
     );
+    return moved;
 }
 
 int tg_body_finish(tg_sim *sim, double h)
@@ -202,6 +219,47 @@ int tg_body_finish(tg_sim *sim, double h)
         }
     );
     return bad < B->n ? bad : -1;
+}
+
+/* Puts the bodies in the order in which their spheres first appear in the
+ * (cell-ordered) sphere arrays, so that the per-body passes walk the sphere
+ * arrays nearly in order instead of at random. bmap (n + 1 entries) gets old
+ * index -> new, perm (n) new -> old; scratch holds n of the widest field.
+ * The order is a function of the state alone (deterministic). first[] and
+ * sph_of[] must be recomputed after (tg_body_map_spheres). */
+void tg_body_reorder(tg_sim *sim, int32_t *bmap, int32_t *perm, void *scratch)
+{
+    tg_bodies *B = &sim->b;
+    tg_spheres *S = &sim->s;
+    const int n = B->n;
+    for (int b = 0; b < n; b++)
+        bmap[b] = -1;
+    int m = 0;
+    for (int s = 0; s < S->n; s++) {
+        int b = S->body[s];
+        if (bmap[b] < 0) {
+            bmap[b] = m;
+            perm[m++] = b;
+        }
+    }
+    for (int b = 0; b < n; b++) /* a body without spheres keeps its place at the end */
+        if (bmap[b] < 0) {
+            bmap[b] = m;
+            perm[m++] = b;
+        }
+#define PERMUTE(a)                                                                            \
+    do {                                                                                      \
+        __typeof__(B->a[0]) *t_ = scratch;                                                    \
+        for (int k = 0; k < n; k++)                                                           \
+            t_[k] = B->a[perm[k]];                                                            \
+        memcpy(B->a, t_, (size_t)n * sizeof *t_);                                             \
+    } while (0)
+    PERMUTE(id); PERMUTE(shape); PERMUTE(mat); PERMUTE(mass); PERMUTE(inertia);
+    PERMUTE(inv_mass); PERMUTE(inv_inertia); PERMUTE(pos);
+    PERMUTE(vel); PERMUTE(q); PERMUTE(angmom); PERMUTE(force); PERMUTE(torque);
+#undef PERMUTE
+    for (int s = 0; s < S->n; s++)
+        S->body[s] = bmap[S->body[s]];
 }
 
 /* Recomputes first[] and sph_of[] from the spheres' (body, local) tags. */
@@ -240,7 +298,8 @@ int tg_body_compact(tg_sim *sim, int32_t *bmap)
         bmap[b] = m;
         if (m != b) {
             B->id[m] = B->id[b]; B->shape[m] = B->shape[b]; B->mat[m] = B->mat[b];
-            B->mass[m] = B->mass[b]; B->inertia[m] = B->inertia[b]; B->pos[m] = B->pos[b];
+            B->mass[m] = B->mass[b]; B->inertia[m] = B->inertia[b];
+            B->inv_mass[m] = B->inv_mass[b]; B->inv_inertia[m] = B->inv_inertia[b]; B->pos[m] = B->pos[b];
             B->vel[m] = B->vel[b]; B->q[m] = B->q[b]; B->angmom[m] = B->angmom[b];
             B->force[m] = B->force[b]; B->torque[m] = B->torque[b];
         }

@@ -139,6 +139,9 @@ static void unpack_blocks(tg_run *run, const sim_block *sb, const run_block *rb,
     sim->next_pid = sb->next_pid; sim->need_rebuild = sb->need_rebuild;
     sim->contacts = sb->contacts; sim->wall_contacts = sb->wall_contacts;
     sim->b.n = sb->nb; sim->s.n = sb->ns; sim->p.n = sb->np; sim->p.ns = sb->pair_ns;
+    for (int b = 0; b < sim->b.n; b++)
+        if (sim->b.mass[b] > 0.0)
+            tg_body_derive(&sim->b, b);
     run->phase = (tg_phase)rb->phase; run->inserted = rb->inserted; run->removed = rb->removed;
     run->discharged = rb->discharged; run->arched = rb->arched; run->settled_count = rb->settled_count;
     run->last_discharged = rb->last_discharged; run->inserted_mass = rb->inserted_mass;

@@ -265,7 +265,14 @@ int tg_grid_rebuild(tg_sim *sim)
         return -1;
     if (grow((void **)&sim->g.bmap, &sim->g.body_cap, (size_t)sim->b.n + 1, sizeof(int32_t)))
         return -1;
-    if (tg_body_compact(sim, sim->g.bmap) || tg_body_map_spheres(sim))
+    if (tg_body_compact(sim, sim->g.bmap))
+        return -1;
+    /* bodies follow their spheres into cell order; the scratch buffer is
+     * free again after permute_spheres, and large enough */
+    if (grow((void **)&sim->g.bperm, &sim->g.bperm_cap, (size_t)sim->b.n + 1, sizeof(int32_t)))
+        return -1;
+    tg_body_reorder(sim, sim->g.bmap, sim->g.bperm, sim->g.scratch);
+    if (tg_body_map_spheres(sim))
         return -1;
 
     tg_pairs *P = &sim->p;

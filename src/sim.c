@@ -70,7 +70,7 @@ void tg_sim_free(tg_sim *sim)
     if (!sim)
         return;
     tg_bodies *B = &sim->b;
-    free(B->id); free(B->shape); free(B->mat); free(B->mass); free(B->inertia);
+    free(B->id); free(B->shape); free(B->mat); free(B->mass); free(B->inertia); free(B->inv_mass); free(B->inv_inertia);
     free(B->pos); free(B->vel); free(B->q); free(B->angmom); free(B->force);
     free(B->torque); free(B->first); free(B->sph_of);
     tg_spheres *S = &sim->s;
@@ -81,7 +81,7 @@ void tg_sim_free(tg_sim *sim)
     free(S->wkey); free(S->wxi); free(S->wf); free(S->near);
     free_pairs(&sim->p);
     free_pairs(&sim->pold);
-    free(sim->g.head); free(sim->g.cellof); free(sim->g.perm); free(sim->g.bmap);
+    free(sim->g.head); free(sim->g.cellof); free(sim->g.perm); free(sim->g.bmap); free(sim->g.bperm);
     free(sim->g.scratch);
     for (int w = 0; w < sim->nwalls; w++) {
         free(sim->walls[w].r);
@@ -142,6 +142,7 @@ int64_t tg_sim_add_body(tg_sim *sim, int shape, int material, const double pos[3
     double scale = sim->mat[material].density / sh->density;
     B->mass[b] = sh->mass * scale;
     B->inertia[b] = v3(sh->inertia[0] * scale, sh->inertia[1] * scale, sh->inertia[2] * scale);
+    tg_body_derive(B, b);
     B->pos[b] = v3(pos[0], pos[1], pos[2]);
     B->vel[b] = v3(vel[0], vel[1], vel[2]);
     tg_quat qq = {q[0], q[1], q[2], q[3]};
@@ -220,9 +221,9 @@ static tg_status blow_up(const tg_sim *sim, int bad, tg_error *err)
 
 /* Contact forces of the current state, summed onto the bodies, then the
  * closing half kick by h (none when h = 0). */
-static tg_status forces(tg_sim *sim, double h, int *bad, tg_error *err)
+static tg_status forces(tg_sim *sim, int moved, double h, int *bad, tg_error *err)
 {
-    if (sim->need_rebuild || tg_grid_needs_rebuild(sim)) {
+    if (sim->need_rebuild || moved) {
         if (tg_grid_rebuild(sim)) {
             if (err) {
                 err->code = TG_ENOMEM;
@@ -255,17 +256,17 @@ tg_status tg_sim_step(tg_sim *sim, long nsteps, tg_error *err)
     if (!sim->forces_valid) {
         tg_body_place_spheres(sim);
         int none;
-        if ((st = forces(sim, 0.0, &none, err)) != TG_OK)
+        if ((st = forces(sim, tg_grid_needs_rebuild(sim), 0.0, &none, err)) != TG_OK)
             return st;
         sim->forces_valid = 1;
     }
     const double dt = sim->par.dt;
     for (long k = 0; k < nsteps; k++) {
         double t0 = tg_now();
-        tg_body_advance(sim, dt);
+        int moved = tg_body_advance(sim, dt);
         sim->prof[TG_PROF_INTEGRATE] += tg_now() - t0;
         int bad = -1;
-        if ((st = forces(sim, 0.5 * dt, &bad, err)) != TG_OK)
+        if ((st = forces(sim, moved, 0.5 * dt, &bad, err)) != TG_OK)
             return st;
         sim->step++;
         sim->t = sim->step * dt;

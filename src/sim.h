@@ -86,6 +86,8 @@ typedef struct tg_bodies {
     int32_t *mat;
     double *mass;
     tg_vec3 *inertia;  /* principal moments */
+    double *inv_mass;  /* 1 / mass and 1 / inertia, derived (not in checkpoints): */
+    tg_vec3 *inv_inertia; /* divides are slow, and on the integrator's critical path */
     tg_vec3 *pos, *vel;
     tg_quat *q;
     tg_vec3 *angmom;   /* world-frame angular momentum */
@@ -121,6 +123,8 @@ typedef struct tg_grid {
     int32_t *perm;        /* new index -> old index */
     int32_t *bmap;        /* old body index -> new, -1 if removed */
     size_t sph_cap, body_cap; /* entries of cellof/perm, of bmap */
+    int32_t *bperm;       /* bodies: new index -> old, at the reordering */
+    size_t bperm_cap;
     void *scratch;        /* reorder buffer */
     size_t scratch_bytes;
 } tg_grid;
@@ -196,8 +200,9 @@ int tg_simd_level(void); /* what the processor and TG_SIMD allow */
 void tg_contact_walls_and_sum(tg_sim *sim);
 
 /* body.c */
-/* first half of a step: kick by dt/2, drift by dt, place the spheres */
-void tg_body_advance(tg_sim *sim, double dt);
+/* first half of a step: kick by dt/2, drift by dt, place the spheres;
+ * returns 1 if a sphere moved more than skin/2 since the last rebuild */
+int tg_body_advance(tg_sim *sim, double dt);
 void tg_body_place_spheres(tg_sim *sim);
 /* sum the sphere forces onto the bodies, then (h > 0) kick by h; returns the
  * first body with a non-finite state after the kick, or -1 */
@@ -206,7 +211,9 @@ tg_vec3 tg_body_omega(const tg_sim *sim, int b);
 int tg_body_reserve(tg_bodies *b, int n);
 int tg_spheres_reserve(tg_spheres *s, int n);
 int tg_body_compact(tg_sim *sim, int32_t *bmap);
+void tg_body_derive(tg_bodies *B, int b); /* inv_mass, inv_inertia from mass, inertia */
 int tg_body_map_spheres(tg_sim *sim);
+void tg_body_reorder(tg_sim *sim, int32_t *bmap, int32_t *perm, void *scratch);
 
 /* grid.c */
 int tg_grid_needs_rebuild(const tg_sim *sim);

@@ -39,6 +39,20 @@ static inline tg_quat quat_normalize(tg_quat q)
     return r;
 }
 
+/* Brings a quaternion that is a unit one to within rounding back onto the
+ * unit sphere: one Newton step for 1/|q| from 1, q (3 - |q|^2) / 2, exact to
+ * O(e^2) for |q|^2 = 1 + e and free of the square root and divide that make
+ * quat_normalize slow; far from unit length it falls back to that. */
+static inline tg_quat quat_renorm(tg_quat q)
+{
+    double n2 = q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z;
+    if (fabs(n2 - 1.0) > 1e-6)
+        return quat_normalize(q);
+    double s = 1.5 - 0.5 * n2;
+    tg_quat r = {q.w * s, q.x * s, q.y * s, q.z * s};
+    return r;
+}
+
 /* Rotation matrix (row-major) of a unit quaternion. */
 static inline void quat_to_mat(tg_quat q, double m[9])
 {

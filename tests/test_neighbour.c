@@ -204,7 +204,8 @@ static int load_positions(const tg_sim *sim, int cur)
             continue;
         }
         seen[q] = 1;
-        if (S->rad[i] != ref_rad[q] || S->body[i] != ref_body[q])
+        /* bodies are reordered at rebuilds too: compare the body's id */
+        if (S->rad[i] != ref_rad[q] || sim->b.id[S->body[i]] != ref_body[q])
             bad++;
         px[q] = cur ? S->x[i] : S->x0[i];
         py[q] = cur ? S->y[i] : S->y0[i];
@@ -402,13 +403,14 @@ int main(void)
             if (is_rod)
                 for (int d = 0; d < 3; d++) w[d] = urand(-20, 20);
             uint32_t first_pid = sim->next_pid;
-            if (tg_sim_add_body(sim, shape, mat, c, qq, v, w) < 0) {
+            int64_t bid = tg_sim_add_body(sim, shape, mat, c, qq, v, w);
+            if (bid < 0) {
                 fprintf(stderr, "add_body failed\n");
                 return 1;
             }
             for (int k = 0; k < sh->n; k++) {
                 int p = (int)(first_pid + (uint32_t)k);
-                ref_body[p] = nbody;
+                ref_body[p] = (int)bid;
                 ref_rad[p] = sh->rad[k];
                 px[p] = e[k][0]; py[p] = e[k][1]; pz[p] = e[k][2];
                 int ci[3];
