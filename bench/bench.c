@@ -328,16 +328,18 @@ static void alloc_bytes(const tg_run *run, double out[6])
     double per_sph = 4 * sizeof(int32_t) + 20 * sizeof(double) + TG_WALL_SLOTS * sizeof(int32_t) +
                      3 * TG_WALL_SLOTS * sizeof(double) * (S->wf ? 2 : 1) + 1;
     out[0] = per_sph * S->cap;
-    double per_body = sizeof(int64_t) + 3 * sizeof(int32_t) + sizeof(double) + 6 * sizeof(tg_vec3) +
+    double per_body = sizeof(int64_t) + 3 * sizeof(int32_t) + 2 * sizeof(double) + 7 * sizeof(tg_vec3) +
                       sizeof(tg_quat);
     out[1] = per_body * B->cap + sizeof(int32_t) * (double)B->sph_cap;
     const tg_pairs *P[2] = {&sim->p, &sim->pold};
-    for (int k = 0; k < 2; k++) {
-        double per_pair = 3 * sizeof(int32_t) + sizeof(uint32_t) + 12 * sizeof(double) + 1;
-        out[2 + k] = per_pair * P[k]->cap + 2 * sizeof(int32_t) * (double)P[k]->cap_s;
+    for (int k = 0; k < 2; k++) { /* history for both lists, work arrays for the current */
+        double per_hist = sizeof(uint32_t) + 3 * sizeof(double) + 1;
+        double per_work = 3 * sizeof(int32_t) + 9 * sizeof(double);
+        out[2 + k] = per_hist * P[k]->cap + sizeof(int32_t) * (double)P[k]->cap_s +
+                     per_work * P[k]->wcap + sizeof(int32_t) * (double)P[k]->wcap_s;
     }
     const tg_grid *G = &sim->g;
-    out[4] = sizeof(int32_t) * ((double)G->head_cap + 2.0 * G->sph_cap + G->body_cap) +
+    out[4] = sizeof(int32_t) * ((double)G->head_cap + 2.0 * G->sph_cap + G->body_cap + G->bperm_cap) +
              (double)G->scratch_bytes;
     out[5] = sizeof(tg_cluster_rec) * (double)run->c.count;
 }

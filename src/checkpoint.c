@@ -258,8 +258,8 @@ static int reserve_pairs(tg_pairs *P, int ns, int np)
     RS(i, np); RS(j, np); RS(jpid, np); RS(xi, 3 * (np + 1)); RS(rec, 9 * (np + 1));
     RS(touch, np); RS(rlist, np);
 #undef RS
-    P->cap = np + 1;
-    P->cap_s = ns + 2;
+    P->cap = P->wcap = np + 1;
+    P->cap_s = P->wcap_s = ns + 2;
     return 0;
 }
 

@@ -46,21 +46,17 @@ static int grow(void **p, size_t *cap, size_t n, size_t sz)
 
 static int pairs_reserve_spheres(tg_pairs *P, int n)
 {
-    size_t cap = (size_t)P->cap_s, cap2 = cap;
+    size_t cap = (size_t)P->cap_s, cap2 = (size_t)P->wcap_s;
     if (grow((void **)&P->start, &cap, (size_t)n + 1, sizeof *P->start) ||
         grow((void **)&P->rstart, &cap2, (size_t)n + 1, sizeof *P->rstart))
         return -1;
-    P->cap_s = (int)(cap < cap2 ? cap : cap2);
+    P->cap_s = (int)cap;
+    P->wcap_s = (int)cap2;
     return 0;
 }
 
 static int pairs_reserve(tg_pairs *P, int np)
 {
-    if (np <= P->cap)
-        return 0;
-    size_t c = P->cap ? (size_t)P->cap : 4096;
-    while (c < (size_t)np)
-        c *= 2;
 #define RE(f, k)                                                                              \
     do {                                                                                      \
         void *q_ = realloc(P->f, c * (k) * sizeof *P->f);                                     \
@@ -68,10 +64,37 @@ static int pairs_reserve(tg_pairs *P, int np)
             return -1;                                                                        \
         P->f = q_;                                                                            \
     } while (0)
-    RE(i, 1); RE(j, 1); RE(jpid, 1); RE(xi, 3); RE(rec, 9); RE(touch, 1); RE(rlist, 1);
+    if (np > P->cap) {
+        size_t c = P->cap ? (size_t)P->cap : 4096;
+        while (c < (size_t)np)
+            c *= 2;
+        RE(jpid, 1); RE(xi, 3); RE(touch, 1);
+        P->cap = (int)c;
+    }
+    if (np > P->wcap) {
+        size_t c = P->wcap ? (size_t)P->wcap : 4096;
+        while (c < (size_t)np)
+            c *= 2;
+        RE(i, 1); RE(j, 1); RE(rec, 9); RE(rlist, 1);
+        P->wcap = (int)c;
+    }
 #undef RE
-    P->cap = (int)c;
     return 0;
+}
+
+/* The current list's history becomes the old one (indexed by the spheres'
+ * pre-sort indices), and the old one's storage is reused for the new
+ * history. The work arrays stay with the current list. */
+static void pairs_swap_history(tg_pairs *P, tg_pairs *O)
+{
+#define SW(f)                                                                                 \
+    do {                                                                                      \
+        __typeof__(P->f) t_ = P->f;                                                           \
+        P->f = O->f;                                                                          \
+        O->f = t_;                                                                            \
+    } while (0)
+    SW(n); SW(ns); SW(cap); SW(cap_s); SW(start); SW(jpid); SW(xi); SW(touch);
+#undef SW
 }
 
 /* Bounding box, cell size, and a stable counting sort by cell that drops
@@ -164,7 +187,10 @@ static int permute_spheres(tg_sim *sim, int m)
 {
     tg_spheres *S = &sim->s;
     tg_grid *G = &sim->g;
-    size_t need = (size_t)m * 3 * TG_WALL_SLOTS * sizeof(double) + 64;
+    /* one double per sphere: the fields are permuted one component at a
+     * time; and room for one body field (tg_body_reorder, at most a
+     * quaternion per body, and there are no more bodies than spheres) */
+    size_t need = (size_t)(m > sim->b.n ? m : sim->b.n) * sizeof(tg_quat) + 64;
     if (need > G->scratch_bytes) {
         void *np = realloc(G->scratch, need);
         if (!np)
@@ -190,20 +216,20 @@ static int permute_spheres(tg_sim *sim, int m)
     PD(fx); PD(fy); PD(fz); PD(tx); PD(ty); PD(tz);
 #undef PD
 #undef PI
-    for (int i = 0; i < m; i++)
-        memcpy(ti + (size_t)i * TG_WALL_SLOTS, S->wkey + (size_t)perm[i] * TG_WALL_SLOTS,
-               TG_WALL_SLOTS * sizeof *ti);
-    memcpy(S->wkey, ti, (size_t)m * TG_WALL_SLOTS * sizeof *ti);
-    for (int i = 0; i < m; i++)
-        memcpy(td + (size_t)i * 3 * TG_WALL_SLOTS, S->wxi + (size_t)perm[i] * 3 * TG_WALL_SLOTS,
-               3 * TG_WALL_SLOTS * sizeof *td);
-    memcpy(S->wxi, td, (size_t)m * 3 * TG_WALL_SLOTS * sizeof *td);
-    if (S->wf) {
-        for (int i = 0; i < m; i++)
-            memcpy(td + (size_t)i * 3 * TG_WALL_SLOTS, S->wf + (size_t)perm[i] * 3 * TG_WALL_SLOTS,
-                   3 * TG_WALL_SLOTS * sizeof *td);
-        memcpy(S->wf, td, (size_t)m * 3 * TG_WALL_SLOTS * sizeof *td);
-    }
+    /* the wall slots, K values per sphere: component by component, so that
+     * the scratch buffer needs one value per sphere, not K */
+#define PK(a, t, K)                                                                           \
+    do {                                                                                      \
+        for (int c_ = 0; c_ < (K); c_++) {                                                    \
+            for (int i = 0; i < m; i++) t[i] = S->a[(size_t)perm[i] * (K) + c_];             \
+            for (int i = 0; i < m; i++) S->a[(size_t)i * (K) + c_] = t[i];                   \
+        }                                                                                     \
+    } while (0)
+    PK(wkey, ti, TG_WALL_SLOTS);
+    PK(wxi, td, 3 * TG_WALL_SLOTS);
+    if (S->wf)
+        PK(wf, td, 3 * TG_WALL_SLOTS);
+#undef PK
     for (int i = 0; i < m; i++)
         ti[i] = G->cellof[perm[i]];
     memcpy(G->cellof, ti, (size_t)m * sizeof *ti);
@@ -254,10 +280,7 @@ int tg_grid_rebuild(tg_sim *sim)
     int m = sort_spheres(sim);
     if (m < 0)
         return -1;
-    /* the current list becomes the old one, indexed by pre-sort indices */
-    tg_pairs tmp = sim->p;
-    sim->p = sim->pold;
-    sim->pold = tmp;
+    pairs_swap_history(&sim->p, &sim->pold);
     const tg_pairs *O = &sim->pold;
     int old_valid = O->start != NULL;
 

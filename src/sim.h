@@ -97,9 +97,12 @@ typedef struct tg_bodies {
     int sph_cap;       /* entries of sph_of */
 } tg_bodies;
 
-/* The Verlet half list with per-pair history and force records. */
+/* The Verlet half list with per-pair history and force records. The
+ * history (start, jpid, xi, touch: capacity cap, cap_s) is what the previous
+ * list keeps for the merge at a rebuild; the work arrays (i, j, rec, rstart,
+ * rlist: capacity wcap, wcap_s) exist in the current list only. */
 typedef struct tg_pairs {
-    int n, cap;
+    int n, cap, wcap;
     int ns;            /* spheres the list was built for */
     int32_t *start;    /* n_spheres + 1 offsets */
     int32_t *i;        /* owner's current index (for the flat force pass) */
@@ -110,7 +113,7 @@ typedef struct tg_pairs {
     uint8_t *touch;    /* 1 while in contact */
     int32_t *rstart;   /* reverse index: pairs in which a sphere is j */
     int32_t *rlist;
-    int cap_s;         /* entries of start/rstart */
+    int cap_s, wcap_s; /* entries of start, of rstart */
 } tg_pairs;
 
 typedef struct tg_grid {
