@@ -325,16 +325,16 @@ static void alloc_bytes(const tg_run *run, double out[6])
     const tg_spheres *S = &sim->s;
     const tg_bodies *B = &sim->b;
     /* the arrays of sim.h as of this writing: an estimate if they change */
-    double per_sph = 4 * sizeof(int32_t) + 20 * sizeof(double) + TG_WALL_SLOTS * sizeof(int32_t) +
-                     3 * TG_WALL_SLOTS * sizeof(double) * (S->wf ? 2 : 1) + 1;
-    out[0] = per_sph * S->cap;
+    double per_sph = 5 * sizeof(int32_t) + 14 * sizeof(double) + TG_WALL_SLOTS * sizeof(int32_t) +
+                     3 * TG_WALL_SLOTS * sizeof(double) * (S->wf ? 2 : 1);
+    out[0] = per_sph * S->cap + (sizeof(int32_t) + 6 * sizeof(double)) * (double)S->near_cap;
     double per_body = sizeof(int64_t) + 3 * sizeof(int32_t) + 2 * sizeof(double) + 7 * sizeof(tg_vec3) +
                       sizeof(tg_quat);
     out[1] = per_body * B->cap + sizeof(int32_t) * (double)B->sph_cap;
     const tg_pairs *P[2] = {&sim->p, &sim->pold};
     for (int k = 0; k < 2; k++) { /* history for both lists, work arrays for the current */
         double per_hist = sizeof(uint32_t) + 3 * sizeof(double) + 1;
-        double per_work = 3 * sizeof(int32_t) + 9 * sizeof(double);
+        double per_work = 3 * sizeof(int32_t) + TG_REC * sizeof(double);
         out[2 + k] = per_hist * P[k]->cap + sizeof(int32_t) * (double)P[k]->cap_s +
                      per_work * P[k]->wcap + sizeof(int32_t) * (double)P[k]->wcap_s;
     }
@@ -964,8 +964,8 @@ static int ensure_state(const state_def *d)
 
 static void print_profile(const result *r)
 {
-    static const char *short_names[TG_PROF_N] = {"pairs", "walls+sums", "neighbour", "history",
-                                                  "integration"};
+    static const char *short_names[TG_PROF_N] = {"pairs", "walls", "neighbour", "history",
+                                                  "sums+integration"};
     double known = 0.0;
     printf("profile %s threads %d:", r->scene, r->threads);
     for (int k = 0; k < TG_PROF_N; k++) {

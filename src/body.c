@@ -12,7 +12,7 @@
  * the spheres) before the forces, tg_body_finish (sum the sphere forces, half
  * kick, finiteness check) after them.
  */
-#include "sim.h"
+#include "contact.h"
 #include <stdlib.h>
 #include <string.h>
 
@@ -50,8 +50,6 @@ int tg_spheres_reserve(tg_spheres *s, int n)
     GROW(s->x, cap); GROW(s->y, cap); GROW(s->z, cap);
     GROW(s->vx, cap); GROW(s->vy, cap); GROW(s->vz, cap);
     GROW(s->wx, cap); GROW(s->wy, cap); GROW(s->wz, cap);
-    GROW(s->fx, cap); GROW(s->fy, cap); GROW(s->fz, cap);
-    GROW(s->tx, cap); GROW(s->ty, cap); GROW(s->tz, cap);
     GROW(s->x0, cap); GROW(s->y0, cap); GROW(s->z0, cap);
     GROW(s->wkey, (size_t)cap * TG_WALL_SLOTS);
     GROW(s->wxi, (size_t)cap * 3 * TG_WALL_SLOTS);
@@ -204,10 +202,11 @@ int tg_body_finish(tg_sim *sim, double h)
         const int32_t *sph = B->sph_of + B->first[b];
         for (int k = 0; k < n; k++) {
             int s = sph[k];
-            tg_vec3 f = v3(S->fx[s], S->fy[s], S->fz[s]);
+            tg_vec3 f, t;
+            tg_sphere_force(sim, s, &f, &t);
             tg_vec3 r = v3(S->x[s] - X.x, S->y[s] - X.y, S->z[s] - X.z);
             F = v3_add(F, f);
-            T = v3_add(T, v3_add(v3_cross(r, f), v3(S->tx[s], S->ty[s], S->tz[s])));
+            T = v3_add(T, v3_add(v3_cross(r, f), t));
         }
         B->force[b] = F;
         B->torque[b] = T;

@@ -20,7 +20,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#define TG_CKPT_VERSION 1u
+#define TG_CKPT_VERSION 2u /* writes 2; reads 1 and 2 */
 static const char magic[8] = {'T', 'A', 'N', 'G', 'L', 'E', 'C', 'K'};
 
 typedef struct {
@@ -87,15 +87,17 @@ static int fields(tg_run *run, sim_block *sb, run_block *rb, int32_t *wall_state
     FLD("sph.x", S->x, ns); FLD("sph.y", S->y, ns); FLD("sph.z", S->z, ns);
     FLD("sph.vx", S->vx, ns); FLD("sph.vy", S->vy, ns); FLD("sph.vz", S->vz, ns);
     FLD("sph.wx", S->wx, ns); FLD("sph.wy", S->wy, ns); FLD("sph.wz", S->wz, ns);
-    FLD("sph.fx", S->fx, ns); FLD("sph.fy", S->fy, ns); FLD("sph.fz", S->fz, ns);
-    FLD("sph.tx", S->tx, ns); FLD("sph.ty", S->ty, ns); FLD("sph.tz", S->tz, ns);
+    /* not stored: the spheres' contact forces and the pairs' force records
+     * (the next step computes them before it reads them; version 1 files
+     * hold them as sph.fx .. sph.tz and pair.rec, which are skipped); the
+     * bodies' sums of them are */
     FLD("sph.x0", S->x0, ns); FLD("sph.y0", S->y0, ns); FLD("sph.z0", S->z0, ns);
     FLD("sph.wkey", S->wkey, ns * TG_WALL_SLOTS);
     FLD("sph.wxi", S->wxi, ns * 3 * TG_WALL_SLOTS);
     size_t pns = (size_t)sb->pair_ns; /* the list's own sphere count */
     FLD("pair.start", P->start, pns + 1); FLD("pair.rstart", P->rstart, pns + 1);
     FLD("pair.i", P->i, np); FLD("pair.j", P->j, np); FLD("pair.jpid", P->jpid, np); FLD("pair.xi", P->xi, 3 * np);
-    FLD("pair.rec", P->rec, 9 * np); FLD("pair.touch", P->touch, np); FLD("pair.rlist", P->rlist, np);
+    FLD("pair.touch", P->touch, np); FLD("pair.rlist", P->rlist, np);
 #undef FLD
     return k;
 }
@@ -255,7 +257,7 @@ static int reserve_pairs(tg_pairs *P, int ns, int np)
     } while (0)
     RS(start, ns + 1); RS(rstart, ns + 1);
     /* cap counts pairs: every per-pair array holds cap pairs' worth */
-    RS(i, np); RS(j, np); RS(jpid, np); RS(xi, 3 * (np + 1)); RS(rec, 9 * (np + 1));
+    RS(i, np); RS(j, np); RS(jpid, np); RS(xi, 3 * (np + 1)); RS(rec, TG_REC * (np + 1));
     RS(touch, np); RS(rlist, np);
 #undef RS
     P->cap = P->wcap = np + 1;
@@ -293,9 +295,9 @@ tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out,
         goto done;
     }
     memcpy(&ver, buf + 8, 4);
-    if (ver != TG_CKPT_VERSION) {
+    if (ver != TG_CKPT_VERSION && ver != 1u) {
         char why[200];
-        snprintf(why, sizeof why, "format version %u, this tangle reads version %u only", ver, TG_CKPT_VERSION);
+        snprintf(why, sizeof why, "format version %u, this tangle reads versions 1 to %u", ver, TG_CKPT_VERSION);
         st = refuse(err, path, why);
         goto done;
     }
@@ -367,7 +369,11 @@ tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out,
         st = io_fail(err, TG_ENOMEM, "out of memory reading %s%s", path, "");
         goto done;
     }
-    tg_grid_mark_near_walls(sim); /* from x0, as the last rebuild did */
+    if (tg_grid_mark_near_walls(sim)) { /* from x0, as the last rebuild did */
+        tg_run_free(run);
+        st = io_fail(err, TG_ENOMEM, "out of memory reading %s%s", path, "");
+        goto done;
+    }
     sim->forces_valid = 1;
     *out = run;
 done:

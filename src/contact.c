@@ -1,10 +1,11 @@
 /* contact.c: contact forces of all sphere pairs and sphere–wall contacts.
  *
- * Two passes keep the sums deterministic at any thread count: first every
- * pair writes its force and torques into its own record; then every sphere
- * adds its records (as owner, then as partner, each in list order) and its
- * wall contacts. No sphere is written by two threads and no sum depends on
- * the schedule.
+ * Sums stay deterministic at any thread count: every pair writes its force
+ * and torques into its own record (pairs.h), every sphere near a wall its
+ * wall contacts into one (tg_contact_walls); then each body adds, sphere by
+ * sphere, that sphere's records as owner, then as partner (each in list
+ * order), then its wall record (tg_sphere_force, in tg_body_finish). No
+ * value is written by two threads and no sum depends on the schedule.
  */
 #include "contact.h"
 #include "pairs.h"
@@ -169,33 +170,17 @@ static int sphere_walls(tg_sim *sim, int s, tg_vec3 *f, tg_vec3 *t, double *maxo
     return nh;
 }
 
-void tg_contact_walls_and_sum(tg_sim *sim)
+void tg_contact_walls(tg_sim *sim)
 {
     tg_spheres *S = &sim->s;
-    tg_pairs *P = &sim->p;
     int wall_contacts = 0;
     double maxov = sim->max_overlap;
-
-    const int32_t *restrict start = P->start, *restrict rstart = P->rstart, *restrict rlist = P->rlist;
-    const double *restrict REC = P->rec;
-    /* Records of pairs apart hold exact zeros (tg_contact_pairs), so they
-     * are added like the others: no branch to mispredict. */
-    TG_FOR_R(S->n, s, reduction(+ : wall_contacts) reduction(max : maxov),
+    TG_FOR_R(S->nnear, k, reduction(+ : wall_contacts) reduction(max : maxov),
         tg_vec3 f = v3(0, 0, 0), t = v3(0, 0, 0);
-        for (int p = start[s]; p < start[s + 1]; p++) {
-            const double *rec = REC + 9 * (size_t)p;
-            f = v3_add(f, v3(rec[0], rec[1], rec[2]));
-            t = v3_add(t, v3(rec[3], rec[4], rec[5]));
-        }
-        for (int k = rstart[s]; k < rstart[s + 1]; k++) {
-            const double *rec = REC + 9 * (size_t)rlist[k];
-            f = v3_sub(f, v3(rec[0], rec[1], rec[2]));
-            t = v3_add(t, v3(rec[6], rec[7], rec[8]));
-        }
-        if (S->near[s])
-            wall_contacts += sphere_walls(sim, s, &f, &t, &maxov);
-        S->fx[s] = f.x; S->fy[s] = f.y; S->fz[s] = f.z;
-        S->tx[s] = t.x; S->ty[s] = t.y; S->tz[s] = t.z;
+        wall_contacts += sphere_walls(sim, S->nlist[k], &f, &t, &maxov);
+        double *w = S->wrec + 6 * (size_t)k;
+        w[0] = f.x; w[1] = f.y; w[2] = f.z;
+        w[3] = t.x; w[4] = t.y; w[5] = t.z;
     );
     sim->wall_contacts = wall_contacts;
     sim->max_overlap = maxov;

@@ -64,4 +64,37 @@ static inline __attribute__((always_inline)) tg_vec3 tg_hertz_mindlin(tg_vec3 n,
     return v3_axpy(ft, -fn, n);
 }
 
+/* The contact force and torque (about its centre) on sphere s: its pair
+ * records as owner, then as partner, each in list order, then its wall
+ * record. Records of pairs apart hold exact zeros, so they are added like
+ * the others, without a branch. */
+static inline __attribute__((always_inline)) void tg_sphere_force(const tg_sim *sim, int s,
+                                                                 tg_vec3 *fo, tg_vec3 *to)
+{
+    const tg_pairs *P = &sim->p;
+    const double *restrict REC = P->rec;
+    const double r = sim->s.rad[s];
+    tg_vec3 f = v3(0, 0, 0), t = v3(0, 0, 0);
+    for (int p = P->start[s]; p < P->start[s + 1]; p++) {
+        const double *rec = REC + TG_REC * (size_t)p;
+        double a = r - rec[6];
+        f = v3_add(f, v3(rec[0], rec[1], rec[2]));
+        t = v3_add(t, v3(a * rec[3], a * rec[4], a * rec[5]));
+    }
+    for (int k = P->rstart[s]; k < P->rstart[s + 1]; k++) {
+        const double *rec = REC + TG_REC * (size_t)P->rlist[k];
+        double a = r - rec[6];
+        f = v3_sub(f, v3(rec[0], rec[1], rec[2]));
+        t = v3_add(t, v3(a * rec[3], a * rec[4], a * rec[5]));
+    }
+    int k = sim->s.near[s];
+    if (k >= 0) {
+        const double *w = sim->s.wrec + 6 * (size_t)k;
+        f = v3_add(f, v3(w[0], w[1], w[2]));
+        t = v3_add(t, v3(w[3], w[4], w[5]));
+    }
+    *fo = f;
+    *to = t;
+}
+
 #endif

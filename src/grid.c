@@ -75,7 +75,7 @@ static int pairs_reserve(tg_pairs *P, int np)
         size_t c = P->wcap ? (size_t)P->wcap : 4096;
         while (c < (size_t)np)
             c *= 2;
-        RE(i, 1); RE(j, 1); RE(rec, 9); RE(rlist, 1);
+        RE(i, 1); RE(j, 1); RE(rec, TG_REC); RE(rlist, 1);
         P->wcap = (int)c;
     }
 #undef RE
@@ -188,9 +188,10 @@ static int permute_spheres(tg_sim *sim, int m)
     tg_spheres *S = &sim->s;
     tg_grid *G = &sim->g;
     /* one double per sphere: the fields are permuted one component at a
-     * time; and room for one body field (tg_body_reorder, at most a
-     * quaternion per body, and there are no more bodies than spheres) */
-    size_t need = (size_t)(m > sim->b.n ? m : sim->b.n) * sizeof(tg_quat) + 64;
+     * time; and room for one body field (tg_body_reorder: at most a
+     * quaternion per body) */
+    size_t need = (size_t)m * sizeof(double), nb = (size_t)sim->b.n * sizeof(tg_quat);
+    need = (need > nb ? need : nb) + 64;
     if (need > G->scratch_bytes) {
         void *np = realloc(G->scratch, need);
         if (!np)
@@ -213,7 +214,6 @@ static int permute_spheres(tg_sim *sim, int m)
     } while (0)
     PI(pid); PI(body); PI(local); PI(mat);
     PD(rad); PD(mass); PD(x); PD(y); PD(z); PD(vx); PD(vy); PD(vz); PD(wx); PD(wy); PD(wz);
-    PD(fx); PD(fy); PD(fz); PD(tx); PD(ty); PD(tz);
 #undef PD
 #undef PI
     /* the wall slots, K values per sphere: component by component, so that
@@ -374,7 +374,8 @@ int tg_grid_rebuild(tg_sim *sim)
     memcpy(S->x0, S->x, (size_t)m * sizeof *S->x);
     memcpy(S->y0, S->y, (size_t)m * sizeof *S->y);
     memcpy(S->z0, S->z, (size_t)m * sizeof *S->z);
-    tg_grid_mark_near_walls(sim);
+    if (tg_grid_mark_near_walls(sim))
+        return -1;
     sim->rebuilds++;
     sim->need_rebuild = 0;
     sim->prof[TG_PROF_NEIGH] += tg_now() - t_start - (sim->prof[TG_PROF_HISTORY] - hist0);

@@ -70,10 +70,12 @@ static inline __attribute__((always_inline)) void tg_pair_range(tg_sim *sim, int
          * check names it) */
         tg_vec3 nf = v3_cross(n, f);
         nf = v3(touch ? nf.x : 0.0, touch ? nf.y : 0.0, touch ? nf.z : 0.0);
-        double *rec = REC + 9 * (size_t)p;
+        /* the torque on each sphere is its lever (radius - delta/2) times n x f:
+         * tg_sphere_force forms it from the sphere's own radius */
+        double *rec = REC + TG_REC * (size_t)p;
         rec[0] = f.x; rec[1] = f.y; rec[2] = f.z;
-        rec[3] = ai * nf.x; rec[4] = ai * nf.y; rec[5] = ai * nf.z;
-        rec[6] = aj * nf.x; rec[7] = aj * nf.y; rec[8] = aj * nf.z;
+        rec[3] = nf.x; rec[4] = nf.y; rec[5] = nf.z;
+        rec[6] = 0.5 * delta;
         TOUCH[p] = (uint8_t)touch;
         contacts += touch;
         double ov = delta / (ri < rj ? ri : rj);

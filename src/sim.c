@@ -76,8 +76,8 @@ void tg_sim_free(tg_sim *sim)
     tg_spheres *S = &sim->s;
     free(S->pid); free(S->body); free(S->local); free(S->mat); free(S->rad); free(S->mass);
     free(S->x); free(S->y); free(S->z); free(S->vx); free(S->vy); free(S->vz);
-    free(S->wx); free(S->wy); free(S->wz); free(S->fx); free(S->fy); free(S->fz);
-    free(S->tx); free(S->ty); free(S->tz); free(S->x0); free(S->y0); free(S->z0);
+    free(S->wx); free(S->wy); free(S->wz); 
+    free(S->nlist); free(S->wrec); free(S->x0); free(S->y0); free(S->z0);
     free(S->wkey); free(S->wxi); free(S->wf); free(S->near);
     free_pairs(&sim->p);
     free_pairs(&sim->pold);
@@ -173,7 +173,7 @@ int64_t tg_sim_add_body(tg_sim *sim, int shape, int material, const double pos[3
         S->mat[s] = material;
         S->rad[s] = sh->rad[k];
         S->mass[s] = B->mass[b];
-        S->fx[s] = S->fy[s] = S->fz[s] = S->tx[s] = S->ty[s] = S->tz[s] = 0.0;
+        S->near[s] = -1;
         for (int w = 0; w < TG_WALL_SLOTS; w++) {
             S->wkey[(size_t)s * TG_WALL_SLOTS + w] = -1;
             for (int d = 0; d < 3; d++)
@@ -235,7 +235,7 @@ static tg_status forces(tg_sim *sim, int moved, double h, int *bad, tg_error *er
     double t0 = tg_now();
     tg_contact_pairs(sim);
     double t1 = tg_now();
-    tg_contact_walls_and_sum(sim);
+    tg_contact_walls(sim);
     double t2 = tg_now();
     *bad = tg_body_finish(sim, h);
     sim->prof[TG_PROF_PAIRS] += t1 - t0;
@@ -364,8 +364,9 @@ uint64_t tg_sim_state_hash(const tg_sim *sim)
 
 int tg_sim_get_profile(const tg_sim *sim, double *seconds, const char **names, int max)
 {
-    static const char *nm[TG_PROF_N] = {"contact forces (pairs)", "walls and force sums",
-                                         "neighbour build", "history carry-over", "integration"};
+    static const char *nm[TG_PROF_N] = {"contact forces (pairs)", "wall contacts",
+                                         "neighbour build", "history carry-over",
+                                         "force sums and integration"};
     int n = max < TG_PROF_N ? max : TG_PROF_N;
     for (int k = 0; k < n; k++) {
         seconds[k] = sim->prof[k];

@@ -19,6 +19,7 @@
 
 #define TG_MAX_MAT 8
 #define TG_WALL_SLOTS 4 /* wall contacts remembered per sphere */
+#define TG_REC 7        /* doubles in a pair's force record */
 /* Loops shorter than this run inline on the calling thread: entering an
  * OpenMP region costs microseconds even when its if-clause turns it off,
  * more than a small loop. TG_FOR(n, i, body) runs body for i in [0, n);
@@ -66,14 +67,16 @@ typedef struct tg_spheres {
     double *x, *y, *z;
     double *vx, *vy, *vz;
     double *wx, *wy, *wz;
-    double *fx, *fy, *fz; /* contact force */
-    double *tx, *ty, *tz; /* contact torque about the sphere's centre */
     double *x0, *y0, *z0; /* position at the last rebuild */
     /* wall-contact history: TG_WALL_SLOTS slots per sphere */
     int32_t *wkey;   /* wall * 256 + feature, -1 when empty */
     double *wxi;     /* 3 per slot */
-    uint8_t *near;   /* 1 if within radius + skin of a wall at the last rebuild:
-                        only these can touch a wall before the next one */
+    int32_t *near;   /* k >= 0 if within radius + skin of a wall at the last
+                        rebuild (only these can touch a wall before the next
+                        one): the sphere is nlist[k]; else -1 */
+    int nnear, near_cap;
+    int32_t *nlist;  /* the near spheres, ascending */
+    double *wrec;    /* 6 per near sphere: force and torque of its wall contacts */
     double *wf;      /* 3 per slot: force on the sphere from that wall contact;
                         kept only while sim->record_wall_forces is set */
 } tg_spheres;
@@ -109,7 +112,7 @@ typedef struct tg_pairs {
     int32_t *j;        /* partner's current index */
     uint32_t *jpid;    /* partner's pid (history lookup at rebuild) */
     double *xi;        /* 3 per pair: tangential spring of i relative to j */
-    double *rec;       /* 9 per pair: force on i, torque on i, torque on j */
+    double *rec;       /* TG_REC per pair: force on i, n x (force on i), delta/2 */
     uint8_t *touch;    /* 1 while in contact */
     int32_t *rstart;   /* reverse index: pairs in which a sphere is j */
     int32_t *rlist;
@@ -200,7 +203,7 @@ tg_status tg_error_set(tg_error *err, tg_status code, const char *fmt, ...)
 void tg_pairconst_set(tg_pairconst *pc, const tg_material *a, const tg_material *b);
 void tg_contact_pairs(tg_sim *sim);
 int tg_simd_level(void); /* what the processor and TG_SIMD allow */
-void tg_contact_walls_and_sum(tg_sim *sim);
+void tg_contact_walls(tg_sim *sim);
 
 /* body.c */
 /* first half of a step: kick by dt/2, drift by dt, place the spheres;
@@ -221,7 +224,7 @@ void tg_body_reorder(tg_sim *sim, int32_t *bmap, int32_t *perm, void *scratch);
 /* grid.c */
 int tg_grid_needs_rebuild(const tg_sim *sim);
 int tg_grid_rebuild(tg_sim *sim);
-void tg_grid_mark_near_walls(tg_sim *sim);
+int tg_grid_mark_near_walls(tg_sim *sim); /* -1: out of memory */
 
 /* wall.c */
 int tg_wall_hits(const tg_wall *w, int wall_index, tg_vec3 c, double rad, tg_wallhit *out, int max);

@@ -132,7 +132,7 @@ static tg_wall *new_wall(tg_sim *sim)
  * (x0), which they leave by less than skin/2. Removing a profile's leading
  * segment (opening the shutter) only moves walls away, so the marks stay
  * safe; enabling a wall forces a rebuild. */
-void tg_grid_mark_near_walls(tg_sim *sim)
+int tg_grid_mark_near_walls(tg_sim *sim)
 {
     tg_spheres *S = &sim->s;
     const double skin = sim->par.skin;
@@ -143,7 +143,7 @@ void tg_grid_mark_near_walls(tg_sim *sim)
         for (int w = 0; w < sim->nwalls && !near; w++)
             if (sim->walls[w].enabled)
                 near = tg_wall_hits(&sim->walls[w], w, c, S->rad[s] + skin, h, TG_WALL_SLOTS) > 0;
-        S->near[s] = (uint8_t)near;
+        S->near[s] = near ? 0 : -1;
         if (!near) /* contacts with walls switched off end here */
             for (int k = 0; k < TG_WALL_SLOTS; k++) {
                 size_t slot = (size_t)s * TG_WALL_SLOTS + k;
@@ -153,6 +153,32 @@ void tg_grid_mark_near_walls(tg_sim *sim)
                     S->wf[3 * slot] = S->wf[3 * slot + 1] = S->wf[3 * slot + 2] = 0.0;
             }
     );
+    /* the list of near spheres, in sphere order */
+    int k = 0;
+    for (int s = 0; s < S->n; s++)
+        k += S->near[s] >= 0;
+    if (k > S->near_cap) {
+        int cap = S->near_cap ? S->near_cap : 256;
+        while (cap < k)
+            cap *= 2;
+        int32_t *nl = realloc(S->nlist, (size_t)cap * sizeof *nl);
+        if (nl)
+            S->nlist = nl;
+        double *wr = realloc(S->wrec, (size_t)cap * 6 * sizeof *wr);
+        if (wr)
+            S->wrec = wr;
+        if (!nl || !wr)
+            return -1;
+        S->near_cap = cap;
+    }
+    k = 0;
+    for (int s = 0; s < S->n; s++)
+        if (S->near[s] >= 0) {
+            S->near[s] = k;
+            S->nlist[k++] = s;
+        }
+    S->nnear = k;
+    return 0;
 }
 
 int tg_sim_add_plane(tg_sim *sim, const double point[3], const double normal[3], int material)
