@@ -15,14 +15,21 @@ static void on_signal(int sig)
     stop_requested = 1;
 }
 
-/* Runs to the end or to an interrupt; the exit status of docs/restart.md. */
-static int execute(tg_run *run, const char *outdir, int profile)
+/* Before the run is opened: a signal while the case or the checkpoint is
+ * read then stops the run at its first step, cleanly, instead of killing the
+ * process half-way through opening it. */
+static void catch_signals(void)
 {
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_signal;
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
+}
+
+/* Runs to the end or to an interrupt; the exit status of docs/restart.md. */
+static int execute(tg_run *run, const char *outdir, int profile)
+{
     tg_run_set_stop_flag(run, &stop_requested);
     tg_error err = {0};
     tg_status st = tg_run_execute(run, 0.0, &err);
@@ -86,6 +93,7 @@ int cmd_run(int argc, char **argv)
         outdir = def;
     }
     tg_run *run;
+    catch_signals();
     if ((st = tg_run_create(&c, outdir, &run, &err)) != TG_OK) {
         fprintf(stderr, "tangle: %s\n", err.msg);
         return st == TG_EINPUT ? 2 : 1;
@@ -112,6 +120,7 @@ int cmd_resume(int argc, char **argv)
     }
     tg_run *run;
     tg_error err = {0};
+    catch_signals();
     tg_status st = tg_run_resume(dir, &run, &err);
     if (st != TG_OK) {
         fprintf(stderr, "tangle: %s\n", err.msg);

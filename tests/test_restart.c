@@ -35,6 +35,7 @@
 #include "check.h"
 #include "spawn_util.h"
 #include "tangle.h"
+#include <sys/stat.h>
 
 /* The case: tg_test_case_text() (spawn_util.h), written to the work folder;
  * under sanitizers the same protocol, smaller. */
@@ -304,12 +305,27 @@ static void sigkill_chain(const char *kdir, double tref)
     CHECK(what, landed >= nkill);
 }
 
-/* Sends sig after delay; returns the exit status (128 + signal if killed). */
-static int interrupt_after(tg_args *a, double delay, int sig, const char *errp)
+/* Sends sig delay seconds after the run in dir has started stepping (its
+ * timeseries.csv changed: before that a signal may land before the program
+ * has installed its handler, where it kills it, which is not what is under
+ * test here); returns the exit status (128 + signal if killed). */
+static int interrupt_after(tg_args *a, const char *dir, double delay, int sig, const char *errp)
 {
+    char ts[4096];
+    path_in(ts, sizeof ts, dir, "timeseries.csv");
+    struct stat st0;
+    int had = stat(ts, &st0) == 0;
     pid_t pid = tg_spawn(a, NULL, errp);
     if (pid < 0)
         return -1;
+    for (double waited = 0.0; waited < 60.0; waited += 0.002) {
+        struct stat st1;
+        if (stat(ts, &st1) == 0 &&
+            (!had || st1.st_size != st0.st_size || st1.st_mtim.tv_sec != st0.st_mtim.tv_sec ||
+             st1.st_mtim.tv_nsec != st0.st_mtim.tv_nsec))
+            break;
+        tg_sleep(0.002);
+    }
     tg_sleep(delay);
     kill(pid, sig);
     int st = tg_wait(pid);
@@ -354,7 +370,7 @@ static void interrupts(const char *dir, const char *keep, double tref)
     run_args(&a, dir);
     /* early enough that a run timed while the machine was busier still cannot
      * finish first */
-    int rc = interrupt_after(&a, 0.15 * tref, SIGINT, errp);
+    int rc = interrupt_after(&a, dir, 0.15 * tref, SIGINT, errp);
     tg_args_free(&a);
     CHECK_ABS("SIGINT: exit status", rc, 0, 0);
     if (rc)
@@ -363,7 +379,7 @@ static void interrupts(const char *dir, const char *keep, double tref)
     tg_copy_dir(dir, keep);
 
     resume_args(&a, dir);
-    rc = interrupt_after(&a, 0.05 * tref, SIGTERM, errp);
+    rc = interrupt_after(&a, dir, 0.05 * tref, SIGTERM, errp);
     CHECK_ABS("SIGTERM during `tangle resume`: exit status", rc, 0, 0);
     if (rc)
         tg_print_file("     stderr: ", errp);
