@@ -148,12 +148,23 @@ static inline __attribute__((always_inline)) int place(tg_sim *sim, int b, doubl
     const tg_bodies *B = &sim->b;
     tg_spheres *S = &sim->s;
     const tg_shape *sh = sim->shapes[B->shape[b]];
-    double m[9];
-    quat_to_mat(B->q[b], m);
-    tg_vec3 w = omega(B, b, m);
     tg_vec3 X = B->pos[b], V = B->vel[b];
     const int32_t *sph = B->sph_of + B->first[b];
     int moved = 0;
+    if (sh->n == 1 && sh->pos[0] == 0.0 && sh->pos[1] == 0.0 && sh->pos[2] == 0.0) {
+        /* a single sphere at the centre of mass (then I1 = I2 = I3): the
+         * same values as below, without the rotation matrix */
+        int s = sph[0];
+        tg_vec3 w = v3_scale(B->angmom[b], B->inv_inertia[b].x);
+        S->x[s] = X.x; S->y[s] = X.y; S->z[s] = X.z;
+        S->vx[s] = V.x; S->vy[s] = V.y; S->vz[s] = V.z;
+        S->wx[s] = w.x; S->wy[s] = w.y; S->wz[s] = w.z;
+        double dx = X.x - S->x0[s], dy = X.y - S->y0[s], dz = X.z - S->z0[s];
+        return dx * dx + dy * dy + dz * dz > lim2;
+    }
+    double m[9];
+    quat_to_mat(B->q[b], m);
+    tg_vec3 w = omega(B, b, m);
     for (int k = 0; k < sh->n; k++) {
         int s = sph[k];
         tg_vec3 r = mat_mul(m, v3(sh->pos[3 * k], sh->pos[3 * k + 1], sh->pos[3 * k + 2]));

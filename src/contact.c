@@ -54,20 +54,20 @@ const char *tg_sim_simd_name(const tg_sim *sim)
     return sim->simd >= 4 ? "x86-64-v4" : sim->simd >= 3 ? "x86-64-v3" : "baseline";
 }
 
-static void pair_chunk(tg_sim *sim, int lo, int hi, const tg_pairconst *pc1, int *contacts,
-                       double *maxov)
+static void pair_chunk(tg_sim *sim, int lo, int hi, const tg_pairconst *pc1, const double *u1,
+                       int *contacts, double *maxov)
 {
 #ifdef TG_SIMD_LEVELS
     if (sim->simd >= 4) {
-        tg_pairs_x86v4(sim, lo, hi, pc1, contacts, maxov);
+        tg_pairs_x86v4(sim, lo, hi, pc1, u1, contacts, maxov);
         return;
     }
     if (sim->simd >= 3) {
-        tg_pairs_x86v3(sim, lo, hi, pc1, contacts, maxov);
+        tg_pairs_x86v3(sim, lo, hi, pc1, u1, contacts, maxov);
         return;
     }
 #endif
-    tg_pairs_base(sim, lo, hi, pc1, contacts, maxov);
+    tg_pairs_base(sim, lo, hi, pc1, u1, contacts, maxov);
 }
 
 void tg_contact_pairs(tg_sim *sim)
@@ -76,19 +76,28 @@ void tg_contact_pairs(tg_sim *sim)
     int contacts = 0;
     double maxov = 0.0;
     const tg_spheres *S = &sim->s;
-    /* all spheres of one material: the kernel takes its constants once */
-    int mat1 = S->n > 0 ? S->mat[0] : -1;
-    for (int s = 1; s < S->n && mat1 >= 0; s++)
+    /* all spheres of one material, of one radius and mass: the kernel takes
+     * these constants once (the same bits as per pair) */
+    int mat1 = S->n > 0 ? S->mat[0] : -1, same = S->n > 0;
+    for (int s = 1; s < S->n; s++) {
         mat1 = S->mat[s] == mat1 ? mat1 : -1;
+        same &= S->rad[s] == S->rad[0] && S->mass[s] == S->mass[0];
+    }
     const tg_pairconst *pc1 = mat1 >= 0 ? &sim->pc[mat1][mat1] : NULL;
+    double u[4] = {0, 0, 0, 0};
+    if (same) {
+        double r = S->rad[0], m = S->mass[0];
+        u[0] = r; u[1] = m; u[2] = r * r / (r + r); u[3] = m * m / (m + m);
+    }
+    const double *u1 = same ? u : NULL;
     if (np <= TG_OMP_MIN) {
-        pair_chunk(sim, 0, np, pc1, &contacts, &maxov);
+        pair_chunk(sim, 0, np, pc1, u1, &contacts, &maxov);
     } else {
         TG_PRAGMA(omp parallel reduction(+ : contacts) reduction(max : maxov))
         {
             int nt = omp_get_num_threads(), t = omp_get_thread_num();
             int lo = (int)((long)np * t / nt), hi = (int)((long)np * (t + 1) / nt);
-            pair_chunk(sim, lo, hi, pc1, &contacts, &maxov);
+            pair_chunk(sim, lo, hi, pc1, u1, &contacts, &maxov);
         }
     }
     sim->contacts = contacts;

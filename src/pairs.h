@@ -16,6 +16,7 @@
  * -ffp-contract=off), so the vector lanes give bitwise the scalar result. */
 static inline __attribute__((always_inline)) void tg_pair_range(tg_sim *sim, int lo, int hi,
                                                                 const tg_pairconst *pc1,
+                                                                const double *u1,
                                                                 int *contacts_out,
                                                                 double *maxov_out)
 {
@@ -34,11 +35,14 @@ static inline __attribute__((always_inline)) void tg_pair_range(tg_sim *sim, int
     const tg_pairconst *restrict pcs = &sim->pc[0][0];
     int contacts = 0;
     double maxov = 0.0;
+    /* copies: the loop's stores cannot be proven not to alias u1 */
+    const double uR = u1 ? u1[0] : 0.0, uRstar = u1 ? u1[2] : 0.0, umstar = u1 ? u1[3] : 0.0;
     TG_PRAGMA(omp simd reduction(+ : contacts) reduction(max : maxov))
     for (int p = lo; p < hi; p++) {
         int i = PI[p], j = PJ[p];
         double dx = X[j] - X[i], dy = Y[j] - Y[i], dz = Z[j] - Z[i];
-        double ri = RAD[i], rj = RAD[j], rs = ri + rj;
+        /* u1: every sphere of one radius and mass, u1 = (R, M, R*, m*) */
+        double ri = u1 ? uR : RAD[i], rj = u1 ? uR : RAD[j], rs = ri + rj;
         double d2 = dx * dx + dy * dy + dz * dz;
         int touch = d2 < rs * rs;
         double d = sqrt(touch ? d2 : rs * rs);
@@ -51,8 +55,8 @@ static inline __attribute__((always_inline)) void tg_pair_range(tg_sim *sim, int
         tg_vec3 W = v3(ai * WX[i] + aj * WX[j], ai * WY[i] + aj * WY[j], ai * WZ[i] + aj * WZ[j]);
         tg_vec3 dv = v3(VX[i] - VX[j], VY[i] - VY[j], VZ[i] - VZ[j]);
         tg_vec3 vrel = v3_add(dv, v3_cross(W, n));
-        double Rstar = ri * rj / rs;
-        double mstar = MASS[i] * MASS[j] / (MASS[i] + MASS[j]);
+        double Rstar = u1 ? uRstar : ri * rj / rs;
+        double mstar = u1 ? umstar : MASS[i] * MASS[j] / (MASS[i] + MASS[j]);
         /* pc1: all spheres of one material, the same constants in every lane */
         const tg_pairconst *pc = pc1 ? pc1 : &pcs[MAT[i] * TG_MAX_MAT + MAT[j]];
         double *hist = XI + 3 * (size_t)p;
@@ -76,6 +80,7 @@ static inline __attribute__((always_inline)) void tg_pair_range(tg_sim *sim, int
         rec[0] = f.x; rec[1] = f.y; rec[2] = f.z;
         rec[3] = nf.x; rec[4] = nf.y; rec[5] = nf.z;
         rec[6] = 0.5 * delta;
+        rec[7] = 0.0;
         TOUCH[p] = (uint8_t)touch;
         contacts += touch;
         double ov = delta / (ri < rj ? ri : rj);
@@ -86,22 +91,29 @@ static inline __attribute__((always_inline)) void tg_pair_range(tg_sim *sim, int
 }
 
 /* One level's entry point: pc1 != NULL when every sphere is of one material,
- * compiled apart so that its constants are not gathered per pair. */
+ * u1 != NULL when every sphere has one radius and one (cluster) mass: these
+ * common cases are compiled apart, so that their constants are taken once
+ * instead of gathered per pair. They compute the same bits as the general
+ * case (the same operations on the same values). */
 #define TG_PAIR_LEVEL(name)                                                                   \
-    void name(tg_sim *sim, int lo, int hi, const tg_pairconst *pc1, int *contacts,            \
-              double *maxov)                                                                  \
+    void name(tg_sim *sim, int lo, int hi, const tg_pairconst *pc1, const double *u1,         \
+              int *contacts, double *maxov)                                                   \
     {                                                                                         \
-        if (pc1)                                                                              \
-            tg_pair_range(sim, lo, hi, pc1, contacts, maxov);                                 \
+        if (pc1 && u1)                                                                        \
+            tg_pair_range(sim, lo, hi, pc1, u1, contacts, maxov);                             \
+        else if (pc1)                                                                         \
+            tg_pair_range(sim, lo, hi, pc1, NULL, contacts, maxov);                           \
+        else if (u1)                                                                          \
+            tg_pair_range(sim, lo, hi, NULL, u1, contacts, maxov);                            \
         else                                                                                  \
-            tg_pair_range(sim, lo, hi, NULL, contacts, maxov);                                \
+            tg_pair_range(sim, lo, hi, NULL, NULL, contacts, maxov);                          \
     }
 
-void tg_pairs_base(tg_sim *sim, int lo, int hi, const tg_pairconst *pc1, int *contacts,
-                   double *maxov);
-void tg_pairs_x86v3(tg_sim *sim, int lo, int hi, const tg_pairconst *pc1, int *contacts,
-                    double *maxov);
-void tg_pairs_x86v4(tg_sim *sim, int lo, int hi, const tg_pairconst *pc1, int *contacts,
-                    double *maxov);
+void tg_pairs_base(tg_sim *sim, int lo, int hi, const tg_pairconst *pc1, const double *u1,
+                   int *contacts, double *maxov);
+void tg_pairs_x86v3(tg_sim *sim, int lo, int hi, const tg_pairconst *pc1, const double *u1,
+                    int *contacts, double *maxov);
+void tg_pairs_x86v4(tg_sim *sim, int lo, int hi, const tg_pairconst *pc1, const double *u1,
+                    int *contacts, double *maxov);
 
 #endif

@@ -19,7 +19,8 @@
 
 #define TG_MAX_MAT 8
 #define TG_WALL_SLOTS 4 /* wall contacts remembered per sphere */
-#define TG_REC 7        /* doubles in a pair's force record */
+#define TG_REC 8        /* doubles in a pair's force record: one 64-byte line; the last is
+                           padding (a group of 7 stores defeats GCC's vectoriser) */
 /* Loops shorter than this run inline on the calling thread: entering an
  * OpenMP region costs microseconds even when its if-clause turns it off,
  * more than a small loop. TG_FOR(n, i, body) runs body for i in [0, n);
