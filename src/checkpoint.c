@@ -226,10 +226,11 @@ tg_status tg_checkpoint_write(tg_run *run, const char *path, tg_error *err)
     return TG_OK;
 }
 
+/* A field of the file: its name and where its data lie. */
 typedef struct {
-    const char *name;
+    char name[65];
     size_t nlen;
-    const unsigned char *data;
+    long off;
     uint64_t len;
 } rawfield;
 
@@ -265,76 +266,95 @@ static int reserve_pairs(tg_pairs *P, int ns, int np)
     return 0;
 }
 
+/* Reads n bytes at offset off; 0 on success. */
+static int read_at(FILE *fp, long off, void *dst, size_t n)
+{
+    return fseek(fp, off, SEEK_SET) != 0 || (n && fread(dst, 1, n, fp) != n);
+}
+
+/* The file is read twice from disk rather than held in memory: once for the
+ * checksum, then field by field straight into the new run's arrays, so that
+ * loading a state costs no more memory than the state itself. Nothing is
+ * taken from a file before its checksum has been checked. */
 tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out, tg_error *err)
 {
     *out = NULL;
     FILE *fp = fopen(path, "rb");
     if (!fp)
         return io_fail(err, TG_EINPUT, "cannot open checkpoint %s: %s", path, strerror(errno));
-    fseek(fp, 0, SEEK_END);
-    long size = ftell(fp);
-    fseek(fp, 0, SEEK_SET);
-    unsigned char *buf = size > 0 ? malloc((size_t)size) : NULL;
-    if (!buf || fread(buf, 1, (size_t)size, fp) != (size_t)size) {
-        fclose(fp);
-        free(buf);
-        return refuse(err, path, "cannot read it (empty or unreadable file)");
-    }
-    fclose(fp);
     tg_status st = TG_OK;
     rawfield rf[MAX_FIELDS + 8];
     int nrf = 0;
     uint32_t ver;
     uint64_t payload, h_file;
-    if (size < 8 || memcmp(buf, magic, 8)) {
+    unsigned char head[24], chunk[1 << 16];
+    long size = fseek(fp, 0, SEEK_END) == 0 ? ftell(fp) : -1;
+    if (size <= 0) {
+        st = refuse(err, path, "cannot read it (empty or unreadable file)");
+        goto done;
+    }
+    if (size < 8 || read_at(fp, 0, head, 8) || memcmp(head, magic, 8)) {
         st = refuse(err, path, "not a tangle checkpoint (bad magic number)");
         goto done;
     }
-    if (size < 32) {
+    if (size < 32 || read_at(fp, 0, head, 24)) {
         st = refuse(err, path, "truncated (shorter than its 32-byte header and checksum)");
         goto done;
     }
-    memcpy(&ver, buf + 8, 4);
+    memcpy(&ver, head + 8, 4);
     if (ver != TG_CKPT_VERSION && ver != 1u) {
         char why[200];
         snprintf(why, sizeof why, "format version %u, this tangle reads versions 1 to %u", ver, TG_CKPT_VERSION);
         st = refuse(err, path, why);
         goto done;
     }
-    memcpy(&payload, buf + 16, 8);
+    memcpy(&payload, head + 16, 8);
     if ((uint64_t)size != 24 + payload + 8) {
         st = refuse(err, path, "truncated or padded (its length does not match its header)");
         goto done;
     }
-    memcpy(&h_file, buf + size - 8, 8);
-    if (fnv1a(FNV_START, buf, (size_t)size - 8) != h_file) {
+    uint64_t h = FNV_START;
+    if (fseek(fp, 0, SEEK_SET) != 0) {
+        st = refuse(err, path, "cannot read it (empty or unreadable file)");
+        goto done;
+    }
+    for (long done_ = 0; done_ < size - 8;) {
+        size_t n = (size_t)(size - 8 - done_) < sizeof chunk ? (size_t)(size - 8 - done_) : sizeof chunk;
+        if (fread(chunk, 1, n, fp) != n) {
+            st = refuse(err, path, "cannot read it (empty or unreadable file)");
+            goto done;
+        }
+        h = fnv1a(h, chunk, n);
+        done_ += (long)n;
+    }
+    if (fread(&h_file, 1, 8, fp) != 8 || h != h_file) {
         st = refuse(err, path, "checksum mismatch: the file is corrupted");
         goto done;
     }
-    for (size_t off = 24; off < 24 + payload;) {
+    for (uint64_t off = 24; off < 24 + payload;) {
         uint32_t nl;
         uint64_t dl;
-        if (nrf == MAX_FIELDS + 8 || off + 12 > 24 + payload) { st = refuse(err, path, "malformed field table"); goto done; }
-        memcpy(&nl, buf + off, 4);
-        memcpy(&dl, buf + off + 4, 8);
+        unsigned char fh[12];
+        if (nrf == MAX_FIELDS + 8 || off + 12 > 24 + payload || read_at(fp, (long)off, fh, 12)) { st = refuse(err, path, "malformed field table"); goto done; }
+        memcpy(&nl, fh, 4);
+        memcpy(&dl, fh + 4, 8);
         off += 12;
-        if (nl > 64 || off + nl + dl > 24 + payload) { st = refuse(err, path, "malformed field table"); goto done; }
-        rf[nrf].name = (const char *)buf + off;
+        if (nl > 64 || off + nl + dl > 24 + payload || read_at(fp, (long)off, rf[nrf].name, nl)) { st = refuse(err, path, "malformed field table"); goto done; }
+        rf[nrf].name[nl] = 0;
         rf[nrf].nlen = nl;
-        rf[nrf].data = buf + off + nl;
+        rf[nrf].off = (long)(off + nl);
         rf[nrf].len = dl;
         nrf++;
         off += nl + dl;
     }
     const rawfield *fc = find(rf, nrf, "case"), *fs = find(rf, nrf, "sim");
-    if (!fc || fc->len != sizeof(tg_case) || !fs || fs->len != sizeof(sim_block)) {
+    tg_case c;
+    sim_block sb;
+    if (!fc || fc->len != sizeof(tg_case) || !fs || fs->len != sizeof(sim_block) ||
+        read_at(fp, fc->off, &c, sizeof c) || read_at(fp, fs->off, &sb, sizeof sb)) {
         st = refuse(err, path, "the case or simulation record is missing or of another size");
         goto done;
     }
-    tg_case c;
-    memcpy(&c, fc->data, sizeof c);
-    sim_block sb;
-    memcpy(&sb, fs->data, sizeof sb);
     tg_run *run;
     if ((st = tg_run_create(&c, outdir, &run, err)) != TG_OK)
         goto done;
@@ -361,7 +381,11 @@ tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out,
             st = refuse(err, path, why);
             goto done;
         }
-        memcpy(f[k].ptr, r->data, f[k].bytes);
+        if (f[k].bytes && read_at(fp, r->off, f[k].ptr, f[k].bytes)) {
+            tg_run_free(run);
+            st = refuse(err, path, "cannot read it (empty or unreadable file)");
+            goto done;
+        }
     }
     unpack_blocks(run, &sb, &rb, ws);
     if (tg_body_map_spheres(sim)) {
@@ -377,6 +401,6 @@ tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out,
     sim->forces_valid = 1;
     *out = run;
 done:
-    free(buf);
+    fclose(fp);
     return st;
 }
