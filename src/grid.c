@@ -238,34 +238,41 @@ static int permute_spheres(tg_sim *sim, int m)
 }
 
 /* Candidate partners of sphere i, in the 27 cells around it. With out NULL
- * only counts. */
+ * only counts. The three cells of a row in x are consecutive in the sorted
+ * arrays, so the 27 cells are 9 contiguous ranges; the test is written
+ * without branches (about half the candidates pass, at random), so that the
+ * counting pass compiles to vector code. */
 static int scan_neighbours(const tg_sim *sim, int i, int32_t *out)
 {
     const tg_spheres *S = &sim->s;
     const tg_grid *G = &sim->g;
+    const double *restrict X = S->x, *restrict Y = S->y, *restrict Z = S->z, *restrict R = S->rad;
+    const uint32_t *restrict PID = S->pid;
+    const int32_t *restrict BODY = S->body;
     int c = G->cellof[i];
     int cx = c % G->dim[0], cy = (c / G->dim[0]) % G->dim[1], cz = c / (G->dim[0] * G->dim[1]);
-    uint32_t pi = S->pid[i];
-    int bi = S->body[i];
-    double xi = S->x[i], yi = S->y[i], zi = S->z[i], ri = S->rad[i] + sim->par.skin;
+    int x0 = cx > 0 ? cx - 1 : 0, x1 = cx + 1 < G->dim[0] ? cx + 1 : cx;
+    uint32_t pi = PID[i];
+    int bi = BODY[i];
+    double xi = X[i], yi = Y[i], zi = Z[i], ri = R[i] + sim->par.skin;
     int k = 0;
     for (int z = cz - 1; z <= cz + 1; z++) {
         if (z < 0 || z >= G->dim[2]) continue;
         for (int y = cy - 1; y <= cy + 1; y++) {
             if (y < 0 || y >= G->dim[1]) continue;
-            for (int x = cx - 1; x <= cx + 1; x++) {
-                if (x < 0 || x >= G->dim[0]) continue;
-                int cell = (z * G->dim[1] + y) * G->dim[0] + x;
-                for (int j = G->head[cell]; j < G->head[cell + 1]; j++) {
-                    if (S->pid[j] <= pi || S->body[j] == bi)
-                        continue;
-                    double dx = S->x[j] - xi, dy = S->y[j] - yi, dz = S->z[j] - zi;
-                    double rc = ri + S->rad[j];
-                    if (dx * dx + dy * dy + dz * dz < rc * rc) {
-                        if (out)
-                            out[k] = j;
-                        k++;
-                    }
+            int row = (z * G->dim[1] + y) * G->dim[0];
+            int lo = G->head[row + x0], hi = G->head[row + x1 + 1];
+            if (out) {
+                for (int j = lo; j < hi; j++) {
+                    double dx = X[j] - xi, dy = Y[j] - yi, dz = Z[j] - zi, rc = ri + R[j];
+                    int ok = (PID[j] > pi) & (BODY[j] != bi) & (dx * dx + dy * dy + dz * dz < rc * rc);
+                    if (ok) /* out holds exactly the counted entries */
+                        out[k++] = j;
+                }
+            } else {
+                for (int j = lo; j < hi; j++) {
+                    double dx = X[j] - xi, dy = Y[j] - yi, dz = Z[j] - zi, rc = ri + R[j];
+                    k += (PID[j] > pi) & (BODY[j] != bi) & (dx * dx + dy * dy + dz * dz < rc * rc);
                 }
             }
         }
