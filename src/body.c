@@ -76,10 +76,19 @@ static inline void kick(tg_bodies *B, int b, tg_vec3 g, double h)
 
 /* q <- cos(a) q + sin(a) P_k q, p likewise, with a = h (p . P_k q) / (4 I_k).
  * P_k q = q (x) e_k, the quaternion product with the k-th unit vector. */
-static void rotate_k(int k, double h, double I, tg_quat *q, tg_quat *p)
+static inline tg_quat times_axis(int k, tg_quat a)
 {
-    tg_quat e = {0, k == 1, k == 2, k == 3};
-    tg_quat pq = quat_mul(*q, e), pp = quat_mul(*p, e);
+    /* a (x) e_k, written out: a permutation with signs, no arithmetic */
+    tg_quat r = k == 1 ? (tg_quat){-a.x, a.w, a.z, -a.y}
+              : k == 2 ? (tg_quat){-a.y, -a.z, a.w, a.x}
+                       : (tg_quat){-a.z, a.y, -a.x, a.w};
+    return r;
+}
+
+static inline __attribute__((always_inline)) void rotate_k(int k, double h, double I, tg_quat *q,
+                                                           tg_quat *p)
+{
+    tg_quat pq = times_axis(k, *q), pp = times_axis(k, *p);
     double zeta = (p->w * pq.w + p->x * pq.x + p->y * pq.y + p->z * pq.z) / (4.0 * I);
     double s, c;
     tg_sincos(zeta * h, &s, &c);
