@@ -64,6 +64,8 @@ static inline __attribute__((always_inline)) tg_vec3 tg_hertz_mindlin(tg_vec3 n,
     return v3_axpy(ft, -fn, n);
 }
 
+#define TG_PREFETCH 24 /* reverse-index entries ahead */
+
 /* The contact force and torque (about its centre) on sphere s: its pair
  * records as owner, then as partner, each in list order, then its wall
  * record. Records of pairs apart hold exact zeros, so they are added like
@@ -81,7 +83,13 @@ static inline __attribute__((always_inline)) void tg_sphere_force(const tg_sim *
         f = v3_add(f, v3(rec[0], rec[1], rec[2]));
         t = v3_add(t, v3(a * rec[3], a * rec[4], a * rec[5]));
     }
-    for (int k = P->rstart[s]; k < P->rstart[s + 1]; k++) {
+    /* the partner records lie where their owners' are, out of order: ask
+     * for one a few spheres ahead (the bodies, hence these loops, walk the
+     * spheres nearly in order, and the reverse index with them) */
+    const int rend = P->rstart[s + 1], last = P->n - 1;
+    for (int k = P->rstart[s]; k < rend; k++) {
+        int ahead = k + TG_PREFETCH < last ? k + TG_PREFETCH : last;
+        __builtin_prefetch(REC + TG_REC * (size_t)P->rlist[ahead]);
         const double *rec = REC + TG_REC * (size_t)P->rlist[k];
         double a = r - rec[6];
         f = v3_sub(f, v3(rec[0], rec[1], rec[2]));
