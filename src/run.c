@@ -453,9 +453,9 @@ void tg_run_print_profile(const tg_run *run, FILE *f)
     fprintf(f, "profile: %.3f s wall, %ld steps, %.4g sphere-steps/s\n", total, run->sim->step,
             total > 0 ? run->sphere_steps / total : 0.0);
     for (int k = 0; k < n; k++)
-        fprintf(f, "  %-24s %9.3f s %6.1f %%\n", names[k], sec[k], total > 0 ? 100 * sec[k] / total : 0.0);
-    fprintf(f, "  %-24s %9.3f s %6.1f %%\n", "output (rows, snapshots)", run->output_time,
+        fprintf(f, "  %-26s %9.3f s %6.1f %%\n", names[k], sec[k], total > 0 ? 100 * sec[k] / total : 0.0);
+    fprintf(f, "  %-26s %9.3f s %6.1f %%\n", "output (rows, snapshots)", run->output_time,
             total > 0 ? 100 * run->output_time / total : 0.0);
-    fprintf(f, "  %-24s %9.3f s %6.1f %%\n", "protocol and the rest", total - known,
+    fprintf(f, "  %-26s %9.3f s %6.1f %%\n", "protocol and the rest", total - known,
             total > 0 ? 100 * (total - known) / total : 0.0);
 }
