@@ -1007,6 +1007,30 @@ static void finish_result(result *r, tg_run *run, const double *p0, long reb0, d
 }
 
 /* One timing of a scene at a thread count, from its cached state. */
+/* The pair pass alone at each instruction-set level, on the state the timing
+ * left (best of 10 calls each): a level that is no faster than the baseline
+ * means the compiler has stopped vectorising it (a change to the loop can do
+ * that silently). It changes the springs; the scene is done with. */
+static void pair_levels(const char *scene, tg_sim *sim)
+{
+    const int levels[3] = {0, 3, 4};
+    int have = sim->simd;
+    printf("pair pass %s:", scene);
+    for (int k = 0; k < 3 && levels[k] <= have; k++) {
+        sim->simd = levels[k];
+        double best = 1e300;
+        for (int rep = 0; rep < 10; rep++) {
+            double t0 = now();
+            tg_contact_pairs(sim);
+            double t = now() - t0;
+            best = t < best ? t : best;
+        }
+        printf(" %s %.2f ns/pair", tg_sim_simd_name(sim), 1e9 * best / (sim->p.n > 0 ? sim->p.n : 1));
+    }
+    printf(" (1 thread, best of 10)\n");
+    sim->simd = have;
+}
+
 static int time_scene(const scene_def *sc, const char *path, int threads, long steps, result *r)
 {
     memset(r, 0, sizeof *r);
@@ -1039,6 +1063,8 @@ static int time_scene(const scene_def *sc, const char *path, int threads, long s
             r->steps = steps;
             r->sphere_steps = steps * (long)sim->s.n;
             finish_result(r, run, p0, reb0, w1 - w0);
+            if (threads == 1)
+                pair_levels(sc->name, sim);
         }
     } else { /* discharge: the outlet opens at the first step of the warm-up */
         double dt = run->c.dt;
