@@ -382,4 +382,44 @@ static inline int tg_write_test_case(const char *dir, char *path, size_t n)
     snprintf(path, n, "%s/testbed.ini", dir);
     return tg_write_file(path, tg_test_case_text(), strlen(tg_test_case_text()));
 }
+/* summary.txt files equal line by line, but for their wall-clock lines
+ * (wall_time_s, sphere_steps_per_s); prints the first line that differs. */
+static inline int tg_is_wall_line(const char *l)
+{
+    return !strncmp(l, "wall_time_s ", 12) || !strncmp(l, "sphere_steps_per_s ", 19);
+}
+
+static inline int tg_summary_equal(const char *a, const char *b)
+{
+    for (;;) {
+        while (*a && tg_is_wall_line(a)) a = strchr(a, '\n') ? strchr(a, '\n') + 1 : a + strlen(a);
+        while (*b && tg_is_wall_line(b)) b = strchr(b, '\n') ? strchr(b, '\n') + 1 : b + strlen(b);
+        if (!*a || !*b)
+            return !*a && !*b;
+        const char *ea = strchr(a, '\n'), *eb = strchr(b, '\n');
+        size_t la = ea ? (size_t)(ea - a) + 1 : strlen(a), lb = eb ? (size_t)(eb - b) + 1 : strlen(b);
+        if (la != lb || memcmp(a, b, la)) {
+            printf("     differs: '%.*s' vs '%.*s'\n", (int)la - 1, a, (int)lb - 1, b);
+            return 0;
+        }
+        a += la;
+        b += lb;
+    }
+}
+
+/* tangle run CASE -o OUT --set S... (the sets may be NULL when n is 0) */
+static inline void tg_args_run(tg_args *a, const char *case_path, const char *out, int n,
+                               const char *const *sets)
+{
+    tg_args_add(a, tg_tangle_bin());
+    tg_args_add(a, "run");
+    tg_args_add(a, case_path);
+    tg_args_add(a, "-o");
+    tg_args_add(a, out);
+    for (int k = 0; k < n; k++) {
+        tg_args_add(a, "--set");
+        tg_args_add(a, sets[k]);
+    }
+}
+
 #endif

@@ -228,11 +228,7 @@ static void run_bad(const bad_case *b)
         tg_dirstate_take(&before, out);
         snprintf(errp, sizeof errp, "%s/%s.stderr", base, b->name);
         tg_args a = {0};
-        tg_args_add(&a, tg_tangle_bin());
-        tg_args_add(&a, "run");
-        tg_args_add(&a, path);
-        tg_args_add(&a, "-o");
-        tg_args_add(&a, out);
+        tg_args_run(&a, path, out, 0, NULL);
         int rc = run_limited(&a, NULL, errp, 30.0);
         tg_args_free(&a);
         tg_dirstate_take(&after, out);
@@ -268,13 +264,8 @@ static void bad_set(void)
     snprintf(out, sizeof out, "%s/out-bad-set", base);
     snprintf(errp, sizeof errp, "%s/bad-set.stderr", base);
     tg_args a = {0};
-    tg_args_add(&a, tg_tangle_bin());
-    tg_args_add(&a, "run");
-    tg_args_add(&a, path);
-    tg_args_add(&a, "-o");
-    tg_args_add(&a, out);
-    tg_args_add(&a, "--set");
-    tg_args_add(&a, "material.restitution=2");
+    const char *bad[] = {"material.restitution=2"};
+    tg_args_run(&a, path, out, 1, bad);
     int rc = run_limited(&a, NULL, errp, 30.0);
     tg_args_free(&a);
     char *msg = tg_read_file(errp, NULL);

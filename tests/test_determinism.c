@@ -54,29 +54,6 @@ static const char *blowup_sets[] = {
 };
 #define NBLOW (sizeof blowup_sets / sizeof blowup_sets[0])
 
-static int is_wall_line(const char *l)
-{
-    return !strncmp(l, "wall_time_s ", 12) || !strncmp(l, "sphere_steps_per_s ", 19);
-}
-
-static int summary_equal(const char *a, const char *b)
-{
-    for (;;) {
-        while (*a && is_wall_line(a)) a = strchr(a, '\n') ? strchr(a, '\n') + 1 : a + strlen(a);
-        while (*b && is_wall_line(b)) b = strchr(b, '\n') ? strchr(b, '\n') + 1 : b + strlen(b);
-        if (!*a || !*b)
-            return !*a && !*b;
-        const char *ea = strchr(a, '\n'), *eb = strchr(b, '\n');
-        size_t la = ea ? (size_t)(ea - a) + 1 : strlen(a), lb = eb ? (size_t)(eb - b) + 1 : strlen(b);
-        if (la != lb || memcmp(a, b, la)) {
-            printf("     differs: '%.*s' vs '%.*s'\n", (int)la - 1, a, (int)lb - 1, b);
-            return 0;
-        }
-        a += la;
-        b += lb;
-    }
-}
-
 static int same_file(const char *d1, const char *d2, const char *name, int summary)
 {
     char p1[4096], p2[4096];
@@ -84,7 +61,7 @@ static int same_file(const char *d1, const char *d2, const char *name, int summa
     snprintf(p2, sizeof p2, "%s/%s", d2, name);
     size_t n1, n2;
     char *a = tg_read_file(p1, &n1), *b = tg_read_file(p2, &n2);
-    int same = a && b && (summary ? summary_equal(a, b) : (n1 == n2 && !memcmp(a, b, n1)));
+    int same = a && b && (summary ? tg_summary_equal(a, b) : (n1 == n2 && !memcmp(a, b, n1)));
     if (a && b && !same && !summary)
         printf("     %s: %zu vs %zu bytes\n", name, n1, n2);
     free(a);
@@ -111,15 +88,7 @@ static void two_runs(void)
     snprintf(d2, sizeof d2, "%s/run-lib", base);
     snprintf(errp, sizeof errp, "%s/run-cli.stderr", base);
     tg_args a = {0};
-    tg_args_add(&a, tg_tangle_bin());
-    tg_args_add(&a, "run");
-    tg_args_add(&a, case_path);
-    tg_args_add(&a, "-o");
-    tg_args_add(&a, d1);
-    for (int k = 0; k < nsets; k++) {
-        tg_args_add(&a, "--set");
-        tg_args_add(&a, sets[k]);
-    }
+    tg_args_run(&a, case_path, d1, nsets, sets);
     int rc = tg_run_cmd(&a, NULL, errp);
     tg_args_free(&a);
     CHECK_ABS("run 1 (tangle run, 2 threads): exit status", rc, 0, 0);
@@ -299,15 +268,7 @@ static void blowup(void)
     snprintf(d3, sizeof d3, "%s/blowup-cli", base);
     snprintf(errp, sizeof errp, "%s/blowup-cli.stderr", base);
     tg_args a = {0};
-    tg_args_add(&a, tg_tangle_bin());
-    tg_args_add(&a, "run");
-    tg_args_add(&a, case_path);
-    tg_args_add(&a, "-o");
-    tg_args_add(&a, d3);
-    for (size_t k = 0; k < NBLOW; k++) {
-        tg_args_add(&a, "--set");
-        tg_args_add(&a, blowup_sets[k]);
-    }
+    tg_args_run(&a, case_path, d3, (int)NBLOW, blowup_sets);
     int rc = tg_run_cmd(&a, NULL, errp);
     tg_args_free(&a);
     CHECK_ABS("tangle run, dt too large: exit status 3", rc, 3, 0);

@@ -49,15 +49,7 @@ static size_t ref_ts_len, ref_cl_len;
 
 static void run_args(tg_args *a, const char *dir)
 {
-    tg_args_add(a, tg_tangle_bin());
-    tg_args_add(a, "run");
-    tg_args_add(a, case_path);
-    tg_args_add(a, "-o");
-    tg_args_add(a, dir);
-    for (size_t k = 0; tg_sanitized() && k < NSETS_SAN; k++) {
-        tg_args_add(a, "--set");
-        tg_args_add(a, case_sets_san[k]);
-    }
+    tg_args_run(a, case_path, dir, tg_sanitized() ? (int)NSETS_SAN : 0, case_sets_san);
 }
 
 static void resume_args(tg_args *a, const char *dir)
@@ -70,30 +62,6 @@ static void resume_args(tg_args *a, const char *dir)
 static void path_in(char *out, size_t n, const char *dir, const char *name)
 {
     snprintf(out, n, "%s/%s", dir, name);
-}
-
-/* Line by line, skipping the wall-clock lines. */
-static int is_wall_line(const char *l)
-{
-    return !strncmp(l, "wall_time_s ", 12) || !strncmp(l, "sphere_steps_per_s ", 19);
-}
-
-static int summary_equal(const char *a, const char *b)
-{
-    for (;;) {
-        while (*a && is_wall_line(a)) a = strchr(a, '\n') ? strchr(a, '\n') + 1 : a + strlen(a);
-        while (*b && is_wall_line(b)) b = strchr(b, '\n') ? strchr(b, '\n') + 1 : b + strlen(b);
-        if (!*a || !*b)
-            return !*a && !*b;
-        const char *ea = strchr(a, '\n'), *eb = strchr(b, '\n');
-        size_t la = ea ? (size_t)(ea - a) + 1 : strlen(a), lb = eb ? (size_t)(eb - b) + 1 : strlen(b);
-        if (la != lb || memcmp(a, b, la)) {
-            printf("     differs: '%.*s' vs '%.*s'\n", (int)la - 1, a, (int)lb - 1, b);
-            return 0;
-        }
-        a += la;
-        b += lb;
-    }
 }
 
 /* Time of the last row of a time series, -1 if none. */
@@ -143,7 +111,7 @@ static void check_dir_after_crash(const char *dir, const char *label)
     path_in(p, sizeof p, dir, "summary.txt");
     char *s = tg_read_file(p, NULL);
     snprintf(what, sizeof what, "%s: summary.txt %s", label, s ? "is complete (equal to the reference but for wall time)" : "is absent");
-    CHECK(what, !s || summary_equal(s, ref_sum));
+    CHECK(what, !s || tg_summary_equal(s, ref_sum));
     free(s);
 
     path_in(p, sizeof p, dir, "clusters.csv");
@@ -195,7 +163,7 @@ static void check_final(const char *dir, const char *label)
     path_in(p, sizeof p, dir, "summary.txt");
     char *s = tg_read_file(p, NULL);
     snprintf(what, sizeof what, "%s: summary.txt equal to the uninterrupted run's but for wall_time_s, sphere_steps_per_s", label);
-    CHECK(what, s && summary_equal(s, ref_sum));
+    CHECK(what, s && tg_summary_equal(s, ref_sum));
     free(s);
     DIR *d = opendir(dir);
     int tmp = 0;
