@@ -43,6 +43,7 @@
  * Internal headers: the benchmark reads the profile timers and the sizes of
  * the arrays, and uses tg_checkpoint_read/write (run.h).
  */
+#include "hgrid.h"
 #include "run.h"
 #include <dirent.h>
 #include <errno.h>
@@ -518,92 +519,6 @@ static int make_settled(const state_def *d, const char *path)
     return rc;
 }
 
-/* A coarse hash grid of placed spheres, for the overlap test of stacking. */
-typedef struct {
-    double lo[3], cell;
-    int dim[3];
-    int *head, *next, n, cap;
-    double *x; /* x y z r */
-} hgrid;
-
-static int hg_init(hgrid *g, double cell, const double lo[3], const double hi[3])
-{
-    memset(g, 0, sizeof *g);
-    g->cell = cell;
-    size_t nc = 1;
-    for (int d = 0; d < 3; d++) {
-        g->lo[d] = lo[d] - cell;
-        g->dim[d] = (int)((hi[d] - lo[d] + 2 * cell) / cell) + 1;
-        nc *= (size_t)g->dim[d];
-    }
-    g->head = malloc(nc * sizeof *g->head);
-    if (!g->head)
-        return -1;
-    for (size_t k = 0; k < nc; k++)
-        g->head[k] = -1;
-    return 0;
-}
-
-static void hg_free(hgrid *g)
-{
-    free(g->head);
-    free(g->next);
-    free(g->x);
-}
-
-static int hg_cell(const hgrid *g, const double p[3], int c[3])
-{
-    for (int d = 0; d < 3; d++) {
-        c[d] = (int)floor((p[d] - g->lo[d]) / g->cell);
-        if (c[d] < 0) c[d] = 0;
-        if (c[d] >= g->dim[d]) c[d] = g->dim[d] - 1;
-    }
-    return (c[2] * g->dim[1] + c[1]) * g->dim[0] + c[0];
-}
-
-static int hg_add(hgrid *g, const double p[3], double r)
-{
-    if (g->n == g->cap) {
-        int cap = g->cap ? 2 * g->cap : 4096;
-        int *nn = realloc(g->next, (size_t)cap * sizeof *nn);
-        if (!nn) return -1;
-        g->next = nn;
-        double *nx = realloc(g->x, 4 * (size_t)cap * sizeof *nx);
-        if (!nx) return -1;
-        g->x = nx;
-        g->cap = cap;
-    }
-    int c[3];
-    int id = hg_cell(g, p, c);
-    memcpy(g->x + 4 * g->n, p, 3 * sizeof *p);
-    g->x[4 * g->n + 3] = r;
-    g->next[g->n] = g->head[id];
-    g->head[id] = g->n++;
-    return 0;
-}
-
-/* Largest overlap r + r' - d of a sphere with the placed ones. */
-static double hg_max_overlap(const hgrid *g, const double p[3], double r)
-{
-    int c[3];
-    hg_cell(g, p, c);
-    double worst = -1e300;
-    for (int z = c[2] - 1; z <= c[2] + 1; z++)
-        for (int y = c[1] - 1; y <= c[1] + 1; y++)
-            for (int x = c[0] - 1; x <= c[0] + 1; x++) {
-                if (x < 0 || y < 0 || z < 0 || x >= g->dim[0] || y >= g->dim[1] || z >= g->dim[2])
-                    continue;
-                for (int k = g->head[(z * g->dim[1] + y) * g->dim[0] + x]; k >= 0; k = g->next[k]) {
-                    const double *q = g->x + 4 * k;
-                    double dx = q[0] - p[0], dy = q[1] - p[1], dz = q[2] - p[2];
-                    double ov = q[3] + r - sqrt(dx * dx + dy * dy + dz * dz);
-                    if (ov > worst)
-                        worst = ov;
-                }
-            }
-    return worst;
-}
-
 /* Places the clusters of src whose centre of mass lies in [zlo, zhi),
  * turned by phi about the vessel's axis and raised by shift, into dst,
  * dropping any cluster with a sphere that overlaps a placed one by more
@@ -621,7 +536,7 @@ typedef struct {
 
 static tg_vec3 turn(tg_vec3 v, double cp, double sp) { return v3(cp * v.x - sp * v.y, sp * v.x + cp * v.y, v.z); }
 
-static int place(tg_run *dst, hgrid *g, const tg_run *src, double zlo, double zhi, double shift,
+static int place(tg_run *dst, tg_hgrid *g, const tg_run *src, double zlo, double zhi, double shift,
                  double phi, double tol, int dry, double band, int *placed, double *maxov,
                  stack_map *map, int group)
 {
@@ -645,7 +560,7 @@ static int place(tg_run *dst, hgrid *g, const tg_run *src, double zlo, double zh
             pos[k][0] = cp * S->x[s] - sp * S->y[s];
             pos[k][1] = sp * S->x[s] + cp * S->y[s];
             pos[k][2] = S->z[s] + shift;
-            double ov = hg_max_overlap(g, pos[k], S->rad[s]);
+            double ov = tg_hgrid_max_overlap(g, pos[k], S->rad[s]);
             if (ov > worst)
                 worst = ov;
             if (ov > tol)
@@ -674,7 +589,7 @@ static int place(tg_run *dst, hgrid *g, const tg_run *src, double zlo, double zh
         map->base_body[nb] = b;
         map->group[nb] = group;
         for (int k = 0; k < sh->n; k++)
-            if (hg_add(g, pos[k], sh->rad[k]))
+            if (tg_hgrid_add(g, pos[k], sh->rad[k]))
                 return -1;
         tg_cluster_rec *cr = &dst->cl[id];
         *cr = src->cl[B->id[b]];
@@ -819,9 +734,9 @@ static int make_stack(const state_def *d, const char *base_path, const char *pat
             "bench: making %s: base %d clusters (%d spheres), bed height %.3f m; slab z = %.3f .. "
             "%.3f m (%d clusters, %d spheres), %d copies; overlap limit %.3g R\n",
             d->name, B->n, S->n, hb, za, zb, nM, sM, k, tol / bs->rmax);
-    hgrid g;
+    tg_hgrid g;
     double lo[3] = {-run->R, -run->R, 0.0}, hi[3] = {run->R, run->R, run->z_top + 2 * run->bound};
-    if (hg_init(&g, 2.0 * bs->rmax, lo, hi)) {
+    if (tg_hgrid_init(&g, 2.0 * bs->rmax, lo, hi)) {
         tg_run_free(run);
         tg_run_free(base);
         return -1;
@@ -868,7 +783,7 @@ static int make_stack(const state_def *d, const char *base_path, const char *pat
         else
             dropped_all += n;
     }
-    hg_free(&g);
+    tg_hgrid_free(&g);
     tg_sim *sim = run->sim;
     tg_sim_stats st0, st;
     int copied = 0, fresh = 0;

@@ -8,6 +8,7 @@
  * splitmix64: one stream per run, saved with the run, so insertion is
  * reproducible.
  */
+#include "hgrid.h"
 #include "run.h"
 #include <stdlib.h>
 #include <string.h>
@@ -46,69 +47,6 @@ static tg_quat random_quat(uint64_t s[4])
     tg_quat q = {b * cos(2 * M_PI * u3), a * sin(2 * M_PI * u2), a * cos(2 * M_PI * u2),
                  b * sin(2 * M_PI * u3)};
     return q;
-}
-
-/* A coarse hash grid of the spheres near the region, with room for the
- * batch's own spheres: head per cell, next per sphere. */
-typedef struct {
-    double lo[3], cell;
-    int dim[3];
-    int *head, *next, n, cap;
-    double *x; /* 4 per sphere: x y z r */
-} hgrid;
-
-static int hgrid_cell(const hgrid *g, const double p[3])
-{
-    int c[3];
-    for (int d = 0; d < 3; d++) {
-        c[d] = (int)floor((p[d] - g->lo[d]) / g->cell);
-        if (c[d] < 0) c[d] = 0;
-        if (c[d] >= g->dim[d]) c[d] = g->dim[d] - 1;
-    }
-    return (c[2] * g->dim[1] + c[1]) * g->dim[0] + c[0];
-}
-
-static int hgrid_add(hgrid *g, const double p[3], double r)
-{
-    if (g->n == g->cap) {
-        int cap = g->cap ? 2 * g->cap : 1024;
-        int *nn = realloc(g->next, (size_t)cap * sizeof *nn);
-        if (!nn) return -1;
-        g->next = nn;
-        double *nx = realloc(g->x, 4 * (size_t)cap * sizeof *nx);
-        if (!nx) return -1;
-        g->x = nx;
-        g->cap = cap;
-    }
-    int c = hgrid_cell(g, p);
-    memcpy(g->x + 4 * g->n, p, 3 * sizeof *p);
-    g->x[4 * g->n + 3] = r;
-    g->next[g->n] = g->head[c];
-    g->head[c] = g->n++;
-    return 0;
-}
-
-static int hgrid_overlaps(const hgrid *g, const double p[3], double r)
-{
-    int c[3];
-    for (int d = 0; d < 3; d++) {
-        c[d] = (int)floor((p[d] - g->lo[d]) / g->cell);
-        if (c[d] < 0) c[d] = 0;
-        if (c[d] >= g->dim[d]) c[d] = g->dim[d] - 1;
-    }
-    for (int z = c[2] - 1; z <= c[2] + 1; z++)
-        for (int y = c[1] - 1; y <= c[1] + 1; y++)
-            for (int x = c[0] - 1; x <= c[0] + 1; x++) {
-                if (x < 0 || y < 0 || z < 0 || x >= g->dim[0] || y >= g->dim[1] || z >= g->dim[2])
-                    continue;
-                for (int k = g->head[(z * g->dim[1] + y) * g->dim[0] + x]; k >= 0; k = g->next[k]) {
-                    const double *q = g->x + 4 * k;
-                    double dx = q[0] - p[0], dy = q[1] - p[1], dz = q[2] - p[2], rr = q[3] + r;
-                    if (dx * dx + dy * dy + dz * dz < rr * rr)
-                        return 1;
-                }
-            }
-    return 0;
 }
 
 /* Inside the vessel and clear of every wall. */
@@ -151,24 +89,18 @@ int tg_run_insert(tg_run *run, int n, double z_lo, double z_hi, char *why, size_
         want = run->c.count - run->inserted;
     if (want <= 0)
         return 0;
-    hgrid g;
-    memset(&g, 0, sizeof g);
-    g.cell = 2.0 * sim->rmax;
-    g.lo[0] = g.lo[1] = -run->R - g.cell;
-    g.lo[2] = z_lo - 2 * run->bound - g.cell;
-    g.dim[0] = g.dim[1] = (int)(2 * (run->R + g.cell) / g.cell) + 1;
-    g.dim[2] = (int)((z_hi - z_lo + 4 * run->bound + 2 * g.cell) / g.cell) + 1;
-    size_t nc = (size_t)g.dim[0] * g.dim[1] * g.dim[2];
-    g.head = malloc(nc * sizeof *g.head);
-    if (!g.head) {
+    /* the spheres near the region, with room for the batch's own */
+    tg_hgrid g;
+    const double glo[3] = {-run->R, -run->R, z_lo - 2 * run->bound};
+    const double ghi[3] = {run->R, run->R, z_hi + 2 * run->bound};
+    if (tg_hgrid_init(&g, 2.0 * sim->rmax, glo, ghi)) {
         if (why) snprintf(why, whylen, "out of memory");
         return 0;
     }
-    for (size_t k = 0; k < nc; k++) g.head[k] = -1;
     for (int i = 0; i < S->n; i++) {
         double p[3] = {S->x[i], S->y[i], S->z[i]};
         if (p[2] >= g.lo[2] - sim->rmax && p[2] <= z_hi + 2 * run->bound + sim->rmax)
-            hgrid_add(&g, p, S->rad[i]);
+            tg_hgrid_add(&g, p, S->rad[i]);
     }
 
     int placed = 0, fails = 0;
@@ -190,7 +122,7 @@ int tg_run_insert(tg_run *run, int n, double z_lo, double z_hi, char *why, size_
             tg_vec3 r = mat_mul(m, v3(sh->pos[3 * s], sh->pos[3 * s + 1], sh->pos[3 * s + 2]));
             pos[s][0] = com[0] + r.x; pos[s][1] = com[1] + r.y; pos[s][2] = com[2] + r.z;
             ok = clear_of_walls(run, pos[s], sh->rad[s]) &&
-                 !hgrid_overlaps(&g, pos[s], sh->rad[s]);
+                 !tg_hgrid_overlaps(&g, pos[s], sh->rad[s]);
         }
         if (!ok) {
             fails++;
@@ -204,7 +136,7 @@ int tg_run_insert(tg_run *run, int n, double z_lo, double z_hi, char *why, size_
             break;
         }
         for (int s = 0; s < sh->n; s++)
-            hgrid_add(&g, pos[s], sh->rad[s]);
+            tg_hgrid_add(&g, pos[s], sh->rad[s]);
         tg_cluster_rec *cr = &run->cl[id];
         cr->shape = k;
         cr->mass = sim->b.mass[sim->b.n - 1];
@@ -220,8 +152,6 @@ int tg_run_insert(tg_run *run, int n, double z_lo, double z_hi, char *why, size_
                  "placed %d of %d clusters: %d random tries in a row found no free spot in the "
                  "region z = %.3f .. %.3f m (r <= %.3f m); the region is too small or too full",
                  placed, want, run->c.max_attempts, z_lo, z_hi, run->R);
-    free(g.head);
-    free(g.next);
-    free(g.x);
+    tg_hgrid_free(&g);
     return placed;
 }
