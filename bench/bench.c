@@ -82,20 +82,6 @@ static long rss_kib(void)
     return res * (sysconf(_SC_PAGESIZE) / 1024);
 }
 
-static int mkdir_p(const char *dir)
-{
-    char buf[1024];
-    snprintf(buf, sizeof buf, "%s", dir);
-    for (char *p = buf + 1; *p; p++)
-        if (*p == '/') {
-            *p = '\0';
-            if (mkdir(buf, 0777) && errno != EEXIST)
-                return -1;
-            *p = '/';
-        }
-    return mkdir(buf, 0777) && errno != EEXIST ? -1 : 0;
-}
-
 static int file_exists(const char *path)
 {
     struct stat st;
@@ -378,7 +364,7 @@ static tg_run *load_state(const char *path, const char *outdir, int quiet)
 static int save_state(tg_run *run, const char *path)
 {
     tg_error err = {0};
-    if (mkdir_p(cfg.cache)) {
+    if (tg_mkdir_p(cfg.cache)) {
         fprintf(stderr, "tangle_bench: cannot create %s: %s\n", cfg.cache, strerror(errno));
         return -1;
     }

@@ -41,7 +41,7 @@ tg_status tg_write_atomic(const char *path, const char *text, size_t len, tg_err
     return TG_OK;
 }
 
-static int mkdir_p(const char *dir)
+int tg_mkdir_p(const char *dir)
 {
     char buf[1024];
     snprintf(buf, sizeof buf, "%s", dir);
@@ -57,7 +57,7 @@ static int mkdir_p(const char *dir)
 
 tg_status tg_output_open(tg_run *run, tg_error *err)
 {
-    if (mkdir_p(run->outdir)) {
+    if (tg_mkdir_p(run->outdir)) {
         err->code = TG_EIO;
         snprintf(err->msg, sizeof err->msg, "cannot create %s: %s", run->outdir, strerror(errno));
         return TG_EIO;

@@ -88,6 +88,7 @@ tg_status tg_output_open(tg_run *run, tg_error *err);
 void tg_output_row(tg_run *run);
 tg_status tg_output_final(tg_run *run, tg_error *err);
 void tg_output_close(tg_run *run);
+int tg_mkdir_p(const char *dir); /* mkdir -p; 0 or -1 (errno set) */
 tg_status tg_write_atomic(const char *path, const char *text, size_t len, tg_error *err);
 
 #endif
