@@ -398,6 +398,7 @@ tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out,
         st = io_fail(err, TG_ENOMEM, "out of memory reading %s%s", path, "");
         goto done;
     }
+    tg_contact_prepare(sim);
     sim->forces_valid = 1;
     *out = run;
 done:

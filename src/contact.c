@@ -70,26 +70,30 @@ static void pair_chunk(tg_sim *sim, int lo, int hi, const tg_pairconst *pc1, con
     tg_pairs_base(sim, lo, hi, pc1, u1, contacts, maxov);
 }
 
-void tg_contact_pairs(tg_sim *sim)
+void tg_contact_prepare(tg_sim *sim)
 {
-    const int np = sim->p.n;
-    int contacts = 0;
-    double maxov = 0.0;
     const tg_spheres *S = &sim->s;
-    /* all spheres of one material, of one radius and mass: the kernel takes
-     * these constants once (the same bits as per pair) */
     int mat1 = S->n > 0 ? S->mat[0] : -1, same = S->n > 0;
     for (int s = 1; s < S->n; s++) {
         mat1 = S->mat[s] == mat1 ? mat1 : -1;
         same &= S->rad[s] == S->rad[0] && S->mass[s] == S->mass[0];
     }
-    const tg_pairconst *pc1 = mat1 >= 0 ? &sim->pc[mat1][mat1] : NULL;
-    double u[4] = {0, 0, 0, 0};
-    if (same) {
-        double r = S->rad[0], m = S->mass[0];
-        u[0] = r; u[1] = m; u[2] = r * r / (r + r); u[3] = m * m / (m + m);
-    }
-    const double *u1 = same ? u : NULL;
+    sim->mat1 = mat1;
+    sim->same_rm = same;
+    double r = same ? S->rad[0] : 0.0, m = same ? S->mass[0] : 0.0;
+    sim->u1[0] = r;
+    sim->u1[1] = m;
+    sim->u1[2] = same ? r * r / (r + r) : 0.0;
+    sim->u1[3] = same ? m * m / (m + m) : 0.0;
+}
+
+void tg_contact_pairs(tg_sim *sim)
+{
+    const int np = sim->p.n;
+    int contacts = 0;
+    double maxov = 0.0;
+    const tg_pairconst *pc1 = sim->mat1 >= 0 ? &sim->pc[sim->mat1][sim->mat1] : NULL;
+    const double *u1 = sim->same_rm ? sim->u1 : NULL;
     if (np <= TG_OMP_MIN) {
         pair_chunk(sim, 0, np, pc1, u1, &contacts, &maxov);
     } else {

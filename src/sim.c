@@ -55,6 +55,7 @@ tg_status tg_sim_create(const tg_sim_params *p, tg_sim **out, tg_error *err)
     sim->par = *p;
     sim->need_rebuild = 1;
     sim->simd = tg_simd_level();
+    sim->mat1 = -1; /* the first step's rebuild sets it */
     *out = sim;
     return TG_OK;
 }

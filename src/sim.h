@@ -194,6 +194,11 @@ struct tg_sim {
     double max_overlap;
     double prof[TG_PROF_N]; /* seconds */
     int simd;             /* 0, 3 or 4: the pair pass's lane width (above) */
+    /* what every sphere shares, set at each rebuild (tg_contact_prepare):
+     * the pair pass takes these once instead of per pair */
+    int mat1;             /* their one material, or -1 */
+    int same_rm;          /* 1 if they all have one radius and one mass: */
+    double u1[4];         /* R, M, R* = R/2, m* = M/2 (computed as per pair) */
 };
 
 /* error.c: sets err (if not NULL) and returns code */
@@ -202,6 +207,7 @@ tg_status tg_error_set(tg_error *err, tg_status code, const char *fmt, ...)
 
 /* contact.c */
 void tg_pairconst_set(tg_pairconst *pc, const tg_material *a, const tg_material *b);
+void tg_contact_prepare(tg_sim *sim); /* after a rebuild or a checkpoint load */
 void tg_contact_pairs(tg_sim *sim);
 int tg_simd_level(void); /* what the processor and TG_SIMD allow */
 void tg_contact_walls(tg_sim *sim);
