@@ -422,4 +422,15 @@ static inline void tg_args_run(tg_args *a, const char *case_path, const char *ou
     }
 }
 
+/* The end of a test that worked in dir: removes it when rc (check_done's
+ * status) is 0, else keeps it and says where; returns rc. */
+static inline int tg_leave_workdir(const char *dir, int rc)
+{
+    if (rc == 0)
+        tg_rm_rf(dir);
+    else
+        printf("kept %s for inspection\n", dir);
+    return rc;
+}
+
 #endif

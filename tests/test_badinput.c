@@ -373,11 +373,5 @@ int main(void)
     snprintf(what, sizeof what, "--check accepts every case under cases/ (%d of %d refused)", bad, n);
     CHECK(what, bad == 0);
 
-    int failed = tg_check_failures;
-    int rc = check_done();
-    if (!failed)
-        tg_rm_rf(base);
-    else
-        printf("kept %s for inspection\n", base);
-    return rc;
+    return tg_leave_workdir(base, check_done());
 }

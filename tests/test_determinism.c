@@ -311,11 +311,5 @@ int main(int argc, char **argv)
     nan_injection(0);
     nan_injection(1);
     blowup();
-    int failed = tg_check_failures;
-    int rc = check_done();
-    if (!failed)
-        tg_rm_rf(base);
-    else
-        printf("kept %s for inspection\n", base);
-    return rc;
+    return tg_leave_workdir(base, check_done());
 }

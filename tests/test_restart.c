@@ -459,11 +459,5 @@ int main(void)
      * shortened: refused */
     refuse(keep, TS_SHORT, "with-time-series-cut-short", "shorter", NULL);
 
-    int failed = tg_check_failures;
-    int rc = check_done();
-    if (!failed)
-        tg_rm_rf(base);
-    else
-        printf("kept %s for inspection\n", base);
-    return rc;
+    return tg_leave_workdir(base, check_done());
 }
