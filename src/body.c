@@ -9,8 +9,9 @@
  * p = 2 q (0, L_body) is formed only inside the drift. A body with three
  * equal moments (a single sphere) rotates exactly at omega = L / I instead.
  * A step touches each body twice: tg_body_advance (half kick, drift, place
- * the spheres) before the forces, tg_body_finish (sum the sphere forces, half
- * kick, finiteness check) after them.
+ * the spheres) before the forces, tg_body_finish_list (sum the sphere
+ * forces, half kick, finiteness check) as soon as its forces are known
+ * (contact.c calls it between blocks of the pair pass).
  */
 #include "contact.h"
 #include <stdlib.h>
@@ -210,34 +211,43 @@ int tg_body_advance(tg_sim *sim, double dt)
     return moved;
 }
 
-int tg_body_finish(tg_sim *sim, double h)
+/* Sums the sphere forces onto body b, then (h > 0) kicks it by h. Returns 1
+ * if its state is not finite after the kick. */
+static inline __attribute__((always_inline)) int finish(tg_sim *sim, int b, tg_vec3 g, double h)
 {
     tg_bodies *B = &sim->b;
     const tg_spheres *S = &sim->s;
+    int n = sim->shapes[B->shape[b]]->n;
+    tg_vec3 F = v3(0, 0, 0), T = v3(0, 0, 0), X = B->pos[b];
+    const int32_t *sph = B->sph_of + B->first[b];
+    for (int k = 0; k < n; k++) {
+        int s = sph[k];
+        tg_vec3 f, t;
+        tg_sphere_force(sim, s, &f, &t);
+        tg_vec3 r = v3(S->x[s] - X.x, S->y[s] - X.y, S->z[s] - X.z);
+        F = v3_add(F, f);
+        T = v3_add(T, v3_add(v3_cross(r, f), t));
+    }
+    B->force[b] = F;
+    B->torque[b] = T;
+    if (!(h > 0.0 && B->mass[b] > 0.0))
+        return 0;
+    kick(B, b, g, h);
+    double s = B->pos[b].x + B->pos[b].y + B->pos[b].z + B->vel[b].x + B->vel[b].y +
+               B->vel[b].z + B->angmom[b].x + B->angmom[b].y + B->angmom[b].z;
+    return !isfinite(s);
+}
+
+int tg_body_finish_list(tg_sim *sim, const int32_t *list, int n, double h)
+{
     const tg_vec3 g = v3(sim->par.gravity[0], sim->par.gravity[1], sim->par.gravity[2]);
-    int bad = B->n;
-    TG_FOR_R(B->n, b, reduction(min : bad),
-        int n = sim->shapes[B->shape[b]]->n;
-        tg_vec3 F = v3(0, 0, 0), T = v3(0, 0, 0), X = B->pos[b];
-        const int32_t *sph = B->sph_of + B->first[b];
-        for (int k = 0; k < n; k++) {
-            int s = sph[k];
-            tg_vec3 f, t;
-            tg_sphere_force(sim, s, &f, &t);
-            tg_vec3 r = v3(S->x[s] - X.x, S->y[s] - X.y, S->z[s] - X.z);
-            F = v3_add(F, f);
-            T = v3_add(T, v3_add(v3_cross(r, f), t));
-        }
-        B->force[b] = F;
-        B->torque[b] = T;
-        if (h > 0.0 && B->mass[b] > 0.0) {
-            kick(B, b, g, h);
-            double s = B->pos[b].x + B->pos[b].y + B->pos[b].z + B->vel[b].x + B->vel[b].y +
-                       B->vel[b].z + B->angmom[b].x + B->angmom[b].y + B->angmom[b].z;
-            bad = isfinite(s) || b > bad ? bad : b;
-        }
-    );
-    return bad < B->n ? bad : -1;
+    int bad = sim->b.n;
+    for (int k = 0; k < n; k++) {
+        int b = list[k];
+        if (finish(sim, b, g, h) && b < bad)
+            bad = b;
+    }
+    return bad;
 }
 
 /* Puts the bodies in the order in which their spheres first appear in the

@@ -398,7 +398,11 @@ tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out,
         st = io_fail(err, TG_ENOMEM, "out of memory reading %s%s", path, "");
         goto done;
     }
-    tg_contact_prepare(sim);
+    if (tg_contact_prepare(sim)) {
+        tg_run_free(run);
+        st = io_fail(err, TG_ENOMEM, "out of memory reading %s%s", path, "");
+        goto done;
+    }
     sim->forces_valid = 1;
     *out = run;
 done:

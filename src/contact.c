@@ -70,7 +70,84 @@ static void pair_chunk(tg_sim *sim, int lo, int hi, const tg_pairconst *pc1, con
     tg_pairs_base(sim, lo, hi, pc1, u1, contacts, maxov);
 }
 
-void tg_contact_prepare(tg_sim *sim)
+static int grow32(int32_t **p, int *cap, int n)
+{
+    if (n <= *cap)
+        return 0;
+    int c = *cap ? *cap : 1024;
+    while (c < n)
+        c *= 2;
+    int32_t *q = realloc(*p, (size_t)c * sizeof *q);
+    if (!q)
+        return -1;
+    *p = q;
+    *cap = c;
+    return 0;
+}
+
+/* For every body, the range of pair records it reads (its spheres' own
+ * pairs and those in which they are the partner); bodies are bucketed by
+ * the block that holds the last of them. A body without pairs goes with the
+ * block where its first sphere's pairs would be, to spread the work. */
+static int schedule(tg_sim *sim)
+{
+    const tg_spheres *S = &sim->s;
+    const tg_pairs *P = &sim->p;
+    tg_sched *K = &sim->sched;
+    const int nb = sim->b.n, np = P->n, ns = S->n;
+    const int nblk = np > 0 ? (np + TG_BLOCK - 1) / TG_BLOCK : 1;
+    if (grow32(&K->plo, &K->cap_b, nb + 1) || grow32(&K->order, &K->cap_o, nb + 1) ||
+        grow32(&K->defer, &K->cap_d, nb + 1) || grow32(&K->bstart, &K->cap_k, nblk + 1))
+        return -1;
+    int32_t *phi = K->defer; /* scratch until the buckets are made */
+    for (int b = 0; b < nb; b++) {
+        K->plo[b] = -1;
+        phi[b] = -1;
+    }
+    const int have = P->start && P->ns == ns; /* a list made for these spheres */
+    for (int s = 0; s < ns; s++) {
+        int b = S->body[s], lo = -1, hi = -1;
+        if (have) {
+            if (P->start[s + 1] > P->start[s]) {
+                lo = P->start[s];
+                hi = P->start[s + 1] - 1;
+            }
+            if (P->rstart[s + 1] > P->rstart[s]) { /* ascending */
+                int a = P->rlist[P->rstart[s]], e = P->rlist[P->rstart[s + 1] - 1];
+                lo = lo < 0 || a < lo ? a : lo;
+                hi = e > hi ? e : hi;
+            }
+        }
+        if (lo >= 0) {
+            K->plo[b] = K->plo[b] < 0 || lo < K->plo[b] ? lo : K->plo[b];
+            phi[b] = hi > phi[b] ? hi : phi[b];
+        }
+    }
+    memset(K->bstart, 0, (size_t)(nblk + 1) * sizeof *K->bstart);
+    for (int b = 0; b < nb; b++) {
+        int at = phi[b];
+        if (at < 0) { /* no records: where its first sphere's would be */
+            const int32_t *sph = sim->b.sph_of + sim->b.first[b];
+            at = have && sim->shapes[sim->b.shape[b]]->n > 0 ? P->start[sph[0]] : 0;
+        }
+        int k = at / TG_BLOCK;
+        phi[b] = k < nblk ? k : nblk - 1;
+        K->bstart[phi[b] + 1]++;
+    }
+    for (int k = 0; k < nblk; k++)
+        K->bstart[k + 1] += K->bstart[k];
+    for (int b = 0; b < nb; b++) /* stable: body order within a block */
+        K->order[K->bstart[phi[b]]++] = b;
+    for (int k = nblk; k > 0; k--)
+        K->bstart[k] = K->bstart[k - 1];
+    K->bstart[0] = 0;
+    K->nb = nb;
+    K->np = np;
+    K->nblk = nblk;
+    return 0;
+}
+
+int tg_contact_prepare(tg_sim *sim)
 {
     const tg_spheres *S = &sim->s;
     int mat1 = S->n > 0 ? S->mat[0] : -1, same = S->n > 0;
@@ -85,6 +162,7 @@ void tg_contact_prepare(tg_sim *sim)
     sim->u1[1] = m;
     sim->u1[2] = same ? r * r / (r + r) : 0.0;
     sim->u1[3] = same ? m * m / (m + m) : 0.0;
+    return schedule(sim);
 }
 
 void tg_contact_pairs(tg_sim *sim)
@@ -106,6 +184,103 @@ void tg_contact_pairs(tg_sim *sim)
     }
     sim->contacts = contacts;
     sim->max_overlap = maxov;
+}
+
+/* The pair pass in blocks, each body finished after the block that
+ * completes its records (tg_sched). Thread t takes the blocks
+ * [K_t, K_t+1); a body whose records begin before its thread's first block
+ * waits in defer until every thread is through. Which thread finishes a
+ * body, and when, changes nothing in what it computes: every record is
+ * written before it is read, and each body adds its own in a fixed order. */
+static void blocks(tg_sim *sim, int t, int nt, double h, const tg_pairconst *pc1,
+                   const double *u1, int *contacts, double *maxov, int *bad, double *tp,
+                   double *tf)
+{
+    const tg_sched *K = &sim->sched;
+    const int np = sim->p.n;
+    const int k0 = (int)((long)K->nblk * t / nt), k1 = (int)((long)K->nblk * (t + 1) / nt);
+    const int first = k0 * TG_BLOCK;
+    int32_t *defer = K->defer + K->bstart[k0];
+    int nd = 0;
+    for (int k = k0; k < k1; k++) {
+        int lo = k * TG_BLOCK, hi = lo + TG_BLOCK < np ? lo + TG_BLOCK : np;
+        double t0 = tg_now();
+        if (hi > lo) {
+            int c;
+            double m;
+            pair_chunk(sim, lo, hi, pc1, u1, &c, &m);
+            *contacts += c;
+            *maxov = m > *maxov ? m : *maxov;
+        }
+        double t1 = tg_now();
+        /* the bodies complete now, in one run between deferred ones */
+        const int32_t *list = K->order + K->bstart[k];
+        int n = K->bstart[k + 1] - K->bstart[k], run = 0;
+        for (int q = 0; q < n; q++) {
+            int b = list[q];
+            if (K->plo[b] < 0 || K->plo[b] >= first)
+                continue;
+            if (q > run) {
+                int e = tg_body_finish_list(sim, list + run, q - run, h);
+                *bad = e < *bad ? e : *bad;
+            }
+            run = q + 1;
+            defer[nd++] = b;
+        }
+        if (n > run) {
+            int e = tg_body_finish_list(sim, list + run, n - run, h);
+            *bad = e < *bad ? e : *bad;
+        }
+        *tp += t1 - t0;
+        *tf += tg_now() - t1;
+    }
+    /* defer is read only by this thread: no barrier needed before writing it,
+     * but one before using the records of the others */
+#ifdef _OPENMP
+#pragma omp barrier
+#endif
+    double t2 = tg_now();
+    int e = tg_body_finish_list(sim, defer, nd, h);
+    *bad = e < *bad ? e : *bad;
+    *tf += tg_now() - t2;
+}
+
+int tg_contact_forces(tg_sim *sim, double h)
+{
+    double t0 = tg_now();
+    tg_contact_walls(sim);
+    double t1 = tg_now();
+    const tg_sched *K = &sim->sched;
+    /* made at the last rebuild or load for this state; anything else is a bug */
+    if (K->nb != sim->b.n || K->np != sim->p.n)
+        abort();
+    const tg_pairconst *pc1 = sim->mat1 >= 0 ? &sim->pc[sim->mat1][sim->mat1] : NULL;
+    const double *u1 = sim->same_rm ? sim->u1 : NULL;
+    int contacts = 0, bad = sim->b.n;
+    double maxov = 0.0, tp = 0.0, tf = 0.0;
+    if (sim->p.n <= TG_OMP_MIN && sim->b.n <= TG_OMP_MIN) {
+        blocks(sim, 0, 1, h, pc1, u1, &contacts, &maxov, &bad, &tp, &tf);
+    } else {
+        TG_PRAGMA(omp parallel reduction(+ : contacts) reduction(max : maxov) reduction(min : bad))
+        {
+            double p = 0.0, f = 0.0;
+            blocks(sim, omp_get_thread_num(), omp_get_num_threads(), h, pc1, u1, &contacts,
+                   &maxov, &bad, &p, &f);
+            if (omp_get_thread_num() == 0) {
+                tp = p;
+                tf = f;
+            }
+        }
+    }
+    sim->contacts = contacts;
+    sim->max_overlap = maxov > sim->max_overlap ? maxov : sim->max_overlap;
+    /* the fused pass's wall time, split as thread 0 spent it */
+    double w = tg_now() - t1;
+    double share = tp + tf > 0.0 ? tp / (tp + tf) : 0.5;
+    sim->prof[TG_PROF_WALLS] += t1 - t0;
+    sim->prof[TG_PROF_PAIRS] += w * share;
+    sim->prof[TG_PROF_INTEGRATE] += w * (1.0 - share);
+    return bad < sim->b.n ? bad : -1;
 }
 
 /* Wall contacts of sphere s, with history carried in its slots. Adds the
@@ -187,7 +362,7 @@ void tg_contact_walls(tg_sim *sim)
 {
     tg_spheres *S = &sim->s;
     int wall_contacts = 0;
-    double maxov = sim->max_overlap;
+    double maxov = 0.0;
     TG_FOR_R(S->nnear, k, reduction(+ : wall_contacts) reduction(max : maxov),
         tg_vec3 f = v3(0, 0, 0), t = v3(0, 0, 0);
         wall_contacts += sphere_walls(sim, S->nlist[k], &f, &t, &maxov);

@@ -383,7 +383,8 @@ int tg_grid_rebuild(tg_sim *sim)
     memcpy(S->z0, S->z, (size_t)m * sizeof *S->z);
     if (tg_grid_mark_near_walls(sim))
         return -1;
-    tg_contact_prepare(sim);
+    if (tg_contact_prepare(sim))
+        return -1;
     sim->rebuilds++;
     sim->need_rebuild = 0;
     sim->prof[TG_PROF_NEIGH] += tg_now() - t_start - (sim->prof[TG_PROF_HISTORY] - hist0);

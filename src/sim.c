@@ -82,6 +82,7 @@ void tg_sim_free(tg_sim *sim)
     free(S->wkey); free(S->wxi); free(S->wf); free(S->near);
     free_pairs(&sim->p);
     free_pairs(&sim->pold);
+    free(sim->sched.plo); free(sim->sched.bstart); free(sim->sched.order); free(sim->sched.defer);
     free(sim->g.head); free(sim->g.cellof); free(sim->g.perm); free(sim->g.bmap); free(sim->g.bperm);
     free(sim->g.scratch);
     for (int w = 0; w < sim->nwalls; w++) {
@@ -233,15 +234,7 @@ static tg_status forces(tg_sim *sim, int moved, double h, int *bad, tg_error *er
             return TG_ENOMEM;
         }
     }
-    double t0 = tg_now();
-    tg_contact_pairs(sim);
-    double t1 = tg_now();
-    tg_contact_walls(sim);
-    double t2 = tg_now();
-    *bad = tg_body_finish(sim, h);
-    sim->prof[TG_PROF_PAIRS] += t1 - t0;
-    sim->prof[TG_PROF_WALLS] += t2 - t1;
-    sim->prof[TG_PROF_INTEGRATE] += tg_now() - t2;
+    *bad = tg_contact_forces(sim, h);
     return TG_OK;
 }
 

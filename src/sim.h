@@ -120,6 +120,20 @@ typedef struct tg_pairs {
     int cap_s, wcap_s; /* entries of start, of rstart */
 } tg_pairs;
 
+/* When each body's forces are complete (contact.c): the pair pass runs in
+ * blocks of TG_BLOCK pairs, and a body is finished right after the block
+ * that holds the last record it reads, while its records are still in
+ * cache. Made at each rebuild and on loading (tg_contact_prepare). */
+#define TG_BLOCK 2048 /* 128 KiB of records; 512 to 8192 measured within 10% */
+typedef struct tg_sched {
+    int nb, np, nblk;  /* bodies, pairs and blocks it was made for */
+    int32_t *plo;      /* per body: the first pair record it reads, or -1 */
+    int32_t *bstart;   /* nblk + 1 offsets into order */
+    int32_t *order;    /* bodies by the block after which they are complete */
+    int32_t *defer;    /* per thread, the bodies that wait for another's blocks */
+    int cap_b, cap_o, cap_d, cap_k; /* entries of plo, order, defer, bstart */
+} tg_sched;
+
 typedef struct tg_grid {
     double lo[3], cell;
     int dim[3];
@@ -181,6 +195,7 @@ struct tg_sim {
     tg_spheres s;
     tg_pairs p;           /* the current list */
     tg_pairs pold;        /* the previous one, during a rebuild */
+    tg_sched sched;       /* when each body's forces are complete */
     tg_grid g;
     tg_wall *walls;
     int nwalls;
@@ -207,8 +222,12 @@ tg_status tg_error_set(tg_error *err, tg_status code, const char *fmt, ...)
 
 /* contact.c */
 void tg_pairconst_set(tg_pairconst *pc, const tg_material *a, const tg_material *b);
-void tg_contact_prepare(tg_sim *sim); /* after a rebuild or a checkpoint load */
-void tg_contact_pairs(tg_sim *sim);
+int tg_contact_prepare(tg_sim *sim); /* after a rebuild or a checkpoint load; -1: out of memory */
+void tg_contact_pairs(tg_sim *sim);   /* the pair pass alone (the benchmark times it) */
+/* All contact forces of the current state, summed onto the bodies, which
+ * are then kicked by h (none when h = 0). Returns the lowest body index
+ * whose state is not finite, or -1. */
+int tg_contact_forces(tg_sim *sim, double h);
 int tg_simd_level(void); /* what the processor and TG_SIMD allow */
 void tg_contact_walls(tg_sim *sim);
 
@@ -217,9 +236,10 @@ void tg_contact_walls(tg_sim *sim);
  * returns 1 if a sphere moved more than skin/2 since the last rebuild */
 int tg_body_advance(tg_sim *sim, double dt);
 void tg_body_place_spheres(tg_sim *sim);
-/* sum the sphere forces onto the bodies, then (h > 0) kick by h; returns the
- * first body with a non-finite state after the kick, or -1 */
-int tg_body_finish(tg_sim *sim, double h);
+/* sum the sphere forces onto the bodies list[0..n), then (h > 0) kick them
+ * by h; returns the lowest body index with a non-finite state after the
+ * kick, or sim->b.n if none */
+int tg_body_finish_list(tg_sim *sim, const int32_t *list, int n, double h);
 tg_vec3 tg_body_omega(const tg_sim *sim, int b);
 int tg_body_reserve(tg_bodies *b, int n);
 int tg_spheres_reserve(tg_spheres *s, int n);
