@@ -65,7 +65,8 @@ static int inside_any(const tg_sim *sim, double px, double py, double pz)
                 if (x < 0 || y < 0 || z < 0 || x >= G->dim[0] || y >= G->dim[1] || z >= G->dim[2])
                     continue;
                 int cell = (z * G->dim[1] + y) * G->dim[0] + x;
-                for (int j = G->head[cell]; j < G->head[cell + 1]; j++) {
+                for (int q = G->head[cell]; q < G->head[cell + 1]; q++) {
+                    int j = G->csph[q];
                     double dx = S->x[j] - px, dy = S->y[j] - py, dz = S->z[j] - pz;
                     if (dx * dx + dy * dy + dz * dz < S->rad[j] * S->rad[j])
                         return 1;

@@ -216,17 +216,16 @@ int tg_body_advance(tg_sim *sim, double dt)
 static inline __attribute__((always_inline)) int finish(tg_sim *sim, int b, tg_vec3 g, double h)
 {
     tg_bodies *B = &sim->b;
-    const tg_spheres *S = &sim->s;
     int n = sim->shapes[B->shape[b]]->n;
     tg_vec3 F = v3(0, 0, 0), T = v3(0, 0, 0), X = B->pos[b];
     const int32_t *sph = B->sph_of + B->first[b];
-    for (int k = 0; k < n; k++) {
-        int s = sph[k];
-        tg_vec3 f, t;
-        tg_sphere_force(sim, s, &f, &t);
-        tg_vec3 r = v3(S->x[s] - X.x, S->y[s] - X.y, S->z[s] - X.z);
-        F = v3_add(F, f);
-        T = v3_add(T, v3_add(v3_cross(r, f), t));
+    /* in runs of consecutive spheres: one run after a rebuild (grid.c) */
+    for (int k = 0; k < n;) {
+        int e = k + 1;
+        while (e < n && sph[e] == sph[e - 1] + 1)
+            e++;
+        tg_spheres_force(sim, sph[k], sph[k] + (e - k), X, &F, &T);
+        k = e;
     }
     B->force[b] = F;
     B->torque[b] = T;

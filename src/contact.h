@@ -64,45 +64,53 @@ static inline __attribute__((always_inline)) tg_vec3 tg_hertz_mindlin(tg_vec3 n,
     return v3_axpy(ft, -fn, n);
 }
 
-#define TG_PREFETCH 24 /* reverse-index entries ahead */
+#define TG_PREFETCH 16 /* reverse-index entries ahead */
 
-/* The contact force and torque (about its centre) on sphere s: its pair
- * records as owner, then as partner, each in list order, then its wall
- * record. Records of pairs apart hold exact zeros, so they are added like
- * the others, without a branch. */
-static inline __attribute__((always_inline)) void tg_sphere_force(const tg_sim *sim, int s,
-                                                                 tg_vec3 *fo, tg_vec3 *to)
+/* Adds to (*F, *T) the contact forces on the spheres [s0, s1) and their
+ * torques about X: the pair records in which they are the owner, then those
+ * in which they are the partner (each in list order), then their wall
+ * records. Records of pairs apart hold exact zeros, so they are added like
+ * the others, without a branch. A body's spheres are consecutive after
+ * every rebuild, so a body is one such run. */
+static inline __attribute__((always_inline)) void tg_spheres_force(const tg_sim *sim, int s0,
+                                                                  int s1, tg_vec3 X,
+                                                                  tg_vec3 *F, tg_vec3 *T)
 {
     const tg_pairs *P = &sim->p;
+    const tg_spheres *S = &sim->s;
     const double *restrict REC = P->rec;
-    const double r = sim->s.rad[s];
-    tg_vec3 f = v3(0, 0, 0), t = v3(0, 0, 0);
-    for (int p = P->start[s]; p < P->start[s + 1]; p++) {
+    tg_vec3 f = *F, t = *T;
+    for (int p = P->start[s0]; p < P->start[s1]; p++) {
         const double *rec = REC + TG_REC * (size_t)p;
-        double a = r - rec[6];
-        f = v3_add(f, v3(rec[0], rec[1], rec[2]));
-        t = v3_add(t, v3(a * rec[3], a * rec[4], a * rec[5]));
+        tg_vec3 fp = v3(rec[0], rec[1], rec[2]);
+        tg_vec3 r = v3(rec[3] - X.x, rec[4] - X.y, rec[5] - X.z);
+        f = v3_add(f, fp);
+        t = v3_add(t, v3_cross(r, fp));
     }
     /* the partner records lie where their owners' are, out of order: ask
-     * for one a few spheres ahead (the bodies, hence these loops, walk the
-     * spheres nearly in order, and the reverse index with them) */
-    const int rend = P->rstart[s + 1], last = P->n - 1;
-    for (int k = P->rstart[s]; k < rend; k++) {
+     * for one a few entries ahead */
+    const int rend = P->rstart[s1], last = P->n - 1;
+    for (int k = P->rstart[s0]; k < rend; k++) {
         int ahead = k + TG_PREFETCH < last ? k + TG_PREFETCH : last;
         __builtin_prefetch(REC + TG_REC * (size_t)P->rlist[ahead]);
         const double *rec = REC + TG_REC * (size_t)P->rlist[k];
-        double a = r - rec[6];
-        f = v3_sub(f, v3(rec[0], rec[1], rec[2]));
-        t = v3_add(t, v3(a * rec[3], a * rec[4], a * rec[5]));
+        tg_vec3 fp = v3(-rec[0], -rec[1], -rec[2]);
+        tg_vec3 r = v3(rec[3] - X.x, rec[4] - X.y, rec[5] - X.z);
+        f = v3_add(f, fp);
+        t = v3_add(t, v3_cross(r, fp));
     }
-    int k = sim->s.near[s];
-    if (k >= 0) {
-        const double *w = sim->s.wrec + 6 * (size_t)k;
-        f = v3_add(f, v3(w[0], w[1], w[2]));
-        t = v3_add(t, v3(w[3], w[4], w[5]));
+    for (int s = s0; s < s1; s++) {
+        int k = S->near[s];
+        if (k >= 0) {
+            const double *w = S->wrec + 6 * (size_t)k;
+            tg_vec3 fw = v3(w[0], w[1], w[2]);
+            tg_vec3 r = v3(S->x[s] - X.x, S->y[s] - X.y, S->z[s] - X.z);
+            f = v3_add(f, fw);
+            t = v3_add(t, v3_add(v3_cross(r, fw), v3(w[3], w[4], w[5])));
+        }
     }
-    *fo = f;
-    *to = t;
+    *F = f;
+    *T = t;
 }
 
 #endif

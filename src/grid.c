@@ -97,27 +97,50 @@ static void pairs_swap_history(tg_pairs *P, tg_pairs *O)
 #undef SW
 }
 
-/* Bounding box, cell size, and a stable counting sort by cell that drops
- * the spheres of removed bodies (mass <= 0). Fills perm (new -> old) and
- * returns the number kept, or -1. */
+/* The cell of point p (clamped into the grid). */
+static inline int cell_of(const tg_grid *G, double x, double y, double z)
+{
+    double p[3] = {x, y, z};
+    int c[3];
+    for (int d = 0; d < 3; d++) {
+        c[d] = (int)((p[d] - G->lo[d]) / G->cell);
+        if (c[d] >= G->dim[d]) c[d] = G->dim[d] - 1;
+        if (c[d] < 0) c[d] = 0;
+    }
+    return (c[2] * G->dim[1] + c[1]) * G->dim[0] + c[0];
+}
+
+/* Bounding box and cell size; then the new sphere order, which drops the
+ * spheres of removed bodies (mass <= 0): bodies by the cell of their centre
+ * of mass (a stable counting sort), each body's spheres together in shape
+ * order. So a body's spheres are neighbours in every sphere array and the
+ * per-body passes stream through them, while the order stays spatial for
+ * the pair pass. Fills perm (new -> old) and cellof (per old sphere) and
+ * returns the number of spheres kept, or -1. */
 static int sort_spheres(tg_sim *sim)
 {
     tg_spheres *S = &sim->s;
+    tg_bodies *B = &sim->b;
     tg_grid *G = &sim->g;
     int n = S->n;
     if (grow((void **)&G->cellof, &G->sph_cap, (size_t)n + 1, sizeof(int32_t)))
         return -1;
-    size_t pc = G->sph_cap > 0 ? 0 : 0;
-    (void)pc;
-    /* perm shares the capacity of cellof */
+    /* perm and csph share the capacity of cellof */
     void *np = realloc(G->perm, (G->sph_cap) * sizeof(int32_t));
     if (!np)
         return -1;
     G->perm = np;
+    np = realloc(G->csph, (G->sph_cap) * sizeof(int32_t));
+    if (!np)
+        return -1;
+    G->csph = np;
+    if (grow((void **)&G->bmap, &G->body_cap, (size_t)B->n + 1, sizeof(int32_t)) ||
+        grow((void **)&G->bperm, &G->bperm_cap, (size_t)B->n + 1, sizeof(int32_t)))
+        return -1;
 
     double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
     for (int i = 0; i < n; i++) {
-        if (sim->b.mass[S->body[i]] <= 0.0)
+        if (B->mass[S->body[i]] <= 0.0)
             continue;
         double p[3] = {S->x[i], S->y[i], S->z[i]};
         for (int d = 0; d < 3; d++) {
@@ -152,35 +175,47 @@ static int sort_spheres(tg_sim *sim)
     if (grow((void **)&G->head, &G->head_cap, (size_t)nc + 1, sizeof(int32_t)))
         return -1;
 
+    for (int i = 0; i < n; i++)
+        G->cellof[i] = B->mass[S->body[i]] > 0.0 ? cell_of(G, S->x[i], S->y[i], S->z[i]) : -1;
+    /* the bodies' cells (bperm as scratch), counted into head */
+    int32_t *bcell = G->bperm, *border = G->bmap;
     memset(G->head, 0, (size_t)(nc + 1) * sizeof(int32_t));
-    for (int i = 0; i < n; i++) {
-        if (sim->b.mass[S->body[i]] <= 0.0) {
-            G->cellof[i] = -1;
-            continue;
-        }
-        double p[3] = {S->x[i], S->y[i], S->z[i]};
-        int c[3];
-        for (int d = 0; d < 3; d++) {
-            c[d] = (int)((p[d] - lo[d]) / cell);
-            if (c[d] >= G->dim[d]) c[d] = G->dim[d] - 1;
-            if (c[d] < 0) c[d] = 0;
-        }
-        int id = (c[2] * G->dim[1] + c[1]) * G->dim[0] + c[0];
-        G->cellof[i] = id;
-        G->head[id + 1]++;
+    for (int b = 0; b < B->n; b++) {
+        bcell[b] = B->mass[b] > 0.0 ? cell_of(G, B->pos[b].x, B->pos[b].y, B->pos[b].z) : -1;
+        if (bcell[b] >= 0)
+            G->head[bcell[b] + 1]++;
     }
     for (long c = 0; c < nc; c++)
         G->head[c + 1] += G->head[c];
+    int live = G->head[nc];
+    for (int b = 0; b < B->n; b++)
+        if (bcell[b] >= 0)
+            border[G->head[bcell[b]]++] = b;
     int m = 0;
-    for (int i = 0; i < n; i++)
-        if (G->cellof[i] >= 0) {
-            G->perm[G->head[G->cellof[i]]++] = i;
-            m++;
-        }
+    for (int q = 0; q < live; q++) {
+        int b = border[q], ns = sim->shapes[B->shape[b]]->n;
+        for (int k = 0; k < ns; k++)
+            G->perm[m++] = B->sph_of[B->first[b] + k];
+    }
+    return m;
+}
+
+/* The cell lists over the new order: csph[head[c] .. head[c + 1]) are the
+ * spheres of cell c, ascending. */
+static void cell_lists(tg_sim *sim, int m)
+{
+    tg_grid *G = &sim->g;
+    const long nc = G->ncells;
+    memset(G->head, 0, (size_t)(nc + 1) * sizeof(int32_t));
+    for (int i = 0; i < m; i++)
+        G->head[G->cellof[i] + 1]++;
+    for (long c = 0; c < nc; c++)
+        G->head[c + 1] += G->head[c];
+    for (int i = 0; i < m; i++)
+        G->csph[G->head[G->cellof[i]]++] = i;
     for (long c = nc; c > 0; c--)
         G->head[c] = G->head[c - 1];
     G->head[0] = 0;
-    return m;
 }
 
 static int permute_spheres(tg_sim *sim, int m)
@@ -238,8 +273,8 @@ static int permute_spheres(tg_sim *sim, int m)
 }
 
 /* Candidate partners of sphere i, in the 27 cells around it. With out NULL
- * only counts. The three cells of a row in x are consecutive in the sorted
- * arrays, so the 27 cells are 9 contiguous ranges; the test is written
+ * only counts. The three cells of a row in x are consecutive in the cell
+ * lists, so the 27 cells are 9 contiguous ranges of csph; the test is written
  * without branches (about half the candidates pass, at random), so that the
  * counting pass compiles to vector code. */
 static int scan_neighbours(const tg_sim *sim, int i, int32_t *out)
@@ -248,7 +283,7 @@ static int scan_neighbours(const tg_sim *sim, int i, int32_t *out)
     const tg_grid *G = &sim->g;
     const double *restrict X = S->x, *restrict Y = S->y, *restrict Z = S->z, *restrict R = S->rad;
     const uint32_t *restrict PID = S->pid;
-    const int32_t *restrict BODY = S->body;
+    const int32_t *restrict BODY = S->body, *restrict CS = G->csph;
     int c = G->cellof[i];
     int cx = c % G->dim[0], cy = (c / G->dim[0]) % G->dim[1], cz = c / (G->dim[0] * G->dim[1]);
     int x0 = cx > 0 ? cx - 1 : 0, x1 = cx + 1 < G->dim[0] ? cx + 1 : cx;
@@ -263,14 +298,16 @@ static int scan_neighbours(const tg_sim *sim, int i, int32_t *out)
             int row = (z * G->dim[1] + y) * G->dim[0];
             int lo = G->head[row + x0], hi = G->head[row + x1 + 1];
             if (out) {
-                for (int j = lo; j < hi; j++) {
+                for (int q = lo; q < hi; q++) {
+                    int j = CS[q];
                     double dx = X[j] - xi, dy = Y[j] - yi, dz = Z[j] - zi, rc = ri + R[j];
                     int ok = (PID[j] > pi) & (BODY[j] != bi) & (dx * dx + dy * dy + dz * dz < rc * rc);
                     if (ok) /* out holds exactly the counted entries */
                         out[k++] = j;
                 }
             } else {
-                for (int j = lo; j < hi; j++) {
+                for (int q = lo; q < hi; q++) {
+                    int j = CS[q];
                     double dx = X[j] - xi, dy = Y[j] - yi, dz = Z[j] - zi, rc = ri + R[j];
                     k += (PID[j] > pi) & (BODY[j] != bi) & (dx * dx + dy * dy + dz * dz < rc * rc);
                 }
@@ -293,14 +330,11 @@ int tg_grid_rebuild(tg_sim *sim)
 
     if (permute_spheres(sim, m))
         return -1;
-    if (grow((void **)&sim->g.bmap, &sim->g.body_cap, (size_t)sim->b.n + 1, sizeof(int32_t)))
-        return -1;
+    cell_lists(sim, m);
     if (tg_body_compact(sim, sim->g.bmap))
         return -1;
-    /* bodies follow their spheres into cell order; the scratch buffer is
-     * free again after permute_spheres, and large enough */
-    if (grow((void **)&sim->g.bperm, &sim->g.bperm_cap, (size_t)sim->b.n + 1, sizeof(int32_t)))
-        return -1;
+    /* bodies in the order of their spheres; the scratch buffer is free again
+     * after permute_spheres, and large enough */
     tg_body_reorder(sim, sim->g.bmap, sim->g.bperm, sim->g.scratch);
     if (tg_body_map_spheres(sim))
         return -1;

@@ -68,18 +68,17 @@ static inline __attribute__((always_inline)) void tg_pair_range(tg_sim *sim, int
         hist[1] = touch ? hist[1] : 0.0;
         hist[2] = touch ? hist[2] : 0.0;
         f = v3(touch ? f.x : 0.0, touch ? f.y : 0.0, touch ? f.z : 0.0);
-        /* torques about each centre: the normal part has no lever (masked
-         * too: n is not finite when a position is not, and a non-finite
-         * sphere must not spread into its neighbours before the health
-         * check names it) */
-        tg_vec3 nf = v3_cross(n, f);
-        nf = v3(touch ? nf.x : 0.0, touch ? nf.y : 0.0, touch ? nf.z : 0.0);
-        /* the torque on each sphere is its lever (radius - delta/2) times n x f:
-         * tg_sphere_force forms it from the sphere's own radius */
+        /* the contact point, x_i + (r_i - delta/2) n (= x_j - (r_j - delta/2) n):
+         * the torque of the contact on either body about its centre of mass X
+         * is (c - X) x (its force). Masked too: n is not finite when a
+         * position is not, and a non-finite sphere must not spread into its
+         * neighbours before the health check names it. */
+        tg_vec3 c = v3(X[i] + ai * n.x, Y[i] + ai * n.y, Z[i] + ai * n.z);
+        c = v3(touch ? c.x : 0.0, touch ? c.y : 0.0, touch ? c.z : 0.0);
         double *rec = REC + TG_REC * (size_t)p;
         rec[0] = f.x; rec[1] = f.y; rec[2] = f.z;
-        rec[3] = nf.x; rec[4] = nf.y; rec[5] = nf.z;
-        rec[6] = 0.5 * delta;
+        rec[3] = c.x; rec[4] = c.y; rec[5] = c.z;
+        rec[6] = 0.0;
         rec[7] = 0.0;
         TOUCH[p] = (uint8_t)touch;
         contacts += touch;

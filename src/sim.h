@@ -19,8 +19,9 @@
 
 #define TG_MAX_MAT 8
 #define TG_WALL_SLOTS 4 /* wall contacts remembered per sphere */
-#define TG_REC 8        /* doubles in a pair's force record: one 64-byte line; the last is
-                           padding (a group of 7 stores defeats GCC's vectoriser) */
+#define TG_REC 8        /* doubles in a pair's force record: force on i, contact point, and
+                           two of padding (one 64-byte line; GCC vectorises groups of 8
+                           stores, not of 6 or 7: 'make bench' shows it, in ns per pair) */
 /* Loops shorter than this run inline on the calling thread: entering an
  * OpenMP region costs microseconds even when its if-clause turns it off,
  * more than a small loop. TG_FOR(n, i, body) runs body for i in [0, n);
@@ -113,7 +114,7 @@ typedef struct tg_pairs {
     int32_t *j;        /* partner's current index */
     uint32_t *jpid;    /* partner's pid (history lookup at rebuild) */
     double *xi;        /* 3 per pair: tangential spring of i relative to j */
-    double *rec;       /* TG_REC per pair: force on i, n x (force on i), delta/2 */
+    double *rec;       /* TG_REC per pair: force on i, contact point */
     uint8_t *touch;    /* 1 while in contact */
     int32_t *rstart;   /* reverse index: pairs in which a sphere is j */
     int32_t *rlist;
@@ -138,12 +139,13 @@ typedef struct tg_grid {
     double lo[3], cell;
     int dim[3];
     long ncells;
-    int32_t *head;        /* ncells + 1 offsets into the sorted spheres */
+    int32_t *head;        /* ncells + 1 offsets into csph */
+    int32_t *csph;        /* the spheres by cell (cell lists, at the last rebuild) */
     size_t head_cap;      /* entries */
     int32_t *cellof;      /* per sphere: its cell */
     int32_t *perm;        /* new index -> old index */
     int32_t *bmap;        /* old body index -> new, -1 if removed */
-    size_t sph_cap, body_cap; /* entries of cellof/perm, of bmap */
+    size_t sph_cap, body_cap; /* entries of cellof/perm/csph, of bmap */
     int32_t *bperm;       /* bodies: new index -> old, at the reordering */
     size_t bperm_cap;
     void *scratch;        /* reorder buffer */
