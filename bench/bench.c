@@ -312,21 +312,26 @@ static void alloc_bytes(const tg_run *run, double out[6])
     const tg_spheres *S = &sim->s;
     const tg_bodies *B = &sim->b;
     /* the arrays of sim.h as of this writing: an estimate if they change */
-    double per_sph = 5 * sizeof(int32_t) + 14 * sizeof(double) + TG_WALL_SLOTS * sizeof(int32_t) +
-                     3 * TG_WALL_SLOTS * sizeof(double) * (S->wf ? 2 : 1);
-    out[0] = per_sph * S->cap + (sizeof(int32_t) + 6 * sizeof(double)) * (double)S->near_cap;
+    double per_sph = 5 * sizeof(int32_t) + 14 * sizeof(double);
+    double per_slots = TG_WALL_SLOTS * (sizeof(int32_t) + 3 * sizeof(double));
+    out[0] = per_sph * S->cap + (sizeof(int32_t) + 6 * sizeof(double)) * (double)S->near_cap +
+             per_slots * ((double)S->old_cap + S->hist_cap) +
+             (S->wf ? 3 * TG_WALL_SLOTS * sizeof(double) * (double)S->hist_cap : 0.0);
     double per_body = sizeof(int64_t) + 3 * sizeof(int32_t) + 2 * sizeof(double) + 7 * sizeof(tg_vec3) +
                       sizeof(tg_quat);
     out[1] = per_body * B->cap + sizeof(int32_t) * (double)B->sph_cap;
     const tg_pairs *P[2] = {&sim->p, &sim->pold};
     for (int k = 0; k < 2; k++) { /* history for both lists, work arrays for the current */
         double per_hist = sizeof(uint32_t) + 3 * sizeof(double) + 1;
-        double per_work = 3 * sizeof(int32_t) + TG_REC * sizeof(double);
+        double per_work = 3 * sizeof(int32_t) + 6 * sizeof(double);
         out[2 + k] = per_hist * P[k]->cap + sizeof(int32_t) * (double)P[k]->cap_s +
                      per_work * P[k]->wcap + sizeof(int32_t) * (double)P[k]->wcap_s;
     }
     const tg_grid *G = &sim->g;
-    out[4] = sizeof(int32_t) * ((double)G->head_cap + 2.0 * G->sph_cap + G->body_cap + G->bperm_cap) +
+    const tg_sched *K = &sim->sched; /* with the grid: made at each rebuild */
+    out[4] = sizeof(int32_t) * ((double)G->head_cap + 3.0 * G->sph_cap + G->body_cap + G->bperm_cap +
+                                K->cap_b + K->cap_o + K->cap_d + K->cap_k + K->cap_k2 + K->cap_k3 +
+                                K->cap_k4) +
              (double)G->scratch_bytes;
     out[5] = sizeof(tg_cluster_rec) * (double)run->c.count;
 }
@@ -636,14 +641,18 @@ static void copy_histories(tg_run *run, const tg_run *base, const stack_map *map
             P->touch[p] = 1;
             (*copied)++;
         }
-        /* wall springs: the vessel's features are numbered alike in both */
-        for (int k = 0; k < TG_WALL_SLOTS; k++) {
-            size_t a = (size_t)i * TG_WALL_SLOTS + k, e = (size_t)bsph[i] * TG_WALL_SLOTS + k;
-            S->wkey[a] = BS->wkey[e];
-            tg_vec3 x = turn(v3(BS->wxi[3 * e], BS->wxi[3 * e + 1], BS->wxi[3 * e + 2]), cp, sp);
-            S->wxi[3 * a] = x.x;
-            S->wxi[3 * a + 1] = x.y;
-            S->wxi[3 * a + 2] = x.z;
+        /* wall springs: the vessel's features are numbered alike in both
+         * (a sphere near a wall in one and not the other has none to take) */
+        int32_t *ka = tg_sphere_wkey(S, i);
+        const int32_t *ke = tg_sphere_wkey(BS, bsph[i]);
+        for (int k = 0; ka && ke && k < TG_WALL_SLOTS; k++) {
+            double *xa = tg_sphere_wxi(S, i) + 3 * k;
+            const double *xe = tg_sphere_wxi(BS, bsph[i]) + 3 * k;
+            ka[k] = ke[k];
+            tg_vec3 x = turn(v3(xe[0], xe[1], xe[2]), cp, sp);
+            xa[0] = x.x;
+            xa[1] = x.y;
+            xa[2] = x.z;
         }
     }
     free(bsph);
@@ -844,10 +853,17 @@ static int ensure_state(const state_def *d)
     char path[2048];
     state_path(d, path, sizeof path);
     if (file_exists(path)) {
+        uint32_t ver = tg_checkpoint_version(path);
         tg_run *run = load_state(path, NULL, 1);
         if (run) {
+            /* an older format loads, but costs more memory while it does:
+             * written again in the current one, so that a scene's peak RSS
+             * is that of its state */
+            int rc = ver < TG_CKPT_VERSION ? save_state(run, path) : 0;
+            if (ver < TG_CKPT_VERSION)
+                fprintf(stderr, "bench: %s rewritten from format %u to %u\n", path, ver, TG_CKPT_VERSION);
             tg_run_free(run);
-            return 0;
+            return rc;
         }
         fprintf(stderr, "bench: cached %s unreadable (older format?): made again\n", path);
     }

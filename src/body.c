@@ -52,11 +52,7 @@ int tg_spheres_reserve(tg_spheres *s, int n)
     GROW(s->vx, cap); GROW(s->vy, cap); GROW(s->vz, cap);
     GROW(s->wx, cap); GROW(s->wy, cap); GROW(s->wz, cap);
     GROW(s->x0, cap); GROW(s->y0, cap); GROW(s->z0, cap);
-    GROW(s->wkey, (size_t)cap * TG_WALL_SLOTS);
-    GROW(s->wxi, (size_t)cap * 3 * TG_WALL_SLOTS);
     GROW(s->near, cap);
-    if (s->wf)
-        GROW(s->wf, (size_t)cap * 3 * TG_WALL_SLOTS);
     s->cap = cap;
     return 0;
 }

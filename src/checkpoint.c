@@ -20,7 +20,6 @@
 #include <string.h>
 #include <unistd.h>
 
-#define TG_CKPT_VERSION 2u /* writes 2; reads 1 and 2 */
 static const char magic[8] = {'T', 'A', 'N', 'G', 'L', 'E', 'C', 'K'};
 
 typedef struct {
@@ -59,11 +58,13 @@ typedef struct {
     uint32_t next_pid;
     int need_rebuild, contacts, wall_contacts;
     int nb, ns, np, nwalls;
-    int pair_ns, pad;
+    int pair_ns;
+    int nnear; /* spheres near a wall (version 3; 0 before, where the field was padding) */
 } sim_block;
 
 /* The table: every field, pointing at live storage sized for nb, ns, np. */
-static int fields(tg_run *run, sim_block *sb, run_block *rb, int32_t *wall_state, field *f)
+static int fields(tg_run *run, sim_block *sb, run_block *rb, int32_t *wall_state, uint32_t ver,
+                  field *f)
 {
     tg_sim *sim = run->sim;
     tg_bodies *B = &sim->b;
@@ -92,8 +93,15 @@ static int fields(tg_run *run, sim_block *sb, run_block *rb, int32_t *wall_state
      * hold them as sph.fx .. sph.tz and pair.rec, which are skipped); the
      * bodies' sums of them are */
     FLD("sph.x0", S->x0, ns); FLD("sph.y0", S->y0, ns); FLD("sph.z0", S->z0, ns);
-    FLD("sph.wkey", S->wkey, ns * TG_WALL_SLOTS);
-    FLD("sph.wxi", S->wxi, ns * 3 * TG_WALL_SLOTS);
+    if (ver >= 3) { /* wall slots of the near-wall spheres only */
+        size_t nn = (size_t)sb->nnear;
+        FLD("sph.near", S->near, ns);
+        FLD("near.wkey", S->wkey, nn * TG_WALL_SLOTS);
+        FLD("near.wxi", S->wxi, nn * 3 * TG_WALL_SLOTS);
+    } else { /* every sphere's */
+        FLD("sph.wkey", S->wkey, ns * TG_WALL_SLOTS);
+        FLD("sph.wxi", S->wxi, ns * 3 * TG_WALL_SLOTS);
+    }
     size_t pns = (size_t)sb->pair_ns; /* the list's own sphere count */
     FLD("pair.start", P->start, pns + 1); FLD("pair.rstart", P->rstart, pns + 1);
     FLD("pair.i", P->i, np); FLD("pair.j", P->j, np); FLD("pair.jpid", P->jpid, np); FLD("pair.xi", P->xi, 3 * np);
@@ -114,6 +122,7 @@ static void pack_blocks(tg_run *run, sim_block *sb, run_block *rb, int32_t *ws)
     sb->contacts = sim->contacts; sb->wall_contacts = sim->wall_contacts;
     sb->nb = sim->b.n; sb->ns = sim->s.n; sb->np = sim->p.n; sb->nwalls = sim->nwalls;
     sb->pair_ns = sim->p.ns;
+    sb->nnear = sim->s.nnear;
     rb->phase = run->phase; rb->inserted = run->inserted; rb->removed = run->removed;
     rb->discharged = run->discharged; rb->arched = run->arched; rb->settled_count = run->settled_count;
     rb->last_discharged = run->last_discharged; rb->inserted_mass = run->inserted_mass;
@@ -177,7 +186,7 @@ tg_status tg_checkpoint_write(tg_run *run, const char *path, tg_error *err)
     int32_t ws[2 * 256];
     pack_blocks(run, &sb, &rb, ws);
     field f[MAX_FIELDS];
-    int nf = fields(run, &sb, &rb, ws, f);
+    int nf = fields(run, &sb, &rb, ws, TG_CKPT_VERSION, f);
     uint64_t payload = 0;
     for (int k = 0; k < nf; k++)
         payload += 4 + 8 + strlen(f[k].name) + f[k].bytes;
@@ -258,12 +267,25 @@ static int reserve_pairs(tg_pairs *P, int ns, int np)
     } while (0)
     RS(start, ns + 1); RS(rstart, ns + 1);
     /* cap counts pairs: every per-pair array holds cap pairs' worth */
-    RS(i, np); RS(j, np); RS(jpid, np); RS(xi, 3 * (np + 1)); RS(rec, TG_REC * (np + 1));
+    RS(i, np); RS(j, np); RS(jpid, np); RS(xi, 3 * (np + 1)); RS(rec, 3 * (np + 1)); RS(rpt, 3 * (np + 1));
     RS(touch, np); RS(rlist, np);
 #undef RS
     P->cap = P->wcap = np + 1;
     P->cap_s = P->wcap_s = ns + 2;
     return 0;
+}
+
+uint32_t tg_checkpoint_version(const char *path)
+{
+    unsigned char h[12];
+    FILE *fp = fopen(path, "rb");
+    int ok = fp && fread(h, 1, 12, fp) == 12 && !memcmp(h, magic, 8);
+    if (fp)
+        fclose(fp);
+    uint32_t v = 0;
+    if (ok)
+        memcpy(&v, h + 8, 4);
+    return v;
 }
 
 /* Reads n bytes at offset off; 0 on success. */
@@ -361,7 +383,9 @@ tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out,
     tg_sim *sim = run->sim;
     if (sb.nwalls != sim->nwalls || sb.nb < 0 || sb.ns < 0 || sb.np < 0 ||
         tg_body_reserve(&sim->b, sb.nb + 1) || tg_spheres_reserve(&sim->s, sb.ns + 1) ||
-        sb.pair_ns < 0 || reserve_pairs(&sim->p, sb.ns > sb.pair_ns ? sb.ns : sb.pair_ns, sb.np)) {
+        sb.pair_ns < 0 || reserve_pairs(&sim->p, sb.ns > sb.pair_ns ? sb.ns : sb.pair_ns, sb.np) ||
+        (ver >= 3 && (sb.nnear < 0 || sb.nnear > sb.ns)) ||
+        tg_wall_history_reserve(&sim->s, ver >= 3 ? sb.nnear : sb.ns, 0)) {
         tg_run_free(run);
         st = refuse(err, path, "its sizes do not fit this case (or out of memory)");
         goto done;
@@ -369,7 +393,7 @@ tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out,
     run_block rb;
     int32_t ws[2 * 256];
     field f[MAX_FIELDS];
-    int nf = fields(run, &sb, &rb, ws, f);
+    int nf = fields(run, &sb, &rb, ws, ver, f);
     for (int k = 0; k < nf; k++) {
         if (f[k].ptr == &run->c || f[k].ptr == &sb)
             continue;
@@ -393,11 +417,25 @@ tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out,
         st = io_fail(err, TG_ENOMEM, "out of memory reading %s%s", path, "");
         goto done;
     }
-    if (tg_grid_mark_near_walls(sim)) { /* from x0, as the last rebuild did */
+    /* the wall slots read become the old ones, indexed by near[] (before
+     * version 3, one set per sphere), and the near list is made again from
+     * x0 as the last rebuild made it, taking them over */
+    if (ver < 3)
+        for (int s = 0; s < sim->s.n; s++)
+            sim->s.near[s] = s;
+    tg_wall_history_retire(&sim->s);
+    if (tg_grid_mark_near_walls(sim)) {
         tg_run_free(run);
         st = io_fail(err, TG_ENOMEM, "out of memory reading %s%s", path, "");
         goto done;
     }
+    /* the slots as read (every sphere's, before version 3) are not needed
+     * again: the next rebuild makes the old set the size of the near list */
+    free(sim->s.okey);
+    free(sim->s.oxi);
+    sim->s.okey = NULL;
+    sim->s.oxi = NULL;
+    sim->s.old_cap = 0;
     if (tg_contact_prepare(sim)) {
         tg_run_free(run);
         st = io_fail(err, TG_ENOMEM, "out of memory reading %s%s", path, "");

@@ -97,7 +97,9 @@ static int schedule(tg_sim *sim)
     const int nb = sim->b.n, np = P->n, ns = S->n;
     const int nblk = np > 0 ? (np + TG_BLOCK - 1) / TG_BLOCK : 1;
     if (grow32(&K->plo, &K->cap_b, nb + 1) || grow32(&K->order, &K->cap_o, nb + 1) ||
-        grow32(&K->defer, &K->cap_d, nb + 1) || grow32(&K->bstart, &K->cap_k, nblk + 1))
+        grow32(&K->defer, &K->cap_d, nb + 1) || grow32(&K->bstart, &K->cap_k, nblk + 1) ||
+        grow32(&K->sfirst, &K->cap_k2, nblk + 1) || grow32(&K->qfirst, &K->cap_k3, nblk + 1) ||
+        grow32(&K->smax, &K->cap_k4, nblk))
         return -1;
     int32_t *phi = K->defer; /* scratch until the buckets are made */
     for (int b = 0; b < nb; b++) {
@@ -105,16 +107,17 @@ static int schedule(tg_sim *sim)
         phi[b] = -1;
     }
     const int have = P->start && P->ns == ns; /* a list made for these spheres */
+    /* sphere s goes with the block where its own pairs begin (its wall
+     * contacts are computed there), so that block is also one it needs */
+#define HOME(s) (have ? (P->start[s] < np ? P->start[s] : np - 1) : 0)
     for (int s = 0; s < ns; s++) {
-        int b = S->body[s], lo = -1, hi = -1;
+        int b = S->body[s], lo = np > 0 ? HOME(s) : -1, hi = lo;
         if (have) {
-            if (P->start[s + 1] > P->start[s]) {
-                lo = P->start[s];
+            if (P->start[s + 1] > P->start[s])
                 hi = P->start[s + 1] - 1;
-            }
             if (P->rstart[s + 1] > P->rstart[s]) { /* ascending */
                 int a = P->rlist[P->rstart[s]], e = P->rlist[P->rstart[s + 1] - 1];
-                lo = lo < 0 || a < lo ? a : lo;
+                lo = a < lo ? a : lo;
                 hi = e > hi ? e : hi;
             }
         }
@@ -122,6 +125,27 @@ static int schedule(tg_sim *sim)
             K->plo[b] = K->plo[b] < 0 || lo < K->plo[b] ? lo : K->plo[b];
             phi[b] = hi > phi[b] ? hi : phi[b];
         }
+    }
+    /* the spheres and near-wall spheres of each block, and how far its
+     * pairs reach in the sphere arrays */
+    for (int k = 0, s = 0, q = 0; k <= nblk; k++) {
+        while (s < ns && (k == nblk || (np > 0 && HOME(s) < k * TG_BLOCK)))
+            s++;
+        while (q < S->nnear && S->nlist[q] < s)
+            q++;
+        if (k > 0) {
+            K->sfirst[k] = s;
+            K->qfirst[k] = q;
+        }
+    }
+#undef HOME
+    K->sfirst[0] = K->qfirst[0] = 0;
+    for (int k = 0; k < nblk; k++) {
+        int m = K->sfirst[k + 1] - 1;
+        int e = (k + 1) * TG_BLOCK < np ? (k + 1) * TG_BLOCK : np;
+        for (int p = k * TG_BLOCK; p < e; p++)
+            m = P->j[p] > m ? P->j[p] : m;
+        K->smax[k] = m;
     }
     memset(K->bstart, 0, (size_t)(nblk + 1) * sizeof *K->bstart);
     for (int b = 0; b < nb; b++) {
@@ -143,6 +167,7 @@ static int schedule(tg_sim *sim)
     K->bstart[0] = 0;
     K->nb = nb;
     K->np = np;
+    K->ns = ns;
     K->nblk = nblk;
     return 0;
 }
@@ -186,34 +211,63 @@ void tg_contact_pairs(tg_sim *sim)
     sim->max_overlap = maxov;
 }
 
-/* The pair pass in blocks, each body finished after the block that
- * completes its records (tg_sched). Thread t takes the blocks
- * [K_t, K_t+1); a body whose records begin before its thread's first block
- * waits in defer until every thread is through. Which thread finishes a
- * body, and when, changes nothing in what it computes: every record is
- * written before it is read, and each body adds its own in a fixed order. */
+/* The pair pass in blocks, each block followed by the wall contacts of its
+ * spheres and then by the bodies that block completes (tg_sched). Thread t
+ * takes the blocks [K_t, K_t+1); a body whose records begin before its
+ * thread's first block waits in defer until every thread is through. Which
+ * thread finishes a body, and when, changes nothing in what it computes:
+ * every record is written before it is read, and each body adds its own in
+ * a fixed order. */
+typedef struct {
+    int contacts, wall_contacts, bad;
+    double maxov;
+    double t[3]; /* seconds in pairs, walls, sums and kicks */
+} pass_out;
+
+static int walls_range(tg_sim *sim, int q0, int q1, double *maxov);
+
+/* Asks for the lines of the sphere arrays the pair pass gathers, for the
+ * spheres [s0, s1]: the partners ahead of the owners are reached in no
+ * order a hardware prefetcher can follow, and beyond the caches each would
+ * wait on memory. */
+static void prefetch_spheres(const tg_sim *sim, int s0, int s1)
+{
+    const tg_spheres *S = &sim->s;
+    const double *a[9] = {S->x, S->y, S->z, S->vx, S->vy, S->vz, S->wx, S->wy, S->wz};
+    for (int s = s0 & ~7; s <= s1; s += 8)
+        for (int f = 0; f < 9; f++)
+            __builtin_prefetch(a[f] + s);
+}
+
 static void blocks(tg_sim *sim, int t, int nt, double h, const tg_pairconst *pc1,
-                   const double *u1, int *contacts, double *maxov, int *bad, double *tp,
-                   double *tf)
+                   const double *u1, pass_out *o)
 {
     const tg_sched *K = &sim->sched;
     const int np = sim->p.n;
     const int k0 = (int)((long)K->nblk * t / nt), k1 = (int)((long)K->nblk * (t + 1) / nt);
     const int first = k0 * TG_BLOCK;
     int32_t *defer = K->defer + K->bstart[k0];
-    int nd = 0;
+    int nd = 0, fetched = k0 < k1 ? K->smax[k0] : 0;
+    if (k0 < k1)
+        prefetch_spheres(sim, K->sfirst[k0], fetched);
     for (int k = k0; k < k1; k++) {
         int lo = k * TG_BLOCK, hi = lo + TG_BLOCK < np ? lo + TG_BLOCK : np;
+        if (k + 1 < k1 && K->smax[k + 1] > fetched) {
+            prefetch_spheres(sim, fetched + 1, K->smax[k + 1]);
+            fetched = K->smax[k + 1];
+        }
         double t0 = tg_now();
         if (hi > lo) {
             int c;
             double m;
             pair_chunk(sim, lo, hi, pc1, u1, &c, &m);
-            *contacts += c;
-            *maxov = m > *maxov ? m : *maxov;
+            o->contacts += c;
+            o->maxov = m > o->maxov ? m : o->maxov;
         }
         double t1 = tg_now();
-        /* the bodies complete now, in one run between deferred ones */
+        o->wall_contacts += walls_range(sim, K->qfirst[k], K->qfirst[k + 1], &o->maxov);
+        double t2 = tg_now();
+        /* the bodies complete now, in runs between deferred ones */
         const int32_t *list = K->order + K->bstart[k];
         int n = K->bstart[k + 1] - K->bstart[k], run = 0;
         for (int q = 0; q < n; q++) {
@@ -222,70 +276,75 @@ static void blocks(tg_sim *sim, int t, int nt, double h, const tg_pairconst *pc1
                 continue;
             if (q > run) {
                 int e = tg_body_finish_list(sim, list + run, q - run, h);
-                *bad = e < *bad ? e : *bad;
+                o->bad = e < o->bad ? e : o->bad;
             }
             run = q + 1;
             defer[nd++] = b;
         }
         if (n > run) {
             int e = tg_body_finish_list(sim, list + run, n - run, h);
-            *bad = e < *bad ? e : *bad;
+            o->bad = e < o->bad ? e : o->bad;
         }
-        *tp += t1 - t0;
-        *tf += tg_now() - t1;
+        o->t[0] += t1 - t0;
+        o->t[1] += t2 - t1;
+        o->t[2] += tg_now() - t2;
     }
-    /* defer is read only by this thread: no barrier needed before writing it,
-     * but one before using the records of the others */
+    /* every thread's records, before the deferred bodies read them */
 #ifdef _OPENMP
 #pragma omp barrier
 #endif
-    double t2 = tg_now();
+    double t3 = tg_now();
     int e = tg_body_finish_list(sim, defer, nd, h);
-    *bad = e < *bad ? e : *bad;
-    *tf += tg_now() - t2;
+    o->bad = e < o->bad ? e : o->bad;
+    o->t[2] += tg_now() - t3;
 }
 
 int tg_contact_forces(tg_sim *sim, double h)
 {
     double t0 = tg_now();
-    tg_contact_walls(sim);
-    double t1 = tg_now();
     const tg_sched *K = &sim->sched;
     /* made at the last rebuild or load for this state; anything else is a bug */
-    if (K->nb != sim->b.n || K->np != sim->p.n)
+    if (K->nb != sim->b.n || K->np != sim->p.n || K->ns != sim->s.n)
         abort();
     const tg_pairconst *pc1 = sim->mat1 >= 0 ? &sim->pc[sim->mat1][sim->mat1] : NULL;
     const double *u1 = sim->same_rm ? sim->u1 : NULL;
-    int contacts = 0, bad = sim->b.n;
-    double maxov = 0.0, tp = 0.0, tf = 0.0;
+    pass_out all = {0, 0, sim->b.n, 0.0, {0, 0, 0}}, t0out = all;
     if (sim->p.n <= TG_OMP_MIN && sim->b.n <= TG_OMP_MIN) {
-        blocks(sim, 0, 1, h, pc1, u1, &contacts, &maxov, &bad, &tp, &tf);
+        blocks(sim, 0, 1, h, pc1, u1, &all);
+        t0out = all;
     } else {
-        TG_PRAGMA(omp parallel reduction(+ : contacts) reduction(max : maxov) reduction(min : bad))
+        int contacts = 0, wall_contacts = 0, bad = sim->b.n;
+        double maxov = 0.0;
+        TG_PRAGMA(omp parallel reduction(+ : contacts, wall_contacts) reduction(max : maxov) reduction(min : bad))
         {
-            double p = 0.0, f = 0.0;
-            blocks(sim, omp_get_thread_num(), omp_get_num_threads(), h, pc1, u1, &contacts,
-                   &maxov, &bad, &p, &f);
-            if (omp_get_thread_num() == 0) {
-                tp = p;
-                tf = f;
-            }
+            pass_out o = {0, 0, sim->b.n, 0.0, {0, 0, 0}};
+            blocks(sim, omp_get_thread_num(), omp_get_num_threads(), h, pc1, u1, &o);
+            contacts += o.contacts;
+            wall_contacts += o.wall_contacts;
+            maxov = o.maxov > maxov ? o.maxov : maxov;
+            bad = o.bad < bad ? o.bad : bad;
+            if (omp_get_thread_num() == 0)
+                t0out = o;
         }
+        all.contacts = contacts;
+        all.wall_contacts = wall_contacts;
+        all.maxov = maxov;
+        all.bad = bad;
     }
-    sim->contacts = contacts;
-    sim->max_overlap = maxov > sim->max_overlap ? maxov : sim->max_overlap;
-    /* the fused pass's wall time, split as thread 0 spent it */
-    double w = tg_now() - t1;
-    double share = tp + tf > 0.0 ? tp / (tp + tf) : 0.5;
-    sim->prof[TG_PROF_WALLS] += t1 - t0;
-    sim->prof[TG_PROF_PAIRS] += w * share;
-    sim->prof[TG_PROF_INTEGRATE] += w * (1.0 - share);
-    return bad < sim->b.n ? bad : -1;
+    sim->contacts = all.contacts;
+    sim->wall_contacts = all.wall_contacts;
+    sim->max_overlap = all.maxov;
+    /* the pass's wall time, split as thread 0 spent it */
+    double w = tg_now() - t0, sum = t0out.t[0] + t0out.t[1] + t0out.t[2];
+    static const int slot[3] = {TG_PROF_PAIRS, TG_PROF_WALLS, TG_PROF_INTEGRATE};
+    for (int k = 0; k < 3; k++)
+        sim->prof[slot[k]] += sum > 0.0 ? w * t0out.t[k] / sum : w / 3.0;
+    return all.bad < sim->b.n ? all.bad : -1;
 }
 
-/* Wall contacts of sphere s, with history carried in its slots. Adds the
- * force and torque to *f and *t. */
-static int sphere_walls(tg_sim *sim, int s, tg_vec3 *f, tg_vec3 *t, double *maxov)
+/* Wall contacts of sphere s = nlist[q], with history carried in its slots.
+ * Adds the force and torque to *f and *t. */
+static int sphere_walls(tg_sim *sim, int s, int q, tg_vec3 *f, tg_vec3 *t, double *maxov)
 {
     tg_spheres *S = &sim->s;
     tg_wallhit hits[TG_WALL_SLOTS];
@@ -296,8 +355,8 @@ static int sphere_walls(tg_sim *sim, int s, tg_vec3 *f, tg_vec3 *t, double *maxo
         if (sim->walls[w].enabled)
             nh += tg_wall_hits(&sim->walls[w], w, c, r, hits + nh, TG_WALL_SLOTS - nh);
 
-    int32_t *okey = S->wkey + (size_t)s * TG_WALL_SLOTS;
-    double *oxi = S->wxi + (size_t)s * 3 * TG_WALL_SLOTS;
+    int32_t *okey = S->wkey + (size_t)q * TG_WALL_SLOTS;
+    double *oxi = S->wxi + (size_t)q * 3 * TG_WALL_SLOTS;
     int32_t nkey[TG_WALL_SLOTS];
     double nxi[3 * TG_WALL_SLOTS];
     int used[TG_WALL_SLOTS] = {0};
@@ -341,7 +400,7 @@ static int sphere_walls(tg_sim *sim, int s, tg_vec3 *f, tg_vec3 *t, double *maxo
         *f = v3_add(*f, fw);
         *t = v3_add(*t, v3_scale(v3_cross(n, fw), a));
         if (S->wf) {
-            double *o = S->wf + ((size_t)s * TG_WALL_SLOTS + h) * 3;
+            double *o = S->wf + ((size_t)q * TG_WALL_SLOTS + h) * 3;
             o[0] = fw.x; o[1] = fw.y; o[2] = fw.z;
         }
         if (delta / r > *maxov)
@@ -349,7 +408,7 @@ static int sphere_walls(tg_sim *sim, int s, tg_vec3 *f, tg_vec3 *t, double *maxo
     }
     if (S->wf)
         for (int k = nh; k < TG_WALL_SLOTS; k++)
-            memset(S->wf + ((size_t)s * TG_WALL_SLOTS + k) * 3, 0, 3 * sizeof(double));
+            memset(S->wf + ((size_t)q * TG_WALL_SLOTS + k) * 3, 0, 3 * sizeof(double));
     for (int k = 0; k < TG_WALL_SLOTS; k++) {
         okey[k] = k < nh ? nkey[k] : -1;
         for (int d = 0; d < 3; d++)
@@ -358,20 +417,20 @@ static int sphere_walls(tg_sim *sim, int s, tg_vec3 *f, tg_vec3 *t, double *maxo
     return nh;
 }
 
-void tg_contact_walls(tg_sim *sim)
+/* The wall contacts of the near-wall spheres nlist[q0 .. q1): each writes
+ * its one wall record. Returns the number of contacts. */
+static int walls_range(tg_sim *sim, int q0, int q1, double *maxov)
 {
     tg_spheres *S = &sim->s;
-    int wall_contacts = 0;
-    double maxov = 0.0;
-    TG_FOR_R(S->nnear, k, reduction(+ : wall_contacts) reduction(max : maxov),
+    int n = 0;
+    for (int k = q0; k < q1; k++) {
         tg_vec3 f = v3(0, 0, 0), t = v3(0, 0, 0);
-        wall_contacts += sphere_walls(sim, S->nlist[k], &f, &t, &maxov);
+        n += sphere_walls(sim, S->nlist[k], k, &f, &t, maxov);
         double *w = S->wrec + 6 * (size_t)k;
         w[0] = f.x; w[1] = f.y; w[2] = f.z;
         w[3] = t.x; w[4] = t.y; w[5] = t.z;
-    );
-    sim->wall_contacts = wall_contacts;
-    sim->max_overlap = maxov;
+    }
+    return n;
 }
 
 void tg_sim_wall_forces(const tg_sim *sim, double *out)
@@ -380,13 +439,13 @@ void tg_sim_wall_forces(const tg_sim *sim, double *out)
     memset(out, 0, 3 * (size_t)sim->nwalls * sizeof *out);
     if (!S->wf)
         return;
-    /* in sphere order: a fixed-order sum */
-    for (int s = 0; s < S->n; s++)
+    /* in sphere order (the near list is ascending): a fixed-order sum */
+    for (int q = 0; q < S->nnear; q++)
         for (int k = 0; k < TG_WALL_SLOTS; k++) {
-            int32_t key = S->wkey[(size_t)s * TG_WALL_SLOTS + k];
+            int32_t key = S->wkey[(size_t)q * TG_WALL_SLOTS + k];
             if (key < 0)
                 continue;
-            const double *f = S->wf + ((size_t)s * TG_WALL_SLOTS + k) * 3;
+            const double *f = S->wf + ((size_t)q * TG_WALL_SLOTS + k) * 3;
             for (int d = 0; d < 3; d++)
                 out[3 * (key / 256) + d] -= f[d]; /* the wall feels the opposite */
         }

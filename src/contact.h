@@ -78,12 +78,12 @@ static inline __attribute__((always_inline)) void tg_spheres_force(const tg_sim 
 {
     const tg_pairs *P = &sim->p;
     const tg_spheres *S = &sim->s;
-    const double *restrict REC = P->rec;
+    const double *restrict REC = P->rec, *restrict RPT = P->rpt;
     tg_vec3 f = *F, t = *T;
     for (int p = P->start[s0]; p < P->start[s1]; p++) {
-        const double *rec = REC + TG_REC * (size_t)p;
+        const double *rec = REC + 3 * (size_t)p, *pt = RPT + 3 * (size_t)p;
         tg_vec3 fp = v3(rec[0], rec[1], rec[2]);
-        tg_vec3 r = v3(rec[3] - X.x, rec[4] - X.y, rec[5] - X.z);
+        tg_vec3 r = v3(pt[0] - X.x, pt[1] - X.y, pt[2] - X.z);
         f = v3_add(f, fp);
         t = v3_add(t, v3_cross(r, fp));
     }
@@ -92,10 +92,11 @@ static inline __attribute__((always_inline)) void tg_spheres_force(const tg_sim 
     const int rend = P->rstart[s1], last = P->n - 1;
     for (int k = P->rstart[s0]; k < rend; k++) {
         int ahead = k + TG_PREFETCH < last ? k + TG_PREFETCH : last;
-        __builtin_prefetch(REC + TG_REC * (size_t)P->rlist[ahead]);
-        const double *rec = REC + TG_REC * (size_t)P->rlist[k];
+        __builtin_prefetch(REC + 3 * (size_t)P->rlist[ahead]);
+        __builtin_prefetch(RPT + 3 * (size_t)P->rlist[ahead]);
+        const double *rec = REC + 3 * (size_t)P->rlist[k], *pt = RPT + 3 * (size_t)P->rlist[k];
         tg_vec3 fp = v3(-rec[0], -rec[1], -rec[2]);
-        tg_vec3 r = v3(rec[3] - X.x, rec[4] - X.y, rec[5] - X.z);
+        tg_vec3 r = v3(pt[0] - X.x, pt[1] - X.y, pt[2] - X.z);
         f = v3_add(f, fp);
         t = v3_add(t, v3_cross(r, fp));
     }

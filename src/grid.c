@@ -75,7 +75,7 @@ static int pairs_reserve(tg_pairs *P, int np)
         size_t c = P->wcap ? (size_t)P->wcap : 4096;
         while (c < (size_t)np)
             c *= 2;
-        RE(i, 1); RE(j, 1); RE(rec, TG_REC); RE(rlist, 1);
+        RE(i, 1); RE(j, 1); RE(rec, 3); RE(rpt, 3); RE(rlist, 1);
         P->wcap = (int)c;
     }
 #undef RE
@@ -247,24 +247,14 @@ static int permute_spheres(tg_sim *sim, int m)
         for (int i = 0; i < m; i++) ti[i] = (int32_t)S->a[perm[i]];                          \
         memcpy(S->a, ti, (size_t)m * sizeof *ti);                                             \
     } while (0)
-    PI(pid); PI(body); PI(local); PI(mat);
+    PI(pid); PI(body); PI(local); PI(mat); PI(near);
     PD(rad); PD(mass); PD(x); PD(y); PD(z); PD(vx); PD(vy); PD(vz); PD(wx); PD(wy); PD(wz);
 #undef PD
 #undef PI
-    /* the wall slots, K values per sphere: component by component, so that
-     * the scratch buffer needs one value per sphere, not K */
-#define PK(a, t, K)                                                                           \
-    do {                                                                                      \
-        for (int c_ = 0; c_ < (K); c_++) {                                                    \
-            for (int i = 0; i < m; i++) t[i] = S->a[(size_t)perm[i] * (K) + c_];             \
-            for (int i = 0; i < m; i++) S->a[(size_t)i * (K) + c_] = t[i];                   \
-        }                                                                                     \
-    } while (0)
-    PK(wkey, ti, TG_WALL_SLOTS);
-    PK(wxi, td, 3 * TG_WALL_SLOTS);
-    if (S->wf)
-        PK(wf, td, 3 * TG_WALL_SLOTS);
-#undef PK
+    /* the wall histories stay where they are, as the old ones; each sphere
+     * takes along where its own is (near), and tg_grid_mark_near_walls moves
+     * them */
+    tg_wall_history_retire(S);
     for (int i = 0; i < m; i++)
         ti[i] = G->cellof[perm[i]];
     memcpy(G->cellof, ti, (size_t)m * sizeof *ti);

@@ -30,7 +30,7 @@ static inline __attribute__((always_inline)) void tg_pair_range(tg_sim *sim, int
     const double *restrict WX = S->wx, *restrict WY = S->wy, *restrict WZ = S->wz;
     const double *restrict RAD = S->rad, *restrict MASS = S->mass;
     const int32_t *restrict MAT = S->mat, *restrict PI = P->i, *restrict PJ = P->j;
-    double *restrict XI = P->xi, *restrict REC = P->rec;
+    double *restrict XI = P->xi, *restrict REC = P->rec, *restrict RPT = P->rpt;
     uint8_t *restrict TOUCH = P->touch;
     const tg_pairconst *restrict pcs = &sim->pc[0][0];
     int contacts = 0;
@@ -75,11 +75,9 @@ static inline __attribute__((always_inline)) void tg_pair_range(tg_sim *sim, int
          * neighbours before the health check names it. */
         tg_vec3 c = v3(X[i] + ai * n.x, Y[i] + ai * n.y, Z[i] + ai * n.z);
         c = v3(touch ? c.x : 0.0, touch ? c.y : 0.0, touch ? c.z : 0.0);
-        double *rec = REC + TG_REC * (size_t)p;
+        double *rec = REC + 3 * (size_t)p, *rpt = RPT + 3 * (size_t)p;
         rec[0] = f.x; rec[1] = f.y; rec[2] = f.z;
-        rec[3] = c.x; rec[4] = c.y; rec[5] = c.z;
-        rec[6] = 0.0;
-        rec[7] = 0.0;
+        rpt[0] = c.x; rpt[1] = c.y; rpt[2] = c.z;
         TOUCH[p] = (uint8_t)touch;
         contacts += touch;
         double ov = delta / (ri < rj ? ri : rj);

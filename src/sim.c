@@ -62,7 +62,7 @@ tg_status tg_sim_create(const tg_sim_params *p, tg_sim **out, tg_error *err)
 
 static void free_pairs(tg_pairs *P)
 {
-    free(P->start); free(P->i); free(P->j); free(P->jpid); free(P->xi); free(P->rec);
+    free(P->start); free(P->i); free(P->j); free(P->jpid); free(P->xi); free(P->rec); free(P->rpt);
     free(P->touch); free(P->rstart); free(P->rlist);
 }
 
@@ -80,6 +80,7 @@ void tg_sim_free(tg_sim *sim)
     free(S->wx); free(S->wy); free(S->wz); 
     free(S->nlist); free(S->wrec); free(S->x0); free(S->y0); free(S->z0);
     free(S->wkey); free(S->wxi); free(S->wf); free(S->near);
+    free(S->okey); free(S->oxi);
     free_pairs(&sim->p);
     free_pairs(&sim->pold);
     free(sim->sched.plo); free(sim->sched.bstart); free(sim->sched.order); free(sim->sched.defer);
@@ -175,12 +176,7 @@ int64_t tg_sim_add_body(tg_sim *sim, int shape, int material, const double pos[3
         S->mat[s] = material;
         S->rad[s] = sh->rad[k];
         S->mass[s] = B->mass[b];
-        S->near[s] = -1;
-        for (int w = 0; w < TG_WALL_SLOTS; w++) {
-            S->wkey[(size_t)s * TG_WALL_SLOTS + w] = -1;
-            for (int d = 0; d < 3; d++)
-                S->wxi[((size_t)s * TG_WALL_SLOTS + w) * 3 + d] = 0.0;
-        }
+        S->near[s] = -1; /* no wall history, and no wall contact before the rebuild */
     }
     if (tg_body_map_spheres(sim))
         return -1;
@@ -197,7 +193,7 @@ int tg_sim_record_wall_forces(tg_sim *sim)
     tg_spheres *S = &sim->s;
     if (S->wf)
         return 0;
-    size_t n = (size_t)(S->cap > 0 ? S->cap : 1) * 3 * TG_WALL_SLOTS;
+    size_t n = (size_t)(S->hist_cap > 0 ? S->hist_cap : 1) * 3 * TG_WALL_SLOTS;
     S->wf = calloc(n, sizeof *S->wf);
     return S->wf ? 0 : -1;
 }
@@ -347,8 +343,10 @@ uint64_t tg_sim_state_hash(const tg_sim *sim)
     h = fnv(h, B->force, nb * sizeof *B->force);
     h = fnv(h, B->torque, nb * sizeof *B->torque);
     h = fnv(h, S->pid, ns * sizeof *S->pid);
-    h = fnv(h, S->wkey, ns * TG_WALL_SLOTS * sizeof *S->wkey);
-    h = fnv(h, S->wxi, ns * 3 * TG_WALL_SLOTS * sizeof *S->wxi);
+    size_t nn = (size_t)S->nnear;
+    h = fnv(h, S->nlist, nn * sizeof *S->nlist);
+    h = fnv(h, S->wkey, nn * TG_WALL_SLOTS * sizeof *S->wkey);
+    h = fnv(h, S->wxi, nn * 3 * TG_WALL_SLOTS * sizeof *S->wxi);
     if (np) {
         h = fnv(h, P->jpid, np * sizeof *P->jpid);
         h = fnv(h, P->xi, 3 * np * sizeof *P->xi);

@@ -19,9 +19,9 @@
 
 #define TG_MAX_MAT 8
 #define TG_WALL_SLOTS 4 /* wall contacts remembered per sphere */
-#define TG_REC 8        /* doubles in a pair's force record: force on i, contact point, and
-                           two of padding (one 64-byte line; GCC vectorises groups of 8
-                           stores, not of 6 or 7: 'make bench' shows it, in ns per pair) */
+/* A pair's force record is two groups of three doubles, in two arrays: the
+ * force on i (rec) and the contact point (rpt). GCC vectorises groups of 3
+ * or 8 stores, not of 6 or 7 ('make bench' shows it, in ns per pair). */
 /* Loops shorter than this run inline on the calling thread: entering an
  * OpenMP region costs microseconds even when its if-clause turns it off,
  * more than a small loop. TG_FOR(n, i, body) runs body for i in [0, n);
@@ -70,17 +70,21 @@ typedef struct tg_spheres {
     double *vx, *vy, *vz;
     double *wx, *wy, *wz;
     double *x0, *y0, *z0; /* position at the last rebuild */
-    /* wall-contact history: TG_WALL_SLOTS slots per sphere */
-    int32_t *wkey;   /* wall * 256 + feature, -1 when empty */
-    double *wxi;     /* 3 per slot */
     int32_t *near;   /* k >= 0 if within radius + skin of a wall at the last
                         rebuild (only these can touch a wall before the next
                         one): the sphere is nlist[k]; else -1 */
     int nnear, near_cap;
     int32_t *nlist;  /* the near spheres, ascending */
     double *wrec;    /* 6 per near sphere: force and torque of its wall contacts */
+    /* wall-contact history of the near spheres only (a sphere away from the
+     * walls has none): TG_WALL_SLOTS slots per near sphere k */
+    int32_t *wkey;   /* wall * 256 + feature, -1 when empty */
+    double *wxi;     /* 3 per slot */
     double *wf;      /* 3 per slot: force on the sphere from that wall contact;
-                        kept only while sim->record_wall_forces is set */
+                        kept only after tg_sim_record_wall_forces */
+    int32_t *okey;   /* keys and springs as the last rebuild left them, while */
+    double *oxi;     /* the next one moves them over (tg_grid_mark_near_walls) */
+    int hist_cap, old_cap; /* near spheres' worth in wkey.., in okey.. */
 } tg_spheres;
 
 /* Rigid bodies, structure of arrays, in insertion order. */
@@ -114,7 +118,8 @@ typedef struct tg_pairs {
     int32_t *j;        /* partner's current index */
     uint32_t *jpid;    /* partner's pid (history lookup at rebuild) */
     double *xi;        /* 3 per pair: tangential spring of i relative to j */
-    double *rec;       /* TG_REC per pair: force on i, contact point */
+    double *rec;       /* 3 per pair: force on i */
+    double *rpt;       /* 3 per pair: contact point */
     uint8_t *touch;    /* 1 while in contact */
     int32_t *rstart;   /* reverse index: pairs in which a sphere is j */
     int32_t *rlist;
@@ -127,12 +132,17 @@ typedef struct tg_pairs {
  * cache. Made at each rebuild and on loading (tg_contact_prepare). */
 #define TG_BLOCK 2048 /* 128 KiB of records; 512 to 8192 measured within 10% */
 typedef struct tg_sched {
-    int nb, np, nblk;  /* bodies, pairs and blocks it was made for */
+    int nb, np, ns, nblk; /* bodies, pairs, spheres and blocks it was made for */
     int32_t *plo;      /* per body: the first pair record it reads, or -1 */
     int32_t *bstart;   /* nblk + 1 offsets into order */
     int32_t *order;    /* bodies by the block after which they are complete */
     int32_t *defer;    /* per thread, the bodies that wait for another's blocks */
-    int cap_b, cap_o, cap_d, cap_k; /* entries of plo, order, defer, bstart */
+    int32_t *sfirst;   /* nblk + 1: block k's spheres, [sfirst[k], sfirst[k+1]), are
+                          those whose own pairs begin in it; their wall contacts
+                          are computed with it */
+    int32_t *qfirst;   /* nblk + 1: the same as ranges of the near-wall list */
+    int32_t *smax;     /* nblk: the highest sphere index block k reads */
+    int cap_b, cap_o, cap_d, cap_k, cap_k2, cap_k3, cap_k4; /* entries of the arrays */
 } tg_sched;
 
 typedef struct tg_grid {
@@ -231,7 +241,6 @@ void tg_contact_pairs(tg_sim *sim);   /* the pair pass alone (the benchmark time
  * whose state is not finite, or -1. */
 int tg_contact_forces(tg_sim *sim, double h);
 int tg_simd_level(void); /* what the processor and TG_SIMD allow */
-void tg_contact_walls(tg_sim *sim);
 
 /* body.c */
 /* first half of a step: kick by dt/2, drift by dt, place the spheres;
@@ -253,7 +262,26 @@ void tg_body_reorder(tg_sim *sim, int32_t *bmap, int32_t *perm, void *scratch);
 /* grid.c */
 int tg_grid_needs_rebuild(const tg_sim *sim);
 int tg_grid_rebuild(tg_sim *sim);
-int tg_grid_mark_near_walls(tg_sim *sim); /* -1: out of memory */
+/* the near-wall spheres and their wall histories from the positions at the
+ * last rebuild; on entry near[s] indexes sphere s's history in okey/oxi (or
+ * is -1); -1: out of memory */
+int tg_grid_mark_near_walls(tg_sim *sim);
+int tg_wall_history_reserve(tg_spheres *S, int n, int old); /* n near spheres' worth */
+void tg_wall_history_retire(tg_spheres *S); /* the current histories become the old */
+
+/* Sphere s's wall slots, or NULL if it is not near a wall (then it has none). */
+static inline int32_t *tg_sphere_wkey(const tg_spheres *S, int s)
+{
+    return S->near[s] >= 0 ? S->wkey + (size_t)S->near[s] * TG_WALL_SLOTS : NULL;
+}
+static inline double *tg_sphere_wxi(const tg_spheres *S, int s)
+{
+    return S->near[s] >= 0 ? S->wxi + (size_t)S->near[s] * 3 * TG_WALL_SLOTS : NULL;
+}
+static inline double *tg_sphere_wf(const tg_spheres *S, int s)
+{
+    return S->near[s] >= 0 && S->wf ? S->wf + (size_t)S->near[s] * 3 * TG_WALL_SLOTS : NULL;
+}
 
 /* wall.c */
 int tg_wall_hits(const tg_wall *w, int wall_index, tg_vec3 c, double rad, tg_wallhit *out, int max);

@@ -127,15 +127,62 @@ static tg_wall *new_wall(tg_sim *sim)
     return w;
 }
 
+/* Room for n near spheres' wall slots (wf may be NULL, or point at NULL:
+ * not kept). */
+static int grow_hist(int32_t **key, double **xi, double **wf, int *cap, int n)
+{
+    if (n <= *cap)
+        return 0;
+    int c = *cap ? *cap : 256;
+    while (c < n)
+        c *= 2;
+    int32_t *k = realloc(*key, (size_t)c * TG_WALL_SLOTS * sizeof *k);
+    if (k)
+        *key = k;
+    double *x = k ? realloc(*xi, (size_t)c * 3 * TG_WALL_SLOTS * sizeof *x) : NULL;
+    if (x)
+        *xi = x;
+    const int want = wf && *wf;
+    double *f = x && want ? realloc(*wf, (size_t)c * 3 * TG_WALL_SLOTS * sizeof *f) : NULL;
+    if (f)
+        *wf = f;
+    if (!k || !x || (want && !f))
+        return -1;
+    *cap = c;
+    return 0;
+}
+
+void tg_wall_history_retire(tg_spheres *S)
+{
+    int32_t *k = S->wkey;
+    double *x = S->wxi;
+    int c = S->hist_cap;
+    S->wkey = S->okey;
+    S->wxi = S->oxi;
+    S->hist_cap = S->old_cap;
+    S->okey = k;
+    S->oxi = x;
+    S->old_cap = c;
+}
+
+int tg_wall_history_reserve(tg_spheres *S, int n, int old)
+{
+    return old ? grow_hist(&S->okey, &S->oxi, NULL, &S->old_cap, n)
+               : grow_hist(&S->wkey, &S->wxi, &S->wf, &S->hist_cap, n);
+}
+
 /* Marks the spheres that may touch a wall before the next rebuild: those
  * within radius + skin of one, measured from their positions at the rebuild
  * (x0), which they leave by less than skin/2. Removing a profile's leading
  * segment (opening the shutter) only moves walls away, so the marks stay
- * safe; enabling a wall forces a rebuild. */
+ * safe; enabling a wall forces a rebuild. Only these spheres keep wall
+ * slots: a sphere away from every wall has no wall contact to remember. */
 int tg_grid_mark_near_walls(tg_sim *sim)
 {
     tg_spheres *S = &sim->s;
     const double skin = sim->par.skin;
+    /* near[s] = o (the old history's index, or -1) becomes o + 2 if the
+     * sphere is near, -(o + 2) if not, until the list below is made */
     TG_FOR(S->n, s,
         tg_wallhit h[TG_WALL_SLOTS];
         tg_vec3 c = v3(S->x0[s], S->y0[s], S->z0[s]);
@@ -143,20 +190,11 @@ int tg_grid_mark_near_walls(tg_sim *sim)
         for (int w = 0; w < sim->nwalls && !near; w++)
             if (sim->walls[w].enabled)
                 near = tg_wall_hits(&sim->walls[w], w, c, S->rad[s] + skin, h, TG_WALL_SLOTS) > 0;
-        S->near[s] = near ? 0 : -1;
-        if (!near) /* contacts with walls switched off end here */
-            for (int k = 0; k < TG_WALL_SLOTS; k++) {
-                size_t slot = (size_t)s * TG_WALL_SLOTS + k;
-                S->wkey[slot] = -1;
-                S->wxi[3 * slot] = S->wxi[3 * slot + 1] = S->wxi[3 * slot + 2] = 0.0;
-                if (S->wf)
-                    S->wf[3 * slot] = S->wf[3 * slot + 1] = S->wf[3 * slot + 2] = 0.0;
-            }
+        S->near[s] = near ? S->near[s] + 2 : -(S->near[s] + 2);
     );
-    /* the list of near spheres, in sphere order */
     int k = 0;
     for (int s = 0; s < S->n; s++)
-        k += S->near[s] >= 0;
+        k += S->near[s] > 0;
     if (k > S->near_cap) {
         int cap = S->near_cap ? S->near_cap : 256;
         while (cap < k)
@@ -171,12 +209,30 @@ int tg_grid_mark_near_walls(tg_sim *sim)
             return -1;
         S->near_cap = cap;
     }
+    if (tg_wall_history_reserve(S, k, 0))
+        return -1;
+    /* the list of near spheres in sphere order, each with its history moved
+     * over (contacts with walls switched off end here) */
     k = 0;
-    for (int s = 0; s < S->n; s++)
-        if (S->near[s] >= 0) {
-            S->near[s] = k;
-            S->nlist[k++] = s;
+    for (int s = 0; s < S->n; s++) {
+        int v = S->near[s], o = (v > 0 ? v : -v) - 2;
+        if (v < 0) {
+            S->near[s] = -1;
+            continue;
         }
+        S->near[s] = k;
+        S->nlist[k] = s;
+        size_t to = (size_t)k * TG_WALL_SLOTS, from = (size_t)o * TG_WALL_SLOTS;
+        for (int q = 0; q < TG_WALL_SLOTS; q++) {
+            S->wkey[to + q] = o >= 0 ? S->okey[from + q] : -1;
+            for (int d = 0; d < 3; d++) {
+                S->wxi[3 * (to + q) + d] = o >= 0 ? S->oxi[3 * (from + q) + d] : 0.0;
+                if (S->wf) /* written again by the wall pass that follows */
+                    S->wf[3 * (to + q) + d] = 0.0;
+            }
+        }
+        k++;
+    }
     S->nnear = k;
     return 0;
 }

@@ -631,11 +631,11 @@ static void bed_test(void)
      * face 1, cone face 3, cylinder face 5; even numbers: rim circles) */
     double part[4] = {0, 0, 0, 0};
     for (int i = 0; i < S->n; i++)
-        for (int k = 0; k < TG_WALL_SLOTS; k++) {
-            int32_t key = S->wkey[(size_t)i * TG_WALL_SLOTS + k];
+        for (int k = 0; k < TG_WALL_SLOTS && tg_sphere_wkey(S, i); k++) {
+            int32_t key = tg_sphere_wkey(S, i)[k];
             if (key < 0)
                 continue;
-            double fz = S->wf[((size_t)i * TG_WALL_SLOTS + k) * 3 + 2];
+            double fz = tg_sphere_wf(S, i)[3 * k + 2];
             int f = key % 256;
             part[f == 1 ? 0 : f == 3 ? 1 : f == 5 ? 2 : 3] += fz;
         }

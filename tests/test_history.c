@@ -143,7 +143,7 @@ static void zero_history(tg_sim *sim)
     tg_pairs *P = &sim->p;
     if (P->xi)
         memset(P->xi, 0, 3 * (size_t)P->n * sizeof *P->xi);
-    memset(sim->s.wxi, 0, 3 * TG_WALL_SLOTS * (size_t)sim->s.n * sizeof *sim->s.wxi);
+    memset(sim->s.wxi, 0, 3 * TG_WALL_SLOTS * (size_t)sim->s.nnear * sizeof *sim->s.wxi);
 }
 
 static double dnorm(const double a[3], const double b[3])
@@ -724,9 +724,9 @@ static void bounce_test(void)
                 contact_eval fresh = eval_floor(X[v], s, z3);
                 tg_body_state b = state(X[v], tb.id[v]);
                 const double *xi = NULL;
-                for (int q = 0; q < TG_WALL_SLOTS; q++)
-                    if (X[v]->s.wkey[(size_t)s * TG_WALL_SLOTS + q] == 0)
-                        xi = X[v]->s.wxi + 3 * ((size_t)s * TG_WALL_SLOTS + q);
+                for (int q = 0; q < TG_WALL_SLOTS && tg_sphere_wkey(&X[v]->s, s); q++)
+                    if (tg_sphere_wkey(&X[v]->s, s)[q] == 0)
+                        xi = tg_sphere_wxi(&X[v]->s, s) + 3 * q;
                 char label[80];
                 snprintf(label, sizeof label, "%s, landing %ld, step %ld", v ? "B" : "A", landings,
                          k);
@@ -831,10 +831,11 @@ static void wall_toggle_test(void)
         if (ft > ft_peak) ft_peak = ft;
     }
     int s = sphere_of(sim, id);
-    double spring = norm3(sim->s.wxi + 3 * (size_t)s * TG_WALL_SLOTS);
+    const int32_t *keys = tg_sphere_wkey(&sim->s, s);
+    double spring = keys ? norm3(tg_sphere_wxi(&sim->s, s)) : 0.0;
     printf("rolling: spring %.4g m, peak |ft| %.4g N (2/7 m g sin(theta) = %.4g N)\n", spring,
            ft_peak, 2.0 / 7.0 * msph * g[0]);
-    CHECK("rolling on the plane: a spring is carried", spring > 1e-7 && sim->s.wkey[(size_t)s * TG_WALL_SLOTS] == 0);
+    CHECK("rolling on the plane: a spring is carried", spring > 1e-7 && keys && keys[0] == 0);
     tg_sim_wall_enable(sim, wall, 0);
     step1(sim);
     step1(sim);
@@ -845,8 +846,8 @@ static void wall_toggle_test(void)
     CHECK_ABS("plane off: force the plane is reported to feel", norm3(fw), 0.0, 0.0);
     s = sphere_of(sim, id);
     int slots = 0;
-    for (int q = 0; q < TG_WALL_SLOTS; q++)
-        slots += sim->s.wkey[(size_t)s * TG_WALL_SLOTS + q] >= 0;
+    for (int q = 0; q < TG_WALL_SLOTS && tg_sphere_wkey(&sim->s, s); q++)
+        slots += tg_sphere_wkey(&sim->s, s)[q] >= 0;
     CHECK_ABS("plane off: wall contacts remembered by the sphere", slots, 0, 0);
     tg_sim_wall_enable(sim, wall, 1);
     step1(sim);
@@ -855,9 +856,9 @@ static void wall_toggle_test(void)
     contact_eval fresh = eval_floor(sim, s, z3);
     b = state(sim, id);
     const double *xi = NULL;
-    for (int q = 0; q < TG_WALL_SLOTS; q++)
-        if (sim->s.wkey[(size_t)s * TG_WALL_SLOTS + q] == 0)
-            xi = sim->s.wxi + 3 * ((size_t)s * TG_WALL_SLOTS + q);
+    for (int q = 0; q < TG_WALL_SLOTS && tg_sphere_wkey(&sim->s, s); q++)
+        if (tg_sphere_wkey(&sim->s, s)[q] == 0)
+            xi = tg_sphere_wxi(&sim->s, s) + 3 * q;
     check_fresh("plane on again, first step", &b, fresh, xi, ft_peak);
     tg_sim_free(sim);
 }

@@ -446,8 +446,8 @@ static void record(tg_sim *sim, rec *r, unsigned allowed)
     unsigned mask = 0;
     tg_wallhit hits[8];
     int nh = tg_wall_hits(&sim->walls[0], 0, c, RAD, hits, 8);
-    for (int k = 0; k < TG_WALL_SLOTS; k++) {
-        int key = S->wkey[(size_t)s * TG_WALL_SLOTS + k];
+    for (int k = 0; k < TG_WALL_SLOTS && tg_sphere_wkey(S, s); k++) {
+        int key = tg_sphere_wkey(S, s)[k];
         if (key < 0)
             continue;
         nc++;
@@ -458,7 +458,7 @@ static void record(tg_sim *sim, rec *r, unsigned allowed)
         }
         if (f >= 8 || !(allowed & (1u << f)))
             r->bad_feature = 1;
-        const double *fw = S->wf + ((size_t)s * TG_WALL_SLOTS + k) * 3;
+        const double *fw = tg_sphere_wf(S, s) + 3 * k;
         for (int d = 0; d < 3; d++)
             F[d] += fw[d];
         tg_vec3 n;
@@ -667,8 +667,8 @@ static void seam(void)
         record(sim, &r, (1u << 3) | (1u << 5));
         int s = sphere_index(sim, 0);
         int on_cyl = 0;
-        for (int q = 0; q < TG_WALL_SLOTS; q++)
-            if (sim->s.wkey[(size_t)s * TG_WALL_SLOTS + q] % 256 == 5)
+        for (int q = 0; q < TG_WALL_SLOTS && tg_sphere_wkey(&sim->s, s); q++)
+            if (tg_sphere_wkey(&sim->s, s)[q] % 256 == 5)
                 on_cyl = 1;
         if (r.seen[5] > 0 && !on_cyl && !contact_ended) {
             contact_ended = 1;
