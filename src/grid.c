@@ -14,6 +14,9 @@
 #include "sim.h"
 #include <stdlib.h>
 #include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 int tg_grid_needs_rebuild(const tg_sim *sim)
 {
@@ -262,49 +265,129 @@ static int permute_spheres(tg_sim *sim, int m)
     return 0;
 }
 
-/* Candidate partners of sphere i, in the 27 cells around it. With out NULL
- * only counts. The three cells of a row in x are consecutive in the cell
- * lists, so the 27 cells are 9 contiguous ranges of csph; the test is written
- * without branches (about half the candidates pass, at random), so that the
- * counting pass compiles to vector code. */
-static int scan_neighbours(const tg_sim *sim, int i, int32_t *out)
+/* The cells around sphere i: the three cells of a row in x are consecutive
+ * in the cell lists, so the 27 cells are (at most) 9 ranges of csph.
+ * Returns their number; *total gets the spheres in them. */
+static int rows_around(const tg_sim *sim, int i, int lo[9], int hi[9], int *total)
 {
-    const tg_spheres *S = &sim->s;
     const tg_grid *G = &sim->g;
-    const double *restrict X = S->x, *restrict Y = S->y, *restrict Z = S->z, *restrict R = S->rad;
-    const uint32_t *restrict PID = S->pid;
-    const int32_t *restrict BODY = S->body, *restrict CS = G->csph;
     int c = G->cellof[i];
     int cx = c % G->dim[0], cy = (c / G->dim[0]) % G->dim[1], cz = c / (G->dim[0] * G->dim[1]);
     int x0 = cx > 0 ? cx - 1 : 0, x1 = cx + 1 < G->dim[0] ? cx + 1 : cx;
-    uint32_t pi = PID[i];
-    int bi = BODY[i];
-    double xi = X[i], yi = Y[i], zi = Z[i], ri = R[i] + sim->par.skin;
-    int k = 0;
+    int nr = 0, n = 0;
     for (int z = cz - 1; z <= cz + 1; z++) {
         if (z < 0 || z >= G->dim[2]) continue;
         for (int y = cy - 1; y <= cy + 1; y++) {
             if (y < 0 || y >= G->dim[1]) continue;
             int row = (z * G->dim[1] + y) * G->dim[0];
-            int lo = G->head[row + x0], hi = G->head[row + x1 + 1];
-            if (out) {
-                for (int q = lo; q < hi; q++) {
-                    int j = CS[q];
-                    double dx = X[j] - xi, dy = Y[j] - yi, dz = Z[j] - zi, rc = ri + R[j];
-                    int ok = (PID[j] > pi) & (BODY[j] != bi) & (dx * dx + dy * dy + dz * dz < rc * rc);
-                    if (ok) /* out holds exactly the counted entries */
-                        out[k++] = j;
-                }
-            } else {
-                for (int q = lo; q < hi; q++) {
-                    int j = CS[q];
-                    double dx = X[j] - xi, dy = Y[j] - yi, dz = Z[j] - zi, rc = ri + R[j];
-                    k += (PID[j] > pi) & (BODY[j] != bi) & (dx * dx + dy * dy + dz * dz < rc * rc);
-                }
-            }
+            lo[nr] = G->head[row + x0];
+            hi[nr] = G->head[row + x1 + 1];
+            n += hi[nr] - lo[nr];
+            nr++;
         }
     }
+    *total = n;
+    return nr;
+}
+
+/* Partners of sphere i in those ranges, written to out (room for every
+ * sphere of the ranges); returns their number. The test is written without
+ * branches (about half the candidates pass, at random): every candidate is
+ * written and the count moves on only for those that pass. */
+static int scan_neighbours(const tg_sim *sim, int i, const int *lo, const int *hi, int nr,
+                           int32_t *restrict out)
+{
+    const tg_spheres *S = &sim->s;
+    const double *restrict X = S->x, *restrict Y = S->y, *restrict Z = S->z, *restrict R = S->rad;
+    const uint32_t *restrict PID = S->pid;
+    const int32_t *restrict BODY = S->body, *restrict CS = sim->g.csph;
+    uint32_t pi = PID[i];
+    int bi = BODY[i];
+    double xi = X[i], yi = Y[i], zi = Z[i], ri = R[i] + sim->par.skin;
+    int k = 0;
+    for (int r = 0; r < nr; r++)
+        for (int q = lo[r]; q < hi[r]; q++) {
+            int j = CS[q];
+            double dx = X[j] - xi, dy = Y[j] - yi, dz = Z[j] - zi, rc = ri + R[j];
+            out[k] = j;
+            k += (PID[j] > pi) & (BODY[j] != bi) & (dx * dx + dy * dy + dz * dz < rc * rc);
+        }
     return k;
+}
+
+/* The half list's partners, in one scan: each thread takes a contiguous
+ * range of spheres and writes their partners into its own buffer (kept
+ * between rebuilds), with the counts in P->start[i + 1]; then, the
+ * offsets known, the buffers are copied into place. -1: out of memory. */
+static int scan_all(tg_sim *sim, int m)
+{
+    tg_grid *G = &sim->g;
+    tg_pairs *P = &sim->p;
+    int nt = 1;
+#ifdef _OPENMP
+    nt = m > TG_OMP_MIN ? omp_get_max_threads() : 1;
+#endif
+    if (nt > TG_MAX_THREADS)
+        nt = TG_MAX_THREADS;
+    if (nt > G->nbuf) {
+        int32_t **b = realloc(G->buf, (size_t)nt * sizeof *b);
+        size_t *c = b ? realloc(G->buf_cap, (size_t)nt * sizeof *c) : NULL;
+        if (b)
+            G->buf = b;
+        if (!c)
+            return -1;
+        G->buf_cap = c;
+        for (int t = G->nbuf; t < nt; t++) {
+            G->buf[t] = NULL;
+            G->buf_cap[t] = 0;
+        }
+        G->nbuf = nt;
+    }
+    int lo_t[TG_MAX_THREADS + 1], used = 1, fail = 0;
+    size_t n_t[TG_MAX_THREADS];
+    TG_PRAGMA(omp parallel num_threads(nt) if (nt > 1) reduction(| : fail))
+    {
+        int t = 0, tn = 1;
+#ifdef _OPENMP
+        t = omp_get_thread_num();
+        tn = omp_get_num_threads();
+#endif
+        int lo = (int)((long)m * t / tn), hi = (int)((long)m * (t + 1) / tn);
+        size_t k = 0;
+        for (int i = lo; i < hi && !fail; i++) {
+            int rl[9], rh[9], total;
+            int nr = rows_around(sim, i, rl, rh, &total);
+            if (k + (size_t)total > G->buf_cap[t]) {
+                size_t c = G->buf_cap[t] ? 2 * G->buf_cap[t] : 4096;
+                while (c < k + (size_t)total)
+                    c *= 2;
+                int32_t *nb = realloc(G->buf[t], c * sizeof *nb);
+                if (!nb) {
+                    fail = 1;
+                    break;
+                }
+                G->buf[t] = nb;
+                G->buf_cap[t] = c;
+            }
+            int c = scan_neighbours(sim, i, rl, rh, nr, G->buf[t] + k);
+            P->start[i + 1] = c;
+            k += (size_t)c;
+        }
+        lo_t[t] = lo;
+        n_t[t] = k;
+        if (t == 0)
+            used = tn;
+    }
+    if (fail)
+        return -1;
+    P->start[0] = 0;
+    for (int i = 0; i < m; i++)
+        P->start[i + 1] += P->start[i];
+    if (pairs_reserve(P, P->start[m]))
+        return -1;
+    for (int t = 0; t < used; t++)
+        memcpy(P->j + P->start[lo_t[t]], G->buf[t], n_t[t] * sizeof *P->j);
+    return 0;
 }
 
 int tg_grid_rebuild(tg_sim *sim)
@@ -330,24 +413,15 @@ int tg_grid_rebuild(tg_sim *sim)
         return -1;
 
     tg_pairs *P = &sim->p;
-    if (pairs_reserve_spheres(P, m))
+    if (pairs_reserve_spheres(P, m) || scan_all(sim, m))
         return -1;
-    P->start[0] = 0;
-    TG_FOR(m, i,
-        P->start[i + 1] = scan_neighbours(sim, i, NULL);
-    );
-    for (int i = 0; i < m; i++)
-        P->start[i + 1] += P->start[i];
     int np = P->start[m];
-    if (pairs_reserve(P, np))
-        return -1;
     P->n = np;
     P->ns = m;
     const int32_t *perm = sim->g.perm;
 
     TG_FOR(m, i,
         int a = P->start[i], e = P->start[i + 1];
-        scan_neighbours(sim, i, P->j + a);
         for (int p = a; p < e; p++) {
             P->i[p] = i;
             P->jpid[p] = S->pid[P->j[p]];

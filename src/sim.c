@@ -86,6 +86,10 @@ void tg_sim_free(tg_sim *sim)
     free(sim->sched.plo); free(sim->sched.bstart); free(sim->sched.order); free(sim->sched.defer);
     free(sim->g.head); free(sim->g.csph); free(sim->g.cellof); free(sim->g.perm); free(sim->g.bmap); free(sim->g.bperm);
     free(sim->g.scratch);
+    for (int t = 0; t < sim->g.nbuf; t++)
+        free(sim->g.buf[t]);
+    free(sim->g.buf);
+    free(sim->g.buf_cap);
     for (int w = 0; w < sim->nwalls; w++) {
         free(sim->walls[w].r);
         free(sim->walls[w].z);

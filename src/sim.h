@@ -27,6 +27,7 @@
  * more than a small loop. TG_FOR(n, i, body) runs body for i in [0, n);
  * TG_FOR_R adds OpenMP clauses (reductions). */
 #define TG_OMP_MIN 256
+#define TG_MAX_THREADS 256 /* threads a neighbour rebuild divides its scan among */
 #define TG_PRAGMA(x) _Pragma(#x)
 #define TG_FOR_R(n, i, clauses, ...)                                                          \
     do {                                                                                      \
@@ -160,6 +161,9 @@ typedef struct tg_grid {
     size_t bperm_cap;
     void *scratch;        /* reorder buffer */
     size_t scratch_bytes;
+    int32_t **buf;        /* per thread: partners found by the neighbour scan */
+    size_t *buf_cap;      /* entries of buf[t] */
+    int nbuf;
 } tg_grid;
 
 typedef enum { TG_WALL_PLANE = 1, TG_WALL_PROFILE = 2 } tg_wall_type;
