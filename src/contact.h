@@ -51,12 +51,15 @@ static inline __attribute__((always_inline)) tg_vec3 tg_hertz_mindlin(tg_vec3 n,
      * mindlin does, can turn friction along the slip on the next step in a
      * strongly damped contact (tests/test_oblique.c, Test 6). */
     int slide = ftmag2 > fmax * fmax;
-    double ratio = slide ? fmax / sqrt(ftmag2) : 1.0;
+    /* one divide for both: k = fmax / (|Ft| St), the capped force is
+     * Ft (k St) and the spring -Ft k */
+    double st = St > 0.0 ? St : 1.0;
+    double k = fmax / (sqrt(ftmag2) * st);
+    double ratio = slide ? k * st : 1.0;
+    s.x = slide ? -ft.x * k : s.x;
+    s.y = slide ? -ft.y * k : s.y;
+    s.z = slide ? -ft.z * k : s.z;
     ft = v3_scale(ft, ratio);
-    double inv_st = -1.0 / (St > 0.0 ? St : 1.0);
-    s.x = slide ? ft.x * inv_st : s.x;
-    s.y = slide ? ft.y * inv_st : s.y;
-    s.z = slide ? ft.z * inv_st : s.z;
     xi[0] = s.x;
     xi[1] = s.y;
     xi[2] = s.z;

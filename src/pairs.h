@@ -80,11 +80,13 @@ static inline __attribute__((always_inline)) void tg_pair_range(tg_sim *sim, int
         rpt[0] = c.x; rpt[1] = c.y; rpt[2] = c.z;
         TOUCH[p] = (uint8_t)touch;
         contacts += touch;
-        double ov = delta / (ri < rj ? ri : rj);
+        /* u1: max(delta / R) = max(delta) / R, rounded alike (the divide is
+         * monotone), so the divide is done once after the loop */
+        double ov = u1 ? delta : delta / (ri < rj ? ri : rj);
         maxov = ov > maxov ? ov : maxov;
     }
     *contacts_out = contacts;
-    *maxov_out = maxov;
+    *maxov_out = u1 ? maxov / uR : maxov;
 }
 
 /* One level's entry point: pc1 != NULL when every sphere is of one material,
