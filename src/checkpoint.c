@@ -324,7 +324,7 @@ tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out,
         goto done;
     }
     memcpy(&ver, head + 8, 4);
-    if (ver != TG_CKPT_VERSION && ver != 1u) {
+    if (ver < 1u || ver > TG_CKPT_VERSION) {
         char why[200];
         snprintf(why, sizeof why, "format version %u, this tangle reads versions 1 to %u", ver, TG_CKPT_VERSION);
         st = refuse(err, path, why);

@@ -386,7 +386,8 @@ static int scan_all(tg_sim *sim, int m)
     if (pairs_reserve(P, P->start[m]))
         return -1;
     for (int t = 0; t < used; t++)
-        memcpy(P->j + P->start[lo_t[t]], G->buf[t], n_t[t] * sizeof *P->j);
+        if (n_t[t] > 0)
+            memcpy(P->j + P->start[lo_t[t]], G->buf[t], n_t[t] * sizeof *P->j);
     return 0;
 }
 

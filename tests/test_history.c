@@ -143,7 +143,8 @@ static void zero_history(tg_sim *sim)
     tg_pairs *P = &sim->p;
     if (P->xi)
         memset(P->xi, 0, 3 * (size_t)P->n * sizeof *P->xi);
-    memset(sim->s.wxi, 0, 3 * TG_WALL_SLOTS * (size_t)sim->s.nnear * sizeof *sim->s.wxi);
+    if (sim->s.nnear > 0)
+        memset(sim->s.wxi, 0, 3 * TG_WALL_SLOTS * (size_t)sim->s.nnear * sizeof *sim->s.wxi);
 }
 
 static double dnorm(const double a[3], const double b[3])
