@@ -98,8 +98,7 @@ static int schedule(tg_sim *sim)
     const int nblk = np > 0 ? (np + TG_BLOCK - 1) / TG_BLOCK : 1;
     if (grow32(&K->plo, &K->cap_b, nb + 1) || grow32(&K->order, &K->cap_o, nb + 1) ||
         grow32(&K->defer, &K->cap_d, nb + 1) || grow32(&K->bstart, &K->cap_k, nblk + 1) ||
-        grow32(&K->sfirst, &K->cap_k2, nblk + 1) || grow32(&K->qfirst, &K->cap_k3, nblk + 1) ||
-        grow32(&K->smax, &K->cap_k4, nblk))
+        grow32(&K->qfirst, &K->cap_q, nblk + 1))
         return -1;
     int32_t *phi = K->defer; /* scratch until the buckets are made */
     for (int b = 0; b < nb; b++) {
@@ -126,27 +125,16 @@ static int schedule(tg_sim *sim)
             phi[b] = hi > phi[b] ? hi : phi[b];
         }
     }
-    /* the spheres and near-wall spheres of each block, and how far its
-     * pairs reach in the sphere arrays */
+    /* the near-wall spheres of each block: block k's spheres are those whose
+     * own pairs begin in it */
     for (int k = 0, s = 0, q = 0; k <= nblk; k++) {
         while (s < ns && (k == nblk || (np > 0 && HOME(s) < k * TG_BLOCK)))
             s++;
         while (q < S->nnear && S->nlist[q] < s)
             q++;
-        if (k > 0) {
-            K->sfirst[k] = s;
-            K->qfirst[k] = q;
-        }
+        K->qfirst[k] = k > 0 ? q : 0;
     }
 #undef HOME
-    K->sfirst[0] = K->qfirst[0] = 0;
-    for (int k = 0; k < nblk; k++) {
-        int m = K->sfirst[k + 1] - 1;
-        int e = (k + 1) * TG_BLOCK < np ? (k + 1) * TG_BLOCK : np;
-        for (int p = k * TG_BLOCK; p < e; p++)
-            m = P->j[p] > m ? P->j[p] : m;
-        K->smax[k] = m;
-    }
     memset(K->bstart, 0, (size_t)(nblk + 1) * sizeof *K->bstart);
     for (int b = 0; b < nb; b++) {
         int at = phi[b];
@@ -226,19 +214,6 @@ typedef struct {
 
 static int walls_range(tg_sim *sim, int q0, int q1, double *maxov);
 
-/* Asks for the lines of the sphere arrays the pair pass gathers, for the
- * spheres [s0, s1]: the partners ahead of the owners are reached in no
- * order a hardware prefetcher can follow, and beyond the caches each would
- * wait on memory. */
-static void prefetch_spheres(const tg_sim *sim, int s0, int s1)
-{
-    const tg_spheres *S = &sim->s;
-    const double *a[9] = {S->x, S->y, S->z, S->vx, S->vy, S->vz, S->wx, S->wy, S->wz};
-    for (int s = s0 & ~7; s <= s1; s += 8)
-        for (int f = 0; f < 9; f++)
-            __builtin_prefetch(a[f] + s);
-}
-
 static void blocks(tg_sim *sim, int t, int nt, double h, const tg_pairconst *pc1,
                    const double *u1, pass_out *o)
 {
@@ -247,15 +222,9 @@ static void blocks(tg_sim *sim, int t, int nt, double h, const tg_pairconst *pc1
     const int k0 = (int)((long)K->nblk * t / nt), k1 = (int)((long)K->nblk * (t + 1) / nt);
     const int first = k0 * TG_BLOCK;
     int32_t *defer = K->defer + K->bstart[k0];
-    int nd = 0, fetched = k0 < k1 ? K->smax[k0] : 0;
-    if (k0 < k1)
-        prefetch_spheres(sim, K->sfirst[k0], fetched);
+    int nd = 0;
     for (int k = k0; k < k1; k++) {
         int lo = k * TG_BLOCK, hi = lo + TG_BLOCK < np ? lo + TG_BLOCK : np;
-        if (k + 1 < k1 && K->smax[k + 1] > fetched) {
-            prefetch_spheres(sim, fetched + 1, K->smax[k + 1]);
-            fetched = K->smax[k + 1];
-        }
         double t0 = tg_now();
         if (hi > lo) {
             int c;

@@ -84,7 +84,7 @@ void tg_sim_free(tg_sim *sim)
     free_pairs(&sim->p);
     free_pairs(&sim->pold);
     free(sim->sched.plo); free(sim->sched.bstart); free(sim->sched.order); free(sim->sched.defer);
-    free(sim->sched.sfirst); free(sim->sched.qfirst); free(sim->sched.smax);
+    free(sim->sched.qfirst);
     free(sim->g.head); free(sim->g.csph); free(sim->g.cellof); free(sim->g.perm); free(sim->g.bmap); free(sim->g.bperm);
     free(sim->g.scratch);
     for (int t = 0; t < sim->g.nbuf; t++)

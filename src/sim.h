@@ -138,12 +138,10 @@ typedef struct tg_sched {
     int32_t *bstart;   /* nblk + 1 offsets into order */
     int32_t *order;    /* bodies by the block after which they are complete */
     int32_t *defer;    /* per thread, the bodies that wait for another's blocks */
-    int32_t *sfirst;   /* nblk + 1: block k's spheres, [sfirst[k], sfirst[k+1]), are
-                          those whose own pairs begin in it; their wall contacts
-                          are computed with it */
-    int32_t *qfirst;   /* nblk + 1: the same as ranges of the near-wall list */
-    int32_t *smax;     /* nblk: the highest sphere index block k reads */
-    int cap_b, cap_o, cap_d, cap_k, cap_k2, cap_k3, cap_k4; /* entries of the arrays */
+    int32_t *qfirst;   /* nblk + 1: block k's near-wall spheres, nlist[qfirst[k] ..
+                          qfirst[k+1]), are those whose own pairs begin in it;
+                          their wall contacts are computed with it */
+    int cap_b, cap_o, cap_d, cap_k, cap_q; /* entries of the arrays */
 } tg_sched;
 
 typedef struct tg_grid {
