@@ -258,13 +258,27 @@ static void blocks(tg_sim *sim, int t, int nt, double h, const tg_pairconst *pc1
         o->t[1] += t2 - t1;
         o->t[2] += tg_now() - t2;
     }
-    /* every thread's records, before the deferred bodies read them */
+    /* every thread's records, before the deferred bodies read them; the
+     * deferred bodies of all threads are then shared out evenly (most are
+     * the later threads': a body's records begin before its last block) */
+    tg_sched *W = &sim->sched;
+    W->ndef[t] = nd;
 #ifdef _OPENMP
 #pragma omp barrier
 #endif
     double t3 = tg_now();
-    int e = tg_body_finish_list(sim, defer, nd, h);
-    o->bad = e < o->bad ? e : o->bad;
+    int total = 0;
+    for (int u = 0; u < nt; u++)
+        total += W->ndef[u];
+    int a = (int)((long)total * t / nt), b = (int)((long)total * (t + 1) / nt);
+    for (int u = 0, at = 0; u < nt && at < b; at += W->ndef[u], u++) {
+        int lo = a > at ? a - at : 0, hi = b - at < W->ndef[u] ? b - at : W->ndef[u];
+        if (hi > lo) {
+            const int32_t *list = W->defer + W->bstart[(int)((long)W->nblk * u / nt)];
+            int e = tg_body_finish_list(sim, list + lo, hi - lo, h);
+            o->bad = e < o->bad ? e : o->bad;
+        }
+    }
     o->t[2] += tg_now() - t3;
 }
 
@@ -284,7 +298,11 @@ int tg_contact_forces(tg_sim *sim, double h)
     } else {
         int contacts = 0, wall_contacts = 0, bad = sim->b.n;
         double maxov = 0.0;
-        TG_PRAGMA(omp parallel reduction(+ : contacts, wall_contacts) reduction(max : maxov) reduction(min : bad))
+        int nt = 1;
+#ifdef _OPENMP
+        nt = omp_get_max_threads() < TG_MAX_THREADS ? omp_get_max_threads() : TG_MAX_THREADS;
+#endif
+        TG_PRAGMA(omp parallel num_threads(nt) reduction(+ : contacts, wall_contacts) reduction(max : maxov) reduction(min : bad))
         {
             pass_out o = {0, 0, sim->b.n, 0.0, {0, 0, 0}};
             blocks(sim, omp_get_thread_num(), omp_get_num_threads(), h, pc1, u1, &o);

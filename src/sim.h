@@ -27,7 +27,7 @@
  * more than a small loop. TG_FOR(n, i, body) runs body for i in [0, n);
  * TG_FOR_R adds OpenMP clauses (reductions). */
 #define TG_OMP_MIN 256
-#define TG_MAX_THREADS 256 /* threads a neighbour rebuild divides its scan among */
+#define TG_MAX_THREADS 256 /* threads the force pass and the neighbour scan use, at most */
 #define TG_PRAGMA(x) _Pragma(#x)
 #define TG_FOR_R(n, i, clauses, ...)                                                          \
     do {                                                                                      \
@@ -142,6 +142,7 @@ typedef struct tg_sched {
                           qfirst[k+1]), are those whose own pairs begin in it;
                           their wall contacts are computed with it */
     int cap_b, cap_o, cap_d, cap_k, cap_q; /* entries of the arrays */
+    int ndef[TG_MAX_THREADS]; /* per thread, during the pass: bodies in defer */
 } tg_sched;
 
 typedef struct tg_grid {
