@@ -82,13 +82,12 @@ static inline tg_quat times_axis(int k, tg_quat a)
     return r;
 }
 
-static inline __attribute__((always_inline)) void rotate_k(int k, double h, double I, tg_quat *q,
-                                                           tg_quat *p)
+/* a = h / (4 I_k), from the kept 1/I_k: no divide on the integrator's path */
+static inline __attribute__((always_inline)) void rotate_k(int k, double a, tg_quat *q, tg_quat *p)
 {
     tg_quat pq = times_axis(k, *q), pp = times_axis(k, *p);
-    double zeta = (p->w * pq.w + p->x * pq.x + p->y * pq.y + p->z * pq.z) / (4.0 * I);
     double s, c;
-    tg_sincos(zeta * h, &s, &c);
+    tg_sincos((p->w * pq.w + p->x * pq.x + p->y * pq.y + p->z * pq.z) * a, &s, &c);
     tg_quat nq = {c * q->w + s * pq.w, c * q->x + s * pq.x, c * q->y + s * pq.y, c * q->z + s * pq.z};
     tg_quat np = {c * p->w + s * pp.w, c * p->x + s * pp.x, c * p->y + s * pp.y, c * p->z + s * pp.z};
     *q = nq;
@@ -121,11 +120,13 @@ static inline __attribute__((always_inline)) void rotate(tg_bodies *B, int b, do
     tg_vec3 Lb = mat_tmul(m, L);
     tg_quat lb = {0.0, 2.0 * Lb.x, 2.0 * Lb.y, 2.0 * Lb.z};
     tg_quat p = quat_mul(q, lb);
-    rotate_k(3, 0.5 * h, I.z, &q, &p);
-    rotate_k(2, 0.5 * h, I.y, &q, &p);
-    rotate_k(1, h, I.x, &q, &p);
-    rotate_k(2, 0.5 * h, I.y, &q, &p);
-    rotate_k(3, 0.5 * h, I.z, &q, &p);
+    const tg_vec3 iI = B->inv_inertia[b];
+    const double a3 = 0.125 * h * iI.z, a2 = 0.125 * h * iI.y, a1 = 0.25 * h * iI.x;
+    rotate_k(3, a3, &q, &p);
+    rotate_k(2, a2, &q, &p);
+    rotate_k(1, a1, &q, &p);
+    rotate_k(2, a2, &q, &p);
+    rotate_k(3, a3, &q, &p);
     B->q[b] = quat_renorm(q);
 }
 
