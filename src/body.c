@@ -247,8 +247,9 @@ int tg_body_finish_list(tg_sim *sim, const int32_t *list, int n, double h)
 }
 
 /* Puts the bodies in the order in which their spheres first appear in the
- * (cell-ordered) sphere arrays, so that the per-body passes walk the sphere
- * arrays nearly in order instead of at random. bmap (n + 1 entries) gets old
+ * sphere arrays (grid.c has laid the spheres out body by body, bodies by
+ * cell), so that the per-body passes walk the sphere arrays in order. bmap
+ * (n + 1 entries) gets old
  * index -> new, perm (n) new -> old; scratch holds n of the widest field.
  * The order is a function of the state alone (deterministic). first[] and
  * sph_of[] must be recomputed after (tg_body_map_spheres). */

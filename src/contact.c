@@ -1,11 +1,12 @@
 /* contact.c: contact forces of all sphere pairs and sphere–wall contacts.
  *
  * Sums stay deterministic at any thread count: every pair writes its force
- * and torques into its own record (pairs.h), every sphere near a wall its
- * wall contacts into one (tg_contact_walls); then each body adds, sphere by
- * sphere, that sphere's records as owner, then as partner (each in list
- * order), then its wall record (tg_sphere_force, in tg_body_finish). No
- * value is written by two threads and no sum depends on the schedule.
+ * and contact point into its own record (pairs.h), every sphere near a wall
+ * its wall contacts into one (walls_range); then each body adds its spheres'
+ * records as owner, then as partner (each in list order), then their wall
+ * records (tg_spheres_force, in tg_body_finish_list). These run block by
+ * block in one pass (blocks, below). No value is written by two threads and
+ * no sum depends on the schedule.
  */
 #include "contact.h"
 #include "pairs.h"

@@ -1,9 +1,11 @@
 /* grid.c: cell grid, sphere reordering, Verlet half list and the contact
  * history that must survive both.
  *
- * At a rebuild the spheres are counting-sorted by cell (stable, so the order
- * is a function of the state alone), every per-sphere array is permuted, and
- * the half list is built from the 27 neighbouring cells: a pair is kept under
+ * At a rebuild the bodies are counting-sorted by the cell of their centre of
+ * mass (stable, so the order is a function of the state alone), the spheres
+ * are laid out body by body in that order, every per-sphere array is
+ * permuted, cell lists are made over the new order, and the half list is
+ * built from the 27 neighbouring cells: a pair is kept under
  * the sphere of lower persistent id, sorted by the partner's persistent id.
  * The previous list is kept in the same canonical form, so the tangential
  * springs are carried over by one merge per sphere, whatever the reordering

@@ -1,14 +1,14 @@
 /* sim.h: the simulation struct and the internal interfaces between modules.
  *
  * Layout (see docs/architecture.md):
- *  - bodies are kept in insertion order (compacted on removal);
- *  - element spheres are kept in cell order, re-sorted at every neighbour
- *    rebuild, and carry a persistent id (pid) so that contact histories can
- *    follow them;
+ *  - bodies are sorted by the cell of their centre of mass at every
+ *    neighbour rebuild (compacted on removal);
+ *  - element spheres follow them, each body's spheres consecutive, and carry
+ *    a persistent id (pid) so that contact histories can follow them;
  *  - a Verlet half list stores each candidate pair once, under the sphere of
  *    lower pid, sorted by partner pid. Forces are computed per pair into a
- *    record, then each sphere sums its records in a fixed order, so the result
- *    is bitwise the same at any thread count.
+ *    record, then each body sums its spheres' records in a fixed order, so
+ *    the result is bitwise the same at any thread count.
  */
 #ifndef TG_SIM_H
 #define TG_SIM_H
@@ -58,7 +58,8 @@ typedef struct tg_pairconst {
     double t_over_n; /* sqrt(St / Sn) = sqrt(4 G* / Y*): eta_t = eta_n * this */
 } tg_pairconst;
 
-/* Element spheres, structure of arrays, in cell order. */
+/* Element spheres, structure of arrays, in body order (a body's spheres are
+ * consecutive after every rebuild). */
 typedef struct tg_spheres {
     int n, cap;
     uint32_t *pid;   /* persistent id */
