@@ -132,7 +132,7 @@ typedef struct tg_pairs {
  * blocks of TG_BLOCK pairs, and a body is finished right after the block
  * that holds the last record it reads, while its records are still in
  * cache. Made at each rebuild and on loading (tg_contact_prepare). */
-#define TG_BLOCK 2048 /* 128 KiB of records; 512 to 8192 measured within 10% */
+#define TG_BLOCK 2048 /* 96 KiB of records; 512 to 8192 measured within 10% of each other */
 typedef struct tg_sched {
     int nb, np, ns, nblk; /* bodies, pairs, spheres and blocks it was made for */
     int32_t *plo;      /* per body: the first pair record it reads, or -1 */
