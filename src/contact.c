@@ -71,25 +71,10 @@ static void pair_chunk(tg_sim *sim, int lo, int hi, const tg_pairconst *pc1, con
     tg_pairs_base(sim, lo, hi, pc1, u1, contacts, maxov);
 }
 
-static int grow32(int32_t **p, int *cap, int n)
-{
-    if (n <= *cap)
-        return 0;
-    int c = *cap ? *cap : 1024;
-    while (c < n)
-        c *= 2;
-    int32_t *q = realloc(*p, (size_t)c * sizeof *q);
-    if (!q)
-        return -1;
-    *p = q;
-    *cap = c;
-    return 0;
-}
-
 /* For every body, the range of pair records it reads (its spheres' own
- * pairs and those in which they are the partner); bodies are bucketed by
- * the block that holds the last of them. A body without pairs goes with the
- * block where its first sphere's pairs would be, to spread the work. */
+ * pairs and those in which they are the partner) and the blocks where its
+ * spheres' wall contacts are computed; bodies are bucketed by the block
+ * that holds the last of these. */
 static int schedule(tg_sim *sim)
 {
     const tg_spheres *S = &sim->s;
@@ -97,9 +82,12 @@ static int schedule(tg_sim *sim)
     tg_sched *K = &sim->sched;
     const int nb = sim->b.n, np = P->n, ns = S->n;
     const int nblk = np > 0 ? (np + TG_BLOCK - 1) / TG_BLOCK : 1;
-    if (grow32(&K->plo, &K->cap_b, nb + 1) || grow32(&K->order, &K->cap_o, nb + 1) ||
-        grow32(&K->defer, &K->cap_d, nb + 1) || grow32(&K->bstart, &K->cap_k, nblk + 1) ||
-        grow32(&K->qfirst, &K->cap_q, nblk + 1))
+    const size_t sz = sizeof(int32_t);
+    if (tg_grow((void **)&K->plo, &K->cap_b, (size_t)nb + 1, sz) ||
+        tg_grow((void **)&K->order, &K->cap_o, (size_t)nb + 1, sz) ||
+        tg_grow((void **)&K->defer, &K->cap_d, (size_t)nb + 1, sz) ||
+        tg_grow((void **)&K->bstart, &K->cap_k, (size_t)nblk + 1, sz) ||
+        tg_grow((void **)&K->qfirst, &K->cap_q, (size_t)nblk + 1, sz))
         return -1;
     int32_t *phi = K->defer; /* scratch until the buckets are made */
     for (int b = 0; b < nb; b++) {
@@ -137,13 +125,8 @@ static int schedule(tg_sim *sim)
     }
 #undef HOME
     memset(K->bstart, 0, (size_t)(nblk + 1) * sizeof *K->bstart);
-    for (int b = 0; b < nb; b++) {
-        int at = phi[b];
-        if (at < 0) { /* no records: where its first sphere's would be */
-            const int32_t *sph = sim->b.sph_of + sim->b.first[b];
-            at = have && sim->shapes[sim->b.shape[b]]->n > 0 ? P->start[sph[0]] : 0;
-        }
-        int k = at / TG_BLOCK;
+    for (int b = 0; b < nb; b++) { /* phi < 0 only without pairs: one block */
+        int k = phi[b] < 0 ? 0 : phi[b] / TG_BLOCK;
         phi[b] = k < nblk ? k : nblk - 1;
         K->bstart[phi[b] + 1]++;
     }
@@ -218,7 +201,7 @@ static int walls_range(tg_sim *sim, int q0, int q1, double *maxov);
 static void blocks(tg_sim *sim, int t, int nt, double h, const tg_pairconst *pc1,
                    const double *u1, pass_out *o)
 {
-    const tg_sched *K = &sim->sched;
+    tg_sched *K = &sim->sched; /* ndef[t] is this thread's to write */
     const int np = sim->p.n;
     const int k0 = (int)((long)K->nblk * t / nt), k1 = (int)((long)K->nblk * (t + 1) / nt);
     const int first = k0 * TG_BLOCK;
@@ -262,20 +245,19 @@ static void blocks(tg_sim *sim, int t, int nt, double h, const tg_pairconst *pc1
     /* every thread's records, before the deferred bodies read them; the
      * deferred bodies of all threads are then shared out evenly (most are
      * the later threads': a body's records begin before its last block) */
-    tg_sched *W = &sim->sched;
-    W->ndef[t] = nd;
+    K->ndef[t] = nd;
 #ifdef _OPENMP
 #pragma omp barrier
 #endif
     double t3 = tg_now();
     int total = 0;
     for (int u = 0; u < nt; u++)
-        total += W->ndef[u];
+        total += K->ndef[u];
     int a = (int)((long)total * t / nt), b = (int)((long)total * (t + 1) / nt);
-    for (int u = 0, at = 0; u < nt && at < b; at += W->ndef[u], u++) {
-        int lo = a > at ? a - at : 0, hi = b - at < W->ndef[u] ? b - at : W->ndef[u];
+    for (int u = 0, at = 0; u < nt && at < b; at += K->ndef[u], u++) {
+        int lo = a > at ? a - at : 0, hi = b - at < K->ndef[u] ? b - at : K->ndef[u];
         if (hi > lo) {
-            const int32_t *list = W->defer + W->bstart[(int)((long)W->nblk * u / nt)];
+            const int32_t *list = K->defer + K->bstart[(int)((long)K->nblk * u / nt)];
             int e = tg_body_finish_list(sim, list + lo, hi - lo, h);
             o->bad = e < o->bad ? e : o->bad;
         }

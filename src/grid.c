@@ -34,7 +34,7 @@ int tg_grid_needs_rebuild(const tg_sim *sim)
 }
 
 /* Grows *p to hold n elements of size sz (capacity in elements in *cap). */
-static int grow(void **p, size_t *cap, size_t n, size_t sz)
+int tg_grow(void **p, size_t *cap, size_t n, size_t sz)
 {
     if (n <= *cap)
         return 0;
@@ -52,8 +52,8 @@ static int grow(void **p, size_t *cap, size_t n, size_t sz)
 static int pairs_reserve_spheres(tg_pairs *P, int n)
 {
     size_t cap = (size_t)P->cap_s, cap2 = (size_t)P->wcap_s;
-    if (grow((void **)&P->start, &cap, (size_t)n + 1, sizeof *P->start) ||
-        grow((void **)&P->rstart, &cap2, (size_t)n + 1, sizeof *P->rstart))
+    if (tg_grow((void **)&P->start, &cap, (size_t)n + 1, sizeof *P->start) ||
+        tg_grow((void **)&P->rstart, &cap2, (size_t)n + 1, sizeof *P->rstart))
         return -1;
     P->cap_s = (int)cap;
     P->wcap_s = (int)cap2;
@@ -128,7 +128,7 @@ static int sort_spheres(tg_sim *sim)
     tg_bodies *B = &sim->b;
     tg_grid *G = &sim->g;
     int n = S->n;
-    if (grow((void **)&G->cellof, &G->sph_cap, (size_t)n + 1, sizeof(int32_t)))
+    if (tg_grow((void **)&G->cellof, &G->sph_cap, (size_t)n + 1, sizeof(int32_t)))
         return -1;
     /* perm and csph share the capacity of cellof */
     void *np = realloc(G->perm, (G->sph_cap) * sizeof(int32_t));
@@ -139,8 +139,8 @@ static int sort_spheres(tg_sim *sim)
     if (!np)
         return -1;
     G->csph = np;
-    if (grow((void **)&G->bmap, &G->body_cap, (size_t)B->n + 1, sizeof(int32_t)) ||
-        grow((void **)&G->bperm, &G->bperm_cap, (size_t)B->n + 1, sizeof(int32_t)))
+    if (tg_grow((void **)&G->bmap, &G->body_cap, (size_t)B->n + 1, sizeof(int32_t)) ||
+        tg_grow((void **)&G->bperm, &G->bperm_cap, (size_t)B->n + 1, sizeof(int32_t)))
         return -1;
 
     double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
@@ -177,7 +177,7 @@ static int sort_spheres(tg_sim *sim)
     memcpy(G->lo, lo, sizeof lo);
     G->cell = cell;
     G->ncells = nc;
-    if (grow((void **)&G->head, &G->head_cap, (size_t)nc + 1, sizeof(int32_t)))
+    if (tg_grow((void **)&G->head, &G->head_cap, (size_t)nc + 1, sizeof(int32_t)))
         return -1;
 
     for (int i = 0; i < n; i++)
@@ -359,17 +359,9 @@ static int scan_all(tg_sim *sim, int m)
         for (int i = lo; i < hi && !fail; i++) {
             int rl[9], rh[9], total;
             int nr = rows_around(sim, i, rl, rh, &total);
-            if (k + (size_t)total > G->buf_cap[t]) {
-                size_t c = G->buf_cap[t] ? 2 * G->buf_cap[t] : 4096;
-                while (c < k + (size_t)total)
-                    c *= 2;
-                int32_t *nb = realloc(G->buf[t], c * sizeof *nb);
-                if (!nb) {
-                    fail = 1;
-                    break;
-                }
-                G->buf[t] = nb;
-                G->buf_cap[t] = c;
+            if (tg_grow((void **)&G->buf[t], &G->buf_cap[t], k + (size_t)total, sizeof(int32_t))) {
+                fail = 1;
+                break;
             }
             int c = scan_neighbours(sim, i, rl, rh, nr, G->buf[t] + k);
             P->start[i + 1] = c;

@@ -142,7 +142,7 @@ typedef struct tg_sched {
     int32_t *qfirst;   /* nblk + 1: block k's near-wall spheres, nlist[qfirst[k] ..
                           qfirst[k+1]), are those whose own pairs begin in it;
                           their wall contacts are computed with it */
-    int cap_b, cap_o, cap_d, cap_k, cap_q; /* entries of the arrays */
+    size_t cap_b, cap_o, cap_d, cap_k, cap_q; /* entries of the arrays */
     int ndef[TG_MAX_THREADS]; /* per thread, during the pass: bodies in defer */
 } tg_sched;
 
@@ -264,6 +264,7 @@ int tg_body_map_spheres(tg_sim *sim);
 void tg_body_reorder(tg_sim *sim, int32_t *bmap, int32_t *perm, void *scratch);
 
 /* grid.c */
+int tg_grow(void **p, size_t *cap, size_t n, size_t sz); /* room for n of size sz, doubling */
 int tg_grid_needs_rebuild(const tg_sim *sim);
 int tg_grid_rebuild(tg_sim *sim);
 /* the near-wall spheres and their wall histories from the positions at the
