@@ -312,7 +312,7 @@ static void alloc_bytes(const tg_run *run, double out[6])
     const tg_spheres *S = &sim->s;
     const tg_bodies *B = &sim->b;
     /* the arrays of sim.h as of this writing: an estimate if they change */
-    double per_sph = 5 * sizeof(int32_t) + 14 * sizeof(double);
+    double per_sph = 5 * sizeof(int32_t) + 5 * sizeof(double) + sizeof(tg_sphkin);
     double per_slots = TG_WALL_SLOTS * (sizeof(int32_t) + 3 * sizeof(double));
     out[0] = per_sph * S->cap + (sizeof(int32_t) + 6 * sizeof(double)) * (double)S->near_cap +
              per_slots * ((double)S->old_cap + S->hist_cap) +
@@ -547,9 +547,9 @@ static int place(tg_run *dst, tg_hgrid *g, const tg_run *src, double zlo, double
         int ok = sh->n <= 64;
         for (int k = 0; ok && k < sh->n; k++) {
             int s = B->sph_of[B->first[b] + k];
-            pos[k][0] = cp * S->x[s] - sp * S->y[s];
-            pos[k][1] = sp * S->x[s] + cp * S->y[s];
-            pos[k][2] = S->z[s] + shift;
+            pos[k][0] = cp * S->kin[s].x - sp * S->kin[s].y;
+            pos[k][1] = sp * S->kin[s].x + cp * S->kin[s].y;
+            pos[k][2] = S->kin[s].z + shift;
             double ov = tg_hgrid_max_overlap(g, pos[k], S->rad[s]);
             if (ov > worst)
                 worst = ov;
@@ -617,7 +617,7 @@ static void copy_histories(tg_run *run, const tg_run *base, const stack_map *map
         for (int p = P->start[i]; p < P->start[i + 1]; p++) {
             int j = P->j[p];
             if (map->group[S->body[j]] != gi) {
-                double dx = S->x[j] - S->x[i], dy = S->y[j] - S->y[i], dz = S->z[j] - S->z[i];
+                double dx = S->kin[j].x - S->kin[i].x, dy = S->kin[j].y - S->kin[i].y, dz = S->kin[j].z - S->kin[i].z;
                 if (dx * dx + dy * dy + dz * dz < (S->rad[i] + S->rad[j]) * (S->rad[i] + S->rad[j]))
                     (*fresh)++;
                 continue;
@@ -707,7 +707,7 @@ static int make_stack(const state_def *d, const char *base_path, const char *pat
     for (int i = 0; i < S->n; i++)
         for (int p = P->start[i]; p < P->start[i + 1]; p++) {
             int j = P->j[p];
-            double dx = S->x[j] - S->x[i], dy = S->y[j] - S->y[i], dz = S->z[j] - S->z[i];
+            double dx = S->kin[j].x - S->kin[i].x, dy = S->kin[j].y - S->kin[i].y, dz = S->kin[j].z - S->kin[i].z;
             double ov = S->rad[i] + S->rad[j] - sqrt(dx * dx + dy * dy + dz * dz);
             if (ov > tol)
                 tol = ov;

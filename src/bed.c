@@ -28,10 +28,10 @@ double tg_bed_height(const tg_run *run)
     for (int k = 0; k < nb * nb; k++)
         top[k] = -1.0;
     for (int i = 0; i < S->n; i++) {
-        int bx = (int)((S->x[i] + run->R) / bin), by = (int)((S->y[i] + run->R) / bin);
+        int bx = (int)((S->kin[i].x + run->R) / bin), by = (int)((S->kin[i].y + run->R) / bin);
         if (bx < 0 || by < 0 || bx >= nb || by >= nb)
             continue;
-        double t = S->z[i] + S->rad[i];
+        double t = S->kin[i].z + S->rad[i];
         if (t > top[by * nb + bx])
             top[by * nb + bx] = t;
     }
@@ -67,7 +67,7 @@ static int inside_any(const tg_sim *sim, double px, double py, double pz)
                 int cell = (z * G->dim[1] + y) * G->dim[0] + x;
                 for (int q = G->head[cell]; q < G->head[cell + 1]; q++) {
                     int j = G->csph[q];
-                    double dx = S->x[j] - px, dy = S->y[j] - py, dz = S->z[j] - pz;
+                    double dx = S->kin[j].x - px, dy = S->kin[j].y - py, dz = S->kin[j].z - pz;
                     if (dx * dx + dy * dy + dz * dz < S->rad[j] * S->rad[j])
                         return 1;
                 }

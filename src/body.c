@@ -48,9 +48,7 @@ int tg_spheres_reserve(tg_spheres *s, int n)
         cap *= 2;
     GROW(s->pid, cap); GROW(s->body, cap); GROW(s->local, cap); GROW(s->mat, cap);
     GROW(s->rad, cap); GROW(s->mass, cap);
-    GROW(s->x, cap); GROW(s->y, cap); GROW(s->z, cap);
-    GROW(s->vx, cap); GROW(s->vy, cap); GROW(s->vz, cap);
-    GROW(s->wx, cap); GROW(s->wy, cap); GROW(s->wz, cap);
+    GROW(s->kin, cap);
     GROW(s->x0, cap); GROW(s->y0, cap); GROW(s->z0, cap);
     GROW(s->near, cap);
     s->cap = cap;
@@ -163,9 +161,7 @@ static inline __attribute__((always_inline)) int place(tg_sim *sim, int b, doubl
          * same values as below, without the rotation matrix */
         int s = sph[0];
         tg_vec3 w = v3_scale(B->angmom[b], B->inv_inertia[b].x);
-        S->x[s] = X.x; S->y[s] = X.y; S->z[s] = X.z;
-        S->vx[s] = V.x; S->vy[s] = V.y; S->vz[s] = V.z;
-        S->wx[s] = w.x; S->wy[s] = w.y; S->wz[s] = w.z;
+        S->kin[s] = (tg_sphkin){X.x, X.y, X.z, V.x, V.y, V.z, w.x, w.y, w.z};
         double dx = X.x - S->x0[s], dy = X.y - S->y0[s], dz = X.z - S->z0[s];
         return dx * dx + dy * dy + dz * dz > lim2;
     }
@@ -177,9 +173,7 @@ static inline __attribute__((always_inline)) int place(tg_sim *sim, int b, doubl
         tg_vec3 r = mat_mul(m, v3(sh->pos[3 * k], sh->pos[3 * k + 1], sh->pos[3 * k + 2]));
         tg_vec3 v = v3_add(V, v3_cross(w, r));
         double x = X.x + r.x, y = X.y + r.y, z = X.z + r.z;
-        S->x[s] = x; S->y[s] = y; S->z[s] = z;
-        S->vx[s] = v.x; S->vy[s] = v.y; S->vz[s] = v.z;
-        S->wx[s] = w.x; S->wy[s] = w.y; S->wz[s] = w.z;
+        S->kin[s] = (tg_sphkin){x, y, z, v.x, v.y, v.z, w.x, w.y, w.z};
         double dx = x - S->x0[s], dy = y - S->y0[s], dz = z - S->z0[s];
         moved |= dx * dx + dy * dy + dz * dz > lim2;
     }

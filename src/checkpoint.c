@@ -22,10 +22,14 @@
 
 static const char magic[8] = {'T', 'A', 'N', 'G', 'L', 'E', 'C', 'K'};
 
+/* A field is bytes at ptr, or (stride > 0) bytes / 8 doubles, one every
+ * stride bytes from ptr: a component of the packed sphere values, which the
+ * file holds as its own array, as it did before they were packed. */
 typedef struct {
     const char *name;
     void *ptr;
     size_t bytes;
+    size_t stride;
 } field;
 
 static uint64_t fnv1a(uint64_t h, const void *p, size_t n)
@@ -72,7 +76,8 @@ static int fields(tg_run *run, sim_block *sb, run_block *rb, int32_t *wall_state
     tg_pairs *P = &sim->p;
     size_t nb = (size_t)sb->nb, ns = (size_t)sb->ns, np = (size_t)sb->np;
     int k = 0;
-#define FLD(nm, p, n) f[k++] = (field){nm, (void *)(p), (n) * sizeof *(p)}
+#define FLD(nm, p, n) f[k++] = (field){nm, (void *)(p), (n) * sizeof *(p), 0}
+#define KIN(nm, c) f[k++] = (field){nm, S->kin ? &S->kin->c : NULL, ns * sizeof(double), sizeof(tg_sphkin)}
     FLD("case", &run->c, 1);
     FLD("sim", sb, 1);
     FLD("params", &sim->par, 1);
@@ -85,9 +90,9 @@ static int fields(tg_run *run, sim_block *sb, run_block *rb, int32_t *wall_state
     FLD("body.force", B->force, nb); FLD("body.torque", B->torque, nb);
     FLD("sph.pid", S->pid, ns); FLD("sph.body", S->body, ns); FLD("sph.local", S->local, ns);
     FLD("sph.mat", S->mat, ns); FLD("sph.rad", S->rad, ns); FLD("sph.mass", S->mass, ns);
-    FLD("sph.x", S->x, ns); FLD("sph.y", S->y, ns); FLD("sph.z", S->z, ns);
-    FLD("sph.vx", S->vx, ns); FLD("sph.vy", S->vy, ns); FLD("sph.vz", S->vz, ns);
-    FLD("sph.wx", S->wx, ns); FLD("sph.wy", S->wy, ns); FLD("sph.wz", S->wz, ns);
+    KIN("sph.x", x); KIN("sph.y", y); KIN("sph.z", z);
+    KIN("sph.vx", vx); KIN("sph.vy", vy); KIN("sph.vz", vz);
+    KIN("sph.wx", wx); KIN("sph.wy", wy); KIN("sph.wz", wz);
     /* not stored: the spheres' contact forces and the pairs' force records
      * (the next step computes them before it reads them; version 1 files
      * hold them as sph.fx .. sph.tz and pair.rec, which are skipped); the
@@ -106,6 +111,7 @@ static int fields(tg_run *run, sim_block *sb, run_block *rb, int32_t *wall_state
     FLD("pair.start", P->start, pns + 1); FLD("pair.rstart", P->rstart, pns + 1);
     FLD("pair.i", P->i, np); FLD("pair.j", P->j, np); FLD("pair.jpid", P->jpid, np); FLD("pair.xi", P->xi, 3 * np);
     FLD("pair.touch", P->touch, np); FLD("pair.rlist", P->rlist, np);
+#undef KIN
 #undef FLD
     return k;
 }
@@ -214,7 +220,18 @@ tg_status tg_checkpoint_write(tg_run *run, const char *path, tg_error *err)
         OUT(&nl, 4);
         OUT(&dl, 8);
         OUT(f[k].name, nl);
-        if (f[k].ptr) {
+        if (f[k].ptr && f[k].stride) { /* gathered a chunk at a time */
+            double chunk[512];
+            const char *src = f[k].ptr;
+            for (size_t done = 0, n = (size_t)dl / sizeof(double); done < n;) {
+                size_t m = n - done < 512 ? n - done : 512;
+                for (size_t e = 0; e < m; e++)
+                    memcpy(&chunk[e], src + (done + e) * f[k].stride, sizeof(double));
+                size_t nbytes = m * sizeof(double);
+                OUT(chunk, nbytes);
+                done += m;
+            }
+        } else if (f[k].ptr) {
             OUT(f[k].ptr, (size_t)dl);
         } else { /* nothing allocated yet (an empty bed): zeros */
             static const unsigned char zeros[64];
@@ -292,6 +309,24 @@ uint32_t tg_checkpoint_version(const char *path)
 static int read_at(FILE *fp, long off, void *dst, size_t n)
 {
     return fseek(fp, off, SEEK_SET) != 0 || (n && fread(dst, 1, n, fp) != n);
+}
+
+/* Reads a strided field (field above) at offset off; 0 on success. */
+static int read_strided(FILE *fp, long off, const field *f)
+{
+    if (fseek(fp, off, SEEK_SET) != 0)
+        return 1;
+    double chunk[512];
+    char *dst = f->ptr;
+    for (size_t done = 0, n = f->bytes / sizeof(double); done < n;) {
+        size_t m = n - done < 512 ? n - done : 512;
+        if (fread(chunk, sizeof(double), m, fp) != m)
+            return 1;
+        for (size_t e = 0; e < m; e++)
+            memcpy(dst + (done + e) * f->stride, &chunk[e], sizeof(double));
+        done += m;
+    }
+    return 0;
 }
 
 /* The file is read twice from disk rather than held in memory: once for the
@@ -405,7 +440,8 @@ tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out,
             st = refuse(err, path, why);
             goto done;
         }
-        if (f[k].bytes && read_at(fp, r->off, f[k].ptr, f[k].bytes)) {
+        if (f[k].bytes && (f[k].stride ? read_strided(fp, r->off, &f[k])
+                                       : read_at(fp, r->off, f[k].ptr, f[k].bytes))) {
             tg_run_free(run);
             st = refuse(err, path, "cannot read it (empty or unreadable file)");
             goto done;

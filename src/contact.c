@@ -319,7 +319,8 @@ static int sphere_walls(tg_sim *sim, int s, int q, tg_vec3 *f, tg_vec3 *t, doubl
     tg_spheres *S = &sim->s;
     tg_wallhit hits[TG_WALL_SLOTS];
     int nh = 0;
-    tg_vec3 c = v3(S->x[s], S->y[s], S->z[s]);
+    const tg_sphkin *kin = &S->kin[s];
+    tg_vec3 c = v3(kin->x, kin->y, kin->z);
     double r = S->rad[s];
     for (int w = 0; w < sim->nwalls && nh < TG_WALL_SLOTS; w++)
         if (sim->walls[w].enabled)
@@ -356,8 +357,8 @@ static int sphere_walls(tg_sim *sim, int s, int q, tg_vec3 *f, tg_vec3 *t, doubl
         }
     }
 
-    tg_vec3 v = v3(S->vx[s], S->vy[s], S->vz[s]);
-    tg_vec3 om = v3(S->wx[s], S->wy[s], S->wz[s]);
+    tg_vec3 v = v3(kin->vx, kin->vy, kin->vz);
+    tg_vec3 om = v3(kin->wx, kin->wy, kin->wz);
     for (int h = 0; h < nh; h++) {
         tg_vec3 n = v3_scale(hits[h].normal, -1.0); /* sphere -> wall */
         double delta = hits[h].overlap;

@@ -108,7 +108,7 @@ static inline __attribute__((always_inline)) void tg_spheres_force(const tg_sim 
         if (k >= 0) {
             const double *w = S->wrec + 6 * (size_t)k;
             tg_vec3 fw = v3(w[0], w[1], w[2]);
-            tg_vec3 r = v3(S->x[s] - X.x, S->y[s] - X.y, S->z[s] - X.z);
+            tg_vec3 r = v3(S->kin[s].x - X.x, S->kin[s].y - X.y, S->kin[s].z - X.z);
             f = v3_add(f, fw);
             t = v3_add(t, v3_add(v3_cross(r, fw), v3(w[3], w[4], w[5])));
         }

@@ -26,7 +26,8 @@ int tg_grid_needs_rebuild(const tg_sim *sim)
     double lim = 0.25 * sim->par.skin * sim->par.skin; /* (skin/2)^2 */
     int need = 0;
     TG_FOR_R(S->n, i, reduction(| : need),
-        double dx = S->x[i] - S->x0[i], dy = S->y[i] - S->y0[i], dz = S->z[i] - S->z0[i];
+        const tg_sphkin *k = &S->kin[i];
+        double dx = k->x - S->x0[i], dy = k->y - S->y0[i], dz = k->z - S->z0[i];
         if (dx * dx + dy * dy + dz * dz > lim)
             need |= 1;
     );
@@ -147,7 +148,7 @@ static int sort_spheres(tg_sim *sim)
     for (int i = 0; i < n; i++) {
         if (B->mass[S->body[i]] <= 0.0)
             continue;
-        double p[3] = {S->x[i], S->y[i], S->z[i]};
+        double p[3] = {S->kin[i].x, S->kin[i].y, S->kin[i].z};
         for (int d = 0; d < 3; d++) {
             if (p[d] < lo[d]) lo[d] = p[d];
             if (p[d] > hi[d]) hi[d] = p[d];
@@ -181,7 +182,7 @@ static int sort_spheres(tg_sim *sim)
         return -1;
 
     for (int i = 0; i < n; i++)
-        G->cellof[i] = B->mass[S->body[i]] > 0.0 ? cell_of(G, S->x[i], S->y[i], S->z[i]) : -1;
+        G->cellof[i] = B->mass[S->body[i]] > 0.0 ? cell_of(G, S->kin[i].x, S->kin[i].y, S->kin[i].z) : -1;
     /* the bodies' cells (bperm as scratch), counted into head */
     int32_t *bcell = G->bperm, *border = G->bmap;
     memset(G->head, 0, (size_t)(nc + 1) * sizeof(int32_t));
@@ -253,7 +254,15 @@ static int permute_spheres(tg_sim *sim, int m)
         memcpy(S->a, ti, (size_t)m * sizeof *ti);                                             \
     } while (0)
     PI(pid); PI(body); PI(local); PI(mat); PI(near);
-    PD(rad); PD(mass); PD(x); PD(y); PD(z); PD(vx); PD(vy); PD(vz); PD(wx); PD(wy); PD(wz);
+    /* the packed values one component at a time, through the same scratch */
+#define PK(c)                                                                                 \
+    do {                                                                                      \
+        for (int i = 0; i < m; i++) td[i] = S->kin[perm[i]].c;                               \
+        for (int i = 0; i < m; i++) S->kin[i].c = td[i];                                      \
+    } while (0)
+    PD(rad); PD(mass);
+    PK(x); PK(y); PK(z); PK(vx); PK(vy); PK(vz); PK(wx); PK(wy); PK(wz);
+#undef PK
 #undef PD
 #undef PI
     /* the wall histories stay where they are, as the old ones; each sphere
@@ -300,7 +309,7 @@ static int scan_neighbours(const tg_sim *sim, int i, const int *lo, const int *h
                            int32_t *restrict out)
 {
     const tg_spheres *S = &sim->s;
-    const double *restrict X = S->x, *restrict Y = S->y, *restrict Z = S->z, *restrict R = S->rad;
+    const double *restrict X = S->x0, *restrict Y = S->y0, *restrict Z = S->z0, *restrict R = S->rad;
     const uint32_t *restrict PID = S->pid;
     const int32_t *restrict BODY = S->body, *restrict CS = sim->g.csph;
     uint32_t pi = PID[i];
@@ -398,6 +407,13 @@ int tg_grid_rebuild(tg_sim *sim)
 
     if (permute_spheres(sim, m))
         return -1;
+    /* the positions of this rebuild, which the scan below reads (three
+     * arrays: fewer bytes per candidate than the packed values) */
+    for (int i = 0; i < m; i++) {
+        S->x0[i] = S->kin[i].x;
+        S->y0[i] = S->kin[i].y;
+        S->z0[i] = S->kin[i].z;
+    }
     cell_lists(sim, m);
     if (tg_body_compact(sim, sim->g.bmap))
         return -1;
@@ -471,9 +487,6 @@ int tg_grid_rebuild(tg_sim *sim)
         P->rstart[i] = P->rstart[i - 1];
     P->rstart[0] = 0;
 
-    memcpy(S->x0, S->x, (size_t)m * sizeof *S->x);
-    memcpy(S->y0, S->y, (size_t)m * sizeof *S->y);
-    memcpy(S->z0, S->z, (size_t)m * sizeof *S->z);
     if (tg_grid_mark_near_walls(sim))
         return -1;
     if (tg_contact_prepare(sim))

@@ -98,7 +98,7 @@ int tg_run_insert(tg_run *run, int n, double z_lo, double z_hi, char *why, size_
         return 0;
     }
     for (int i = 0; i < S->n; i++) {
-        double p[3] = {S->x[i], S->y[i], S->z[i]};
+        double p[3] = {S->kin[i].x, S->kin[i].y, S->kin[i].z};
         if (p[2] >= g.lo[2] - sim->rmax && p[2] <= z_hi + 2 * run->bound + sim->rmax)
             tg_hgrid_add(&g, p, S->rad[i]);
     }

@@ -25,9 +25,9 @@ static inline __attribute__((always_inline)) void tg_pair_range(tg_sim *sim, int
     const double dt = sim->par.dt;
     const int no_pull = sim->par.no_pull;
     /* local restrict pointers: nothing aliases */
-    const double *restrict X = S->x, *restrict Y = S->y, *restrict Z = S->z;
-    const double *restrict VX = S->vx, *restrict VY = S->vy, *restrict VZ = S->vz;
-    const double *restrict WX = S->wx, *restrict WY = S->wy, *restrict WZ = S->wz;
+    /* the packed values as one array of doubles: written K[9 i + c], the
+     * vectoriser gathers them (as fields of a struct it loads lane by lane) */
+    const double *restrict K = (const double *)S->kin;
     const double *restrict RAD = S->rad, *restrict MASS = S->mass;
     const int32_t *restrict MAT = S->mat, *restrict PI = P->i, *restrict PJ = P->j;
     double *restrict XI = P->xi, *restrict REC = P->rec, *restrict RPT = P->rpt;
@@ -40,7 +40,10 @@ static inline __attribute__((always_inline)) void tg_pair_range(tg_sim *sim, int
     TG_PRAGMA(omp simd reduction(+ : contacts) reduction(max : maxov))
     for (int p = lo; p < hi; p++) {
         int i = PI[p], j = PJ[p];
-        double dx = X[j] - X[i], dy = Y[j] - Y[i], dz = Z[j] - Z[i];
+        const int i9 = 9 * i, j9 = 9 * j;
+#define ki(c) K[i9 + (c)]
+#define kj(c) K[j9 + (c)]
+        double dx = kj(0) - ki(0), dy = kj(1) - ki(1), dz = kj(2) - ki(2);
         /* u1: every sphere of one radius and mass, u1 = (R, M, R*, m*) */
         double ri = u1 ? uR : RAD[i], rj = u1 ? uR : RAD[j], rs = ri + rj;
         double d2 = dx * dx + dy * dy + dz * dz;
@@ -52,8 +55,8 @@ static inline __attribute__((always_inline)) void tg_pair_range(tg_sim *sim, int
         double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;
         /* contact-point velocity of i relative to j:
          * v_i + w_i x (a_i n) - v_j - w_j x (-a_j n) = dv + (a_i w_i + a_j w_j) x n */
-        tg_vec3 W = v3(ai * WX[i] + aj * WX[j], ai * WY[i] + aj * WY[j], ai * WZ[i] + aj * WZ[j]);
-        tg_vec3 dv = v3(VX[i] - VX[j], VY[i] - VY[j], VZ[i] - VZ[j]);
+        tg_vec3 W = v3(ai * ki(6) + aj * kj(6), ai * ki(7) + aj * kj(7), ai * ki(8) + aj * kj(8));
+        tg_vec3 dv = v3(ki(3) - kj(3), ki(4) - kj(4), ki(5) - kj(5));
         tg_vec3 vrel = v3_add(dv, v3_cross(W, n));
         double Rstar = u1 ? uRstar : ri * rj / rs;
         double mstar = u1 ? umstar : MASS[i] * MASS[j] / (MASS[i] + MASS[j]);
@@ -73,7 +76,9 @@ static inline __attribute__((always_inline)) void tg_pair_range(tg_sim *sim, int
          * is (c - X) x (its force). Masked too: n is not finite when a
          * position is not, and a non-finite sphere must not spread into its
          * neighbours before the health check names it. */
-        tg_vec3 c = v3(X[i] + ai * n.x, Y[i] + ai * n.y, Z[i] + ai * n.z);
+        tg_vec3 c = v3(ki(0) + ai * n.x, ki(1) + ai * n.y, ki(2) + ai * n.z);
+#undef ki
+#undef kj
         c = v3(touch ? c.x : 0.0, touch ? c.y : 0.0, touch ? c.z : 0.0);
         double *rec = REC + 3 * (size_t)p, *rpt = RPT + 3 * (size_t)p;
         rec[0] = f.x; rec[1] = f.y; rec[2] = f.z;

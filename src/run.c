@@ -177,8 +177,8 @@ static double highest_top(const tg_run *run)
     const tg_spheres *S = &run->sim->s;
     double top = 0.0;
     for (int i = 0; i < S->n; i++)
-        if (S->z[i] + S->rad[i] > top)
-            top = S->z[i] + S->rad[i];
+        if (S->kin[i].z + S->rad[i] > top)
+            top = S->kin[i].z + S->rad[i];
     return top;
 }
 
@@ -339,7 +339,7 @@ static tg_status health(tg_run *run, tg_error *err)
         for (int i = 0; i < S->n; i++)
             for (int p = P->start[i]; p < P->start[i + 1]; p++) {
                 int j = P->j[p];
-                double dx = S->x[j] - S->x[i], dy = S->y[j] - S->y[i], dz = S->z[j] - S->z[i];
+                double dx = S->kin[j].x - S->kin[i].x, dy = S->kin[j].y - S->kin[i].y, dz = S->kin[j].z - S->kin[i].z;
                 double ov = (S->rad[i] + S->rad[j] - sqrt(dx * dx + dy * dy + dz * dz)) /
                             fmin(S->rad[i], S->rad[j]);
                 if (ov > worst) {

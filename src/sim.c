@@ -76,8 +76,7 @@ void tg_sim_free(tg_sim *sim)
     free(B->torque); free(B->first); free(B->sph_of);
     tg_spheres *S = &sim->s;
     free(S->pid); free(S->body); free(S->local); free(S->mat); free(S->rad); free(S->mass);
-    free(S->x); free(S->y); free(S->z); free(S->vx); free(S->vy); free(S->vz);
-    free(S->wx); free(S->wy); free(S->wz); 
+    free(S->kin);
     free(S->nlist); free(S->wrec); free(S->x0); free(S->y0); free(S->z0);
     free(S->wkey); free(S->wxi); free(S->wf); free(S->near);
     free(S->okey); free(S->oxi);
@@ -171,10 +170,9 @@ int64_t tg_sim_add_body(tg_sim *sim, int shape, int material, const double pos[3
          * measurements before the next step */
         tg_vec3 r = mat_mul(m, v3(sh->pos[3 * k], sh->pos[3 * k + 1], sh->pos[3 * k + 2]));
         tg_vec3 v = v3_add(B->vel[b], v3_cross(w, r));
-        S->x[s] = pos[0] + r.x; S->y[s] = pos[1] + r.y; S->z[s] = pos[2] + r.z;
-        S->x0[s] = S->x[s]; S->y0[s] = S->y[s]; S->z0[s] = S->z[s];
-        S->vx[s] = v.x; S->vy[s] = v.y; S->vz[s] = v.z;
-        S->wx[s] = w.x; S->wy[s] = w.y; S->wz[s] = w.z;
+        S->kin[s] = (tg_sphkin){pos[0] + r.x, pos[1] + r.y, pos[2] + r.z, v.x, v.y, v.z,
+                                w.x, w.y, w.z};
+        S->x0[s] = S->kin[s].x; S->y0[s] = S->kin[s].y; S->z0[s] = S->kin[s].z;
         S->pid[s] = sim->next_pid++;
         S->body[s] = b;
         S->local[s] = k;

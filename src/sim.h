@@ -58,6 +58,16 @@ typedef struct tg_pairconst {
     double t_over_n; /* sqrt(St / Sn) = sqrt(4 G* / Y*): eta_t = eta_n * this */
 } tg_pairconst;
 
+/* What the pair pass reads of a sphere, packed: a partner's nine values
+ * lie in two cache lines instead of nine, one per array (the gathers from
+ * nine arrays cost most of the pair pass at 400k spheres: docs/performance.md).
+ * Written by the bodies (tg_body_advance) every step. */
+typedef struct tg_sphkin {
+    double x, y, z;    /* centre */
+    double vx, vy, vz; /* velocity of the centre */
+    double wx, wy, wz; /* angular velocity (the body's) */
+} tg_sphkin;
+
 /* Element spheres, structure of arrays, in body order (a body's spheres are
  * consecutive after every rebuild). */
 typedef struct tg_spheres {
@@ -68,9 +78,7 @@ typedef struct tg_spheres {
     int32_t *mat;
     double *rad;
     double *mass;    /* mass of the whole cluster (SPEC §1.2) */
-    double *x, *y, *z;
-    double *vx, *vy, *vz;
-    double *wx, *wy, *wz;
+    tg_sphkin *kin;  /* position, velocity, spin (below) */
     double *x0, *y0, *z0; /* position at the last rebuild */
     int32_t *near;   /* k >= 0 if within radius + skin of a wall at the last
                         rebuild (only these can touch a wall before the next

@@ -411,8 +411,8 @@ tg_status tg_snapshot_write(tg_run *run, tg_error *err)
         int ns = sim->shapes[B->shape[bi]]->n;
         for (int k = 0; k < ns; k++, i++) {
             int s = B->sph_of[B->first[bi] + k];
-            pos[3 * i] = S->x[s]; pos[3 * i + 1] = S->y[s]; pos[3 * i + 2] = S->z[s];
-            vel[3 * i] = S->vx[s]; vel[3 * i + 1] = S->vy[s]; vel[3 * i + 2] = S->vz[s];
+            pos[3 * i] = S->kin[s].x; pos[3 * i + 1] = S->kin[s].y; pos[3 * i + 2] = S->kin[s].z;
+            vel[3 * i] = S->kin[s].vx; vel[3 * i + 1] = S->kin[s].vy; vel[3 * i + 2] = S->kin[s].vz;
             rad[i] = S->rad[s];
             cid[i] = B->id[bi];
             shp[i] = cr->shape;

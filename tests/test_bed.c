@@ -237,12 +237,12 @@ static void discharge_test(void)
             steps_closed++;
             const tg_spheres *S = &sim->s;
             for (int i = 0; i < S->n; i++) {
-                double rho = sqrt(S->x[i] * S->x[i] + S->y[i] * S->y[i]);
-                double o = rho - vessel_radius(&c, S->z[i]);
+                double rho = sqrt(S->kin[i].x * S->kin[i].x + S->kin[i].y * S->kin[i].y);
+                double o = rho - vessel_radius(&c, S->kin[i].z);
                 if (o > worst_out)
                     worst_out = o;
-                if (S->z[i] < min_z)
-                    min_z = S->z[i];
+                if (S->kin[i].z < min_z)
+                    min_z = S->kin[i].z;
             }
         }
     }
@@ -312,7 +312,7 @@ static void mygrid_build(mygrid *g, const tg_spheres *S, double rmax)
 {
     double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
     for (int i = 0; i < S->n; i++) {
-        double p[3] = {S->x[i], S->y[i], S->z[i]};
+        double p[3] = {S->kin[i].x, S->kin[i].y, S->kin[i].z};
         for (int d = 0; d < 3; d++) {
             lo[d] = fmin(lo[d], p[d]);
             hi[d] = fmax(hi[d], p[d]);
@@ -330,7 +330,7 @@ static void mygrid_build(mygrid *g, const tg_spheres *S, double rmax)
     for (long k = 0; k < nc; k++)
         g->head[k] = -1;
     for (int i = 0; i < S->n; i++) {
-        double p[3] = {S->x[i], S->y[i], S->z[i]};
+        double p[3] = {S->kin[i].x, S->kin[i].y, S->kin[i].z};
         int c[3], k = mygrid_cell(g, p, c);
         g->next[i] = g->head[k];
         g->head[k] = i;
@@ -353,7 +353,7 @@ static int point_in_spheres(const mygrid *g, const tg_spheres *S, const double p
                 if (x < 0 || y < 0 || z < 0 || x >= g->dim[0] || y >= g->dim[1] || z >= g->dim[2])
                     continue;
                 for (int j = g->head[(z * g->dim[1] + y) * g->dim[0] + x]; j >= 0; j = g->next[j]) {
-                    double dx = S->x[j] - p[0], dy = S->y[j] - p[1], dz = S->z[j] - p[2];
+                    double dx = S->kin[j].x - p[0], dy = S->kin[j].y - p[1], dz = S->kin[j].z - p[2];
                     if (dx * dx + dy * dy + dz * dz < S->rad[j] * S->rad[j])
                         return 1;
                 }
@@ -518,11 +518,11 @@ static void bed_test(void)
     double Vin = 0.0, Vlens = 0.0, worst_ov = 0.0;
     int nin = 0;
     for (int i = 0; i < S->n; i++) {
-        double d = sqrt(S->x[i] * S->x[i] + S->y[i] * S->y[i]);
-        double v = sphere_in_cylinder(d, S->z[i], S->rad[i], rp, z0, z1);
+        double d = sqrt(S->kin[i].x * S->kin[i].x + S->kin[i].y * S->kin[i].y);
+        double v = sphere_in_cylinder(d, S->kin[i].z, S->rad[i], rp, z0, z1);
         Vin += v;
         nin += v > 0.0;
-        double p[3] = {S->x[i], S->y[i], S->z[i]};
+        double p[3] = {S->kin[i].x, S->kin[i].y, S->kin[i].z};
         int cc[3];
         mygrid_cell(&g, p, cc);
         for (int z = cc[2] - 1; z <= cc[2] + 1; z++)
@@ -533,14 +533,14 @@ static void bed_test(void)
                     for (int j = g.head[(z * g.dim[1] + y) * g.dim[0] + x]; j >= 0; j = g.next[j]) {
                         if (j <= i)
                             continue;
-                        double dx = S->x[j] - S->x[i], dy = S->y[j] - S->y[i], dz = S->z[j] - S->z[i];
+                        double dx = S->kin[j].x - S->kin[i].x, dy = S->kin[j].y - S->kin[i].y, dz = S->kin[j].z - S->kin[i].z;
                         double dd = sqrt(dx * dx + dy * dy + dz * dz), r1 = S->rad[i], r2 = S->rad[j];
                         if (dd >= r1 + r2)
                             continue;
                         worst_ov = fmax(worst_ov, (r1 + r2 - dd) / fmin(r1, r2));
                         /* the lens lies between the two spheres' surfaces */
                         double s1 = (dd * dd + r1 * r1 - r2 * r2) / (2 * dd) / dd;
-                        double lx = S->x[i] + s1 * dx, ly = S->y[i] + s1 * dy, lz = S->z[i] + s1 * dz;
+                        double lx = S->kin[i].x + s1 * dx, ly = S->kin[i].y + s1 * dy, lz = S->kin[i].z + s1 * dz;
                         if (lx * lx + ly * ly <= rp * rp && lz >= z0 && lz <= z1)
                             Vlens += M_PI * (r1 + r2 - dd) * (r1 + r2 - dd) *
                                      (dd * dd + 2 * dd * (r1 + r2) - 3 * (r1 - r2) * (r1 - r2)) /

@@ -196,15 +196,15 @@ static contact_eval eval_law(const tg_sim *sim, tg_vec3 n, double delta, tg_vec3
 static contact_eval eval_pair(const tg_sim *sim, int i, int j, const double xi0[3])
 {
     const tg_spheres *S = &sim->s;
-    double dx = S->x[j] - S->x[i], dy = S->y[j] - S->y[i], dz = S->z[j] - S->z[i];
+    double dx = S->kin[j].x - S->kin[i].x, dy = S->kin[j].y - S->kin[i].y, dz = S->kin[j].z - S->kin[i].z;
     double rs = S->rad[i] + S->rad[j];
     double d = sqrt(dx * dx + dy * dy + dz * dz);
     double delta = rs - d;
     tg_vec3 n = v3(dx / d, dy / d, dz / d);
     double ai = S->rad[i] - 0.5 * delta, aj = S->rad[j] - 0.5 * delta;
-    tg_vec3 wi = v3(S->wx[i], S->wy[i], S->wz[i]), wj = v3(S->wx[j], S->wy[j], S->wz[j]);
-    tg_vec3 ci = v3_add(v3(S->vx[i], S->vy[i], S->vz[i]), v3_cross(wi, v3_scale(n, ai)));
-    tg_vec3 cj = v3_add(v3(S->vx[j], S->vy[j], S->vz[j]), v3_cross(wj, v3_scale(n, -aj)));
+    tg_vec3 wi = v3(S->kin[i].wx, S->kin[i].wy, S->kin[i].wz), wj = v3(S->kin[j].wx, S->kin[j].wy, S->kin[j].wz);
+    tg_vec3 ci = v3_add(v3(S->kin[i].vx, S->kin[i].vy, S->kin[i].vz), v3_cross(wi, v3_scale(n, ai)));
+    tg_vec3 cj = v3_add(v3(S->kin[j].vx, S->kin[j].vy, S->kin[j].vz), v3_cross(wj, v3_scale(n, -aj)));
     double Rstar = S->rad[i] * S->rad[j] / rs;
     double mstar = S->mass[i] * S->mass[j] / (S->mass[i] + S->mass[j]);
     return eval_law(sim, n, delta, v3_sub(ci, cj), Rstar, mstar, &sim->pc[S->mat[i]][S->mat[j]],
@@ -216,12 +216,12 @@ static contact_eval eval_floor(const tg_sim *sim, int s, const double xi0[3])
 {
     const tg_spheres *S = &sim->s;
     const tg_wall *w = &sim->walls[0];
-    tg_vec3 c = v3(S->x[s], S->y[s], S->z[s]);
+    tg_vec3 c = v3(S->kin[s].x, S->kin[s].y, S->kin[s].z);
     double delta = S->rad[s] - v3_dot(v3_sub(c, w->point), w->normal);
     tg_vec3 n = v3_scale(w->normal, -1.0);
     double a = S->rad[s] - 0.5 * delta;
-    tg_vec3 vrel = v3_add(v3(S->vx[s], S->vy[s], S->vz[s]),
-                          v3_cross(v3(S->wx[s], S->wy[s], S->wz[s]), v3_scale(n, a)));
+    tg_vec3 vrel = v3_add(v3(S->kin[s].vx, S->kin[s].vy, S->kin[s].vz),
+                          v3_cross(v3(S->kin[s].wx, S->kin[s].wy, S->kin[s].wz), v3_scale(n, a)));
     return eval_law(sim, n, delta, vrel, S->rad[s], S->mass[s], &sim->pc[S->mat[s]][w->mat], xi0);
 }
 
@@ -703,7 +703,7 @@ static void bounce_test(void)
         step1(B);
         track(&tb, A, B);
         int sA = sphere_of(A, tb.id[0]);
-        int contact = A->s.z[sA] < A->s.rad[sA];
+        int contact = A->s.kin[sA].z < A->s.rad[sA];
         tg_body_state a = state(A, tb.id[0]);
         if (contact) {
             double ft = hypot(a.force[0], a.force[1]);

@@ -207,9 +207,9 @@ static int load_positions(const tg_sim *sim, int cur)
         /* bodies are reordered at rebuilds too: compare the body's id */
         if (S->rad[i] != ref_rad[q] || sim->b.id[S->body[i]] != ref_body[q])
             bad++;
-        px[q] = cur ? S->x[i] : S->x0[i];
-        py[q] = cur ? S->y[i] : S->y0[i];
-        pz[q] = cur ? S->z[i] : S->z0[i];
+        px[q] = cur ? S->kin[i].x : S->x0[i];
+        py[q] = cur ? S->kin[i].y : S->y0[i];
+        pz[q] = cur ? S->kin[i].z : S->z0[i];
     }
     return bad;
 }
@@ -449,7 +449,7 @@ int main(void)
                 const tg_spheres *S = &sim->s;
                 int same = 1;
                 for (int i = 0; i < S->n; i++)
-                    if (S->x0[i] != S->x[i] || S->y0[i] != S->y[i] || S->z0[i] != S->z[i])
+                    if (S->x0[i] != S->kin[i].x || S->y0[i] != S->kin[i].y || S->z0[i] != S->kin[i].z)
                         same = 0;
                 if (!same)
                     CHECK("rebuild positions are the current ones", same);

@@ -393,8 +393,8 @@ int main(void)
         if (B->mass[b] <= 0.0) continue;
         for (int k = 0; k < sim->shapes[B->shape[b]]->n; k++, i++) {
             int s = B->sph_of[B->first[b] + k];
-            xp[3 * i] = S->x[s]; xp[3 * i + 1] = S->y[s]; xp[3 * i + 2] = S->z[s];
-            xv[3 * i] = S->vx[s]; xv[3 * i + 1] = S->vy[s]; xv[3 * i + 2] = S->vz[s];
+            xp[3 * i] = S->kin[s].x; xp[3 * i + 1] = S->kin[s].y; xp[3 * i + 2] = S->kin[s].z;
+            xv[3 * i] = S->kin[s].vx; xv[3 * i + 1] = S->kin[s].vy; xv[3 * i + 2] = S->kin[s].vz;
             xr[i] = S->rad[s];
             xc[i] = B->id[b];
             xs[i] = run->cl[B->id[b]].shape;

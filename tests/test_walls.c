@@ -438,8 +438,8 @@ static void record(tg_sim *sim, rec *r, unsigned allowed)
 {
     int s = sphere_index(sim, 0);
     const tg_spheres *S = &sim->s;
-    tg_vec3 c = v3(S->x[s], S->y[s], S->z[s]);
-    tg_vec3 v = v3(S->vx[s], S->vy[s], S->vz[s]); /* the velocity the force used */
+    tg_vec3 c = v3(S->kin[s].x, S->kin[s].y, S->kin[s].z);
+    tg_vec3 v = v3(S->kin[s].vx, S->kin[s].vy, S->kin[s].vz); /* the velocity the force used */
     double m = S->mass[s];
     double F[3] = {0, 0, 0};
     int nc = 0;
