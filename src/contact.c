@@ -71,6 +71,19 @@ static void pair_chunk(tg_sim *sim, int lo, int hi, const tg_pairconst *pc1, con
     tg_pairs_base(sim, lo, hi, pc1, u1, contacts, maxov);
 }
 
+/* The threads that the force pass will use. */
+static int pass_threads(const tg_sim *sim)
+{
+    int nt = 1;
+#ifdef _OPENMP
+    if (sim->p.n > TG_OMP_MIN || sim->b.n > TG_OMP_MIN)
+        nt = omp_get_max_threads() < TG_MAX_THREADS ? omp_get_max_threads() : TG_MAX_THREADS;
+#else
+    (void)sim;
+#endif
+    return nt;
+}
+
 /* For every body, the range of pair records it reads (its spheres' own
  * pairs and those in which they are the partner) and the blocks where its
  * spheres' wall contacts are computed; bodies are bucketed by the block
@@ -81,7 +94,17 @@ static int schedule(tg_sim *sim)
     const tg_pairs *P = &sim->p;
     tg_sched *K = &sim->sched;
     const int nb = sim->b.n, np = P->n, ns = S->n;
-    const int nblk = np > 0 ? (np + TG_BLOCK - 1) / TG_BLOCK : 1;
+    /* blocks of at most TG_BLOCK pairs, all of one size, as many as a
+     * multiple of the pass's threads, so that their shares of pairs are
+     * equal (with blocks of exactly TG_BLOCK, the quick case's 6,800 pairs
+     * fell into 4 blocks: 4,096 pairs for one of 2 threads, 2,704 for the
+     * other). More, smaller blocks than that cost: 24 blocks of 283 pairs
+     * made the quick case's discharge 8% slower at 1 thread. */
+    const int nt = pass_threads(sim);
+    int nblk = np > 0 ? (np + TG_BLOCK - 1) / TG_BLOCK : 1;
+    if (np > 0)
+        nblk = (nblk + nt - 1) / nt * nt;
+    const int bs = np > 0 ? (np + nblk - 1) / nblk : TG_BLOCK;
     const size_t sz = sizeof(int32_t);
     if (tg_grow((void **)&K->plo, &K->cap_b, (size_t)nb + 1, sz) ||
         tg_grow((void **)&K->order, &K->cap_o, (size_t)nb + 1, sz) ||
@@ -117,7 +140,7 @@ static int schedule(tg_sim *sim)
     /* the near-wall spheres of each block: block k's spheres are those whose
      * own pairs begin in it */
     for (int k = 0, s = 0, q = 0; k <= nblk; k++) {
-        while (s < ns && (k == nblk || (np > 0 && HOME(s) < k * TG_BLOCK)))
+        while (s < ns && (k == nblk || (np > 0 && HOME(s) < k * bs)))
             s++;
         while (q < S->nnear && S->nlist[q] < s)
             q++;
@@ -126,7 +149,7 @@ static int schedule(tg_sim *sim)
 #undef HOME
     memset(K->bstart, 0, (size_t)(nblk + 1) * sizeof *K->bstart);
     for (int b = 0; b < nb; b++) { /* phi < 0 only without pairs: one block */
-        int k = phi[b] < 0 ? 0 : phi[b] / TG_BLOCK;
+        int k = phi[b] < 0 ? 0 : phi[b] / bs;
         phi[b] = k < nblk ? k : nblk - 1;
         K->bstart[phi[b] + 1]++;
     }
@@ -141,6 +164,8 @@ static int schedule(tg_sim *sim)
     K->np = np;
     K->ns = ns;
     K->nblk = nblk;
+    K->bs = bs;
+    K->nt = nt;
     return 0;
 }
 
@@ -204,11 +229,11 @@ static void blocks(tg_sim *sim, int t, int nt, double h, const tg_pairconst *pc1
     tg_sched *K = &sim->sched; /* ndef[t] is this thread's to write */
     const int np = sim->p.n;
     const int k0 = (int)((long)K->nblk * t / nt), k1 = (int)((long)K->nblk * (t + 1) / nt);
-    const int first = k0 * TG_BLOCK;
+    const int bs = K->bs, first = k0 * bs;
     int32_t *defer = K->defer + K->bstart[k0];
     int nd = 0;
     for (int k = k0; k < k1; k++) {
-        int lo = k * TG_BLOCK, hi = lo + TG_BLOCK < np ? lo + TG_BLOCK : np;
+        int lo = k * bs < np ? k * bs : np, hi = lo + bs < np ? lo + bs : np;
         double t0 = tg_now();
         if (hi > lo) {
             int c;
@@ -275,16 +300,18 @@ int tg_contact_forces(tg_sim *sim, double h)
     const tg_pairconst *pc1 = sim->mat1 >= 0 ? &sim->pc[sim->mat1][sim->mat1] : NULL;
     const double *u1 = sim->same_rm ? sim->u1 : NULL;
     pass_out all = {0, 0, sim->b.n, 0.0, {0, 0, 0}}, t0out = all;
-    if (sim->p.n <= TG_OMP_MIN && sim->b.n <= TG_OMP_MIN) {
+    const int nt = pass_threads(sim);
+    /* the thread count changed since the split was made (a state loaded
+     * before run.threads was applied): split again; if memory runs out, the
+     * old split stays, uneven but as correct */
+    if (K->nt != nt)
+        (void)schedule(sim);
+    if (nt == 1) {
         blocks(sim, 0, 1, h, pc1, u1, &all);
         t0out = all;
     } else {
         int contacts = 0, wall_contacts = 0, bad = sim->b.n;
         double maxov = 0.0;
-        int nt = 1;
-#ifdef _OPENMP
-        nt = omp_get_max_threads() < TG_MAX_THREADS ? omp_get_max_threads() : TG_MAX_THREADS;
-#endif
         TG_PRAGMA(omp parallel num_threads(nt) reduction(+ : contacts, wall_contacts) reduction(max : maxov) reduction(min : bad))
         {
             pass_out o = {0, 0, sim->b.n, 0.0, {0, 0, 0}};

@@ -137,12 +137,14 @@ typedef struct tg_pairs {
 } tg_pairs;
 
 /* When each body's forces are complete (contact.c): the pair pass runs in
- * blocks of TG_BLOCK pairs, and a body is finished right after the block
+ * blocks of bs <= TG_BLOCK pairs, and a body is finished right after the block
  * that holds the last record it reads, while its records are still in
  * cache. Made at each rebuild and on loading (tg_contact_prepare). */
 #define TG_BLOCK 2048 /* 96 KiB of records; 512 to 8192 measured within 10% of each other */
 typedef struct tg_sched {
     int nb, np, ns, nblk; /* bodies, pairs, spheres and blocks it was made for */
+    int bs;            /* pairs per block (the last may have fewer) */
+    int nt;            /* threads the blocks were split for: nblk is a multiple */
     int32_t *plo;      /* per body: the first pair record it reads, or -1 */
     int32_t *bstart;   /* nblk + 1 offsets into order */
     int32_t *order;    /* bodies by the block after which they are complete */
