@@ -93,6 +93,7 @@ void tg_sim_free(tg_sim *sim)
     for (int w = 0; w < sim->nwalls; w++) {
         free(sim->walls[w].r);
         free(sim->walls[w].z);
+        free(sim->walls[w].geo);
     }
     free(sim->walls);
     for (int k = 0; k < sim->nshapes; k++)

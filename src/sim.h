@@ -185,6 +185,8 @@ typedef struct tg_wall {
     tg_vec3 point, normal;  /* plane */
     int npts;               /* profile */
     double *r, *z;
+    double *geo;            /* TG_GEO per point, what hit_profile needs of the
+                               profile alone (wall.c: profile_geometry) */
     int first_seg;          /* profile segments before this one are gone (an
                                opened shutter); feature numbers stay */
 } tg_wall;

@@ -47,6 +47,44 @@ static double dir2(double qr, double qz, double pr, double pz, double fr, double
     return d;
 }
 
+/* What the contact test needs of the profile alone, computed once when the
+ * wall is made, in the same operations as the test used to do per call (so
+ * the same bits): for segment k (points k, k+1) its direction (br, bz),
+ * squared length and length, and its left normal; for vertex v between two
+ * segments the turn of the profile and the direction that tells on which
+ * side of the edge a centre lies. Square roots and divides are most of the
+ * test's cost otherwise. */
+enum { G_BR, G_BZ, G_LEN2, G_LEN, G_FR, G_FZ, G_TURN, G_SR, G_SZ, TG_GEO };
+
+static void profile_geometry(tg_wall *w)
+{
+    const double *r = w->r, *z = w->z;
+    int nseg = w->npts - 1;
+    for (int k = 0; k <= nseg; k++) {
+        double *g = w->geo + (size_t)k * TG_GEO;
+        for (int e = 0; e < TG_GEO; e++)
+            g[e] = 0.0;
+        if (k < nseg) {
+            double br = r[k + 1] - r[k], bz = z[k + 1] - z[k];
+            double len2 = br * br + bz * bz, len = sqrt(len2);
+            g[G_BR] = br;
+            g[G_BZ] = bz;
+            g[G_LEN2] = len2;
+            g[G_LEN] = len;
+            g[G_FR] = -bz / len;
+            g[G_FZ] = br / len;
+        }
+        if (k > 0 && k < nseg) {
+            double ar = r[k] - r[k - 1], az = z[k] - z[k - 1];
+            double br = r[k + 1] - r[k], bz = z[k + 1] - z[k];
+            double la = sqrt(ar * ar + az * az), lb = sqrt(br * br + bz * bz);
+            g[G_TURN] = ar * bz - az * br; /* > 0: the profile turns left here */
+            g[G_SR] = -az / la - bz / lb;
+            g[G_SZ] = ar / la + br / lb;
+        }
+    }
+}
+
 static int hit_profile(const tg_wall *w, int wi, tg_vec3 c, double rad, tg_wallhit *out, int max)
 {
     double rho = sqrt(c.x * c.x + c.y * c.y);
@@ -55,16 +93,15 @@ static int hit_profile(const tg_wall *w, int wi, tg_vec3 c, double rad, tg_wallh
     double tpar[128];
     int k0 = w->first_seg;
     for (int k = k0; k < nseg; k++) {
-        double ar = w->r[k], az = w->z[k];
-        double br = w->r[k + 1] - ar, bz = w->z[k + 1] - az;
-        double len2 = br * br + bz * bz;
-        double t = ((rho - ar) * br + (c.z - az) * bz) / len2;
+        const double *g = w->geo + (size_t)k * TG_GEO;
+        double ar = w->r[k], az = w->z[k], br = g[G_BR], bz = g[G_BZ];
+        double t = ((rho - ar) * br + (c.z - az) * bz) / g[G_LEN2];
         tpar[k] = t;
         if (t <= 0.0 || t >= 1.0 || nh >= max)
             continue;
-        double len = sqrt(len2), dr, dz;
+        double dr, dz;
         /* fallback normal: the segment's left normal */
-        double d = dir2(rho, c.z, ar + t * br, az + t * bz, -bz / len, br / len, &dr, &dz);
+        double d = dir2(rho, c.z, ar + t * br, az + t * bz, g[G_FR], g[G_FZ], &dr, &dz);
         if (d >= rad)
             continue;
         out[nh].key = wi * 256 + 2 * k + 1;
@@ -81,12 +118,9 @@ static int hit_profile(const tg_wall *w, int wi, tg_vec3 c, double rad, tg_wallh
         int beyond_b = v == nseg || tpar[v] <= 0.0;
         int concave = 0;
         if (v > k0 && v < nseg) {
-            double ar = w->r[v] - w->r[v - 1], az = w->z[v] - w->z[v - 1];
-            double br = w->r[v + 1] - w->r[v], bz = w->z[v + 1] - w->z[v];
-            double la = sqrt(ar * ar + az * az), lb = sqrt(br * br + bz * bz);
-            double turn = ar * bz - az * br; /* > 0: the profile turns left here */
-            double side = (rho - w->r[v]) * (-az / la - bz / lb) + (c.z - w->z[v]) * (ar / la + br / lb);
-            concave = turn * side > 0.0;
+            const double *g = w->geo + (size_t)v * TG_GEO;
+            double side = (rho - w->r[v]) * g[G_SR] + (c.z - w->z[v]) * g[G_SZ];
+            concave = g[G_TURN] * side > 0.0;
         }
         if (concave ? !(beyond_a || beyond_b) : !(beyond_a && beyond_b))
             continue;
@@ -264,10 +298,12 @@ int tg_sim_add_profile(tg_sim *sim, int npts, const double *r, const double *z, 
         if (r[k] == r[k + 1] && z[k] == z[k + 1])
             return -1;
     double *rr = malloc((size_t)npts * sizeof *rr), *zz = malloc((size_t)npts * sizeof *zz);
-    tg_wall *w = rr && zz ? new_wall(sim) : NULL;
+    double *geo = malloc((size_t)npts * TG_GEO * sizeof *geo);
+    tg_wall *w = rr && zz && geo ? new_wall(sim) : NULL;
     if (!w) {
         free(rr);
         free(zz);
+        free(geo);
         return -1;
     }
     memcpy(rr, r, (size_t)npts * sizeof *rr);
@@ -278,6 +314,8 @@ int tg_sim_add_profile(tg_sim *sim, int npts, const double *r, const double *z, 
     w->npts = npts;
     w->r = rr;
     w->z = zz;
+    w->geo = geo;
+    profile_geometry(w);
     return sim->nwalls++;
 }
 
