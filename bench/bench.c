@@ -1295,7 +1295,7 @@ static void summary(const result *res, int nres, const long *peak, const int *ra
     /* scaling */
     const char *sz[3] = {"scaling-25k", "scaling-100k", "scaling-400k"};
     for (int t = 1; t <= 2; t++) {
-        double ref = 0.0;
+        double ref = 0.0, ref100 = 0.0, ns400 = 0.0;
         int any = 0;
         for (int i = 0; i < 3; i++) {
             double m, lo, hi;
@@ -1306,6 +1306,8 @@ static void summary(const result *res, int nres, const long *peak, const int *ra
                 if (!strcmp(res[k].scene, sz[i])) nsph = res[k].spheres;
             double ns = 1e9 / m;
             if (i == 0) ref = ns;
+            if (i == 1) ref100 = ns;
+            if (i == 2) ns400 = ns;
             if (!any) printf("  scaling, %d thread%s: time per sphere-step", t, t > 1 ? "s" : "");
             any = 1;
             if (ref > 0 && i > 0)
@@ -1313,6 +1315,10 @@ static void summary(const result *res, int nres, const long *peak, const int *ra
             else
                 printf("; %d spheres %.1f ns", nsph, ns);
         }
+        /* beyond the last-level cache (a 25k bed's ~10 MiB fits in it, a
+         * 100k bed's does not): how the cost grows from there on */
+        if (ref100 > 0 && ns400 > 0)
+            printf("; 400k vs 100k %+.1f%%", 100 * (ns400 / ref100 - 1));
         if (any) printf("  [target: 400k within 15%% of 25k]\n");
     }
     /* memory */
