@@ -204,7 +204,8 @@ int tg_body_advance(tg_sim *sim, double dt)
 
 /* Sums the sphere forces onto body b, then (h > 0) kicks it by h. Returns 1
  * if its state is not finite after the kick. */
-static inline __attribute__((always_inline)) int finish(tg_sim *sim, int b, tg_vec3 g, double h)
+static inline __attribute__((always_inline)) int finish(tg_sim *sim, int b, tg_vec3 g, double h,
+                                                        const tg_recmap *m)
 {
     tg_bodies *B = &sim->b;
     int n = sim->shapes[B->shape[b]]->n;
@@ -215,7 +216,7 @@ static inline __attribute__((always_inline)) int finish(tg_sim *sim, int b, tg_v
         int e = k + 1;
         while (e < n && sph[e] == sph[e - 1] + 1)
             e++;
-        tg_spheres_force(sim, sph[k], sph[k] + (e - k), X, &F, &T);
+        tg_spheres_force(sim, sph[k], sph[k] + (e - k), X, m, &F, &T);
         k = e;
     }
     B->force[b] = F;
@@ -228,13 +229,13 @@ static inline __attribute__((always_inline)) int finish(tg_sim *sim, int b, tg_v
     return !isfinite(s);
 }
 
-int tg_body_finish_list(tg_sim *sim, const int32_t *list, int n, double h)
+int tg_body_finish_list(tg_sim *sim, const int32_t *list, int n, double h, const tg_recmap *m)
 {
     const tg_vec3 g = v3(sim->par.gravity[0], sim->par.gravity[1], sim->par.gravity[2]);
     int bad = sim->b.n;
     for (int k = 0; k < n; k++) {
         int b = list[k];
-        if (finish(sim, b, g, h) && b < bad)
+        if (finish(sim, b, g, h, m) && b < bad)
             bad = b;
     }
     return bad;

@@ -284,7 +284,7 @@ static int reserve_pairs(tg_pairs *P, int ns, int np)
     } while (0)
     RS(start, ns + 1); RS(rstart, ns + 1);
     /* cap counts pairs: every per-pair array holds cap pairs' worth */
-    RS(i, np); RS(j, np); RS(jpid, np); RS(xi, 3 * (np + 1)); RS(rec, 3 * (np + 1)); RS(rpt, 3 * (np + 1));
+    RS(i, np); RS(j, np); RS(jpid, np); RS(xi, 3 * (np + 1));
     RS(touch, np); RS(rlist, np);
 #undef RS
     P->cap = P->wcap = np + 1;

@@ -55,20 +55,20 @@ const char *tg_sim_simd_name(const tg_sim *sim)
     return sim->simd >= 4 ? "x86-64-v4" : sim->simd >= 3 ? "x86-64-v3" : "baseline";
 }
 
-static void pair_chunk(tg_sim *sim, int lo, int hi, const tg_pairconst *pc1, const double *u1,
-                       int *contacts, double *maxov)
+static void pair_chunk(tg_sim *sim, int lo, int hi, double *rec, double *rpt, int off,
+                       const tg_pairconst *pc1, const double *u1, int *contacts, double *maxov)
 {
 #ifdef TG_SIMD_LEVELS
     if (sim->simd >= 4) {
-        tg_pairs_x86v4(sim, lo, hi, pc1, u1, contacts, maxov);
+        tg_pairs_x86v4(sim, lo, hi, rec, rpt, off, pc1, u1, contacts, maxov);
         return;
     }
     if (sim->simd >= 3) {
-        tg_pairs_x86v3(sim, lo, hi, pc1, u1, contacts, maxov);
+        tg_pairs_x86v3(sim, lo, hi, rec, rpt, off, pc1, u1, contacts, maxov);
         return;
     }
 #endif
-    tg_pairs_base(sim, lo, hi, pc1, u1, contacts, maxov);
+    tg_pairs_base(sim, lo, hi, rec, rpt, off, pc1, u1, contacts, maxov);
 }
 
 /* The threads that the force pass will use. */
@@ -94,17 +94,17 @@ static int schedule(tg_sim *sim)
     const tg_pairs *P = &sim->p;
     tg_sched *K = &sim->sched;
     const int nb = sim->b.n, np = P->n, ns = S->n;
-    /* blocks of at most TG_BLOCK pairs, all of one size, as many as a
+    /* blocks of at most TG_BLOCK (sim->block) pairs, all of one size, as many as a
      * multiple of the pass's threads, so that their shares of pairs are
      * equal (with blocks of exactly TG_BLOCK, the quick case's 6,800 pairs
      * fell into 4 blocks: 4,096 pairs for one of 2 threads, 2,704 for the
      * other). More, smaller blocks than that cost: 24 blocks of 283 pairs
      * made the quick case's discharge 8% slower at 1 thread. */
-    const int nt = pass_threads(sim);
-    int nblk = np > 0 ? (np + TG_BLOCK - 1) / TG_BLOCK : 1;
+    const int nt = pass_threads(sim), bmax = sim->block;
+    int nblk = np > 0 ? (np + bmax - 1) / bmax : 1;
     if (np > 0)
         nblk = (nblk + nt - 1) / nt * nt;
-    const int bs = np > 0 ? (np + nblk - 1) / nblk : TG_BLOCK;
+    const int bs = np > 0 ? (np + nblk - 1) / nblk : bmax;
     const size_t sz = sizeof(int32_t);
     if (tg_grow((void **)&K->plo, &K->cap_b, (size_t)nb + 1, sz) ||
         tg_grow((void **)&K->order, &K->cap_o, (size_t)nb + 1, sz) ||
@@ -148,11 +148,29 @@ static int schedule(tg_sim *sim)
     }
 #undef HOME
     memset(K->bstart, 0, (size_t)(nblk + 1) * sizeof *K->bstart);
+    int span = 1;
     for (int b = 0; b < nb; b++) { /* phi < 0 only without pairs: one block */
         int k = phi[b] < 0 ? 0 : phi[b] / bs;
         phi[b] = k < nblk ? k : nblk - 1;
         K->bstart[phi[b] + 1]++;
+        if (K->plo[b] >= 0 && phi[b] - K->plo[b] / bs + 1 > span)
+            span = phi[b] - K->plo[b] / bs + 1;
     }
+    /* the records' rings (tg_sched), where each range has room for a head
+     * of span blocks and a ring of as many after it (the deferred bodies of
+     * the next range read its last span - 1 blocks from the ring), and
+     * where that takes less memory than one array for all */
+    int ring = 1;
+    while (ring < span * bs)
+        ring *= 2;
+    const int per_range = nblk / nt;
+    const int rings = np > 0 && per_range >= 2 * span &&
+                      (size_t)span * bs + ring < (size_t)per_range * bs;
+    const size_t per = rings ? (size_t)span * bs + ring : (size_t)np + 1;
+    const size_t need = 3 * per * (rings ? (size_t)nt : 1);
+    if (tg_grow((void **)&K->rec, &K->cap_rec, need, sizeof(double)) ||
+        tg_grow((void **)&K->rpt, &K->cap_rpt, need, sizeof(double)))
+        return -1;
     for (int k = 0; k < nblk; k++)
         K->bstart[k + 1] += K->bstart[k];
     for (int b = 0; b < nb; b++) /* stable: body order within a block */
@@ -166,7 +184,59 @@ static int schedule(tg_sim *sim)
     K->nblk = nblk;
     K->bs = bs;
     K->nt = nt;
+    K->span = span;
+    K->head = rings ? span : 0;
+    K->ring = rings ? ring : 0;
+    K->per = per;
     return 0;
+}
+
+/* Where range t's records are (tg_sched); its deferred bodies read the ring
+ * of the range before (ring_of = t - 1), the others its own (ring_of = t). */
+static tg_recmap recmap(const tg_sched *K, int t, int ring_of)
+{
+    if (!K->ring)
+        return (tg_recmap){0, (uint32_t)K->np, 0, K->rec, K->rpt, K->rec, K->rpt};
+    const int k0 = (int)((long)K->nblk * t / K->nt);
+    const size_t hn = (size_t)K->head * K->bs;
+    const double *h = K->rec + 3 * K->per * t, *hp = K->rpt + 3 * K->per * t;
+    const double *r = K->rec + 3 * (K->per * ring_of + hn), *rp = K->rpt + 3 * (K->per * ring_of + hn);
+    return (tg_recmap){k0 * K->bs, (uint32_t)hn, (uint32_t)K->ring - 1, h, hp, r, rp};
+}
+
+/* The pair pass over block k of range t, its records where recmap(t, t)
+ * reads them: into the head, or into the ring in one or two pieces. */
+static void pair_block(tg_sim *sim, int t, int k, const tg_pairconst *pc1, const double *u1,
+                       int *contacts, double *maxov)
+{
+    const tg_sched *K = &sim->sched;
+    const int np = sim->p.n, bs = K->bs;
+    const int lo = k * bs < np ? k * bs : np, hi = lo + bs < np ? lo + bs : np;
+    *contacts = 0;
+    *maxov = 0.0;
+    if (hi <= lo)
+        return;
+    if (!K->ring) {
+        pair_chunk(sim, lo, hi, K->rec, K->rpt, 0, pc1, u1, contacts, maxov);
+        return;
+    }
+    const int k0 = (int)((long)K->nblk * t / K->nt);
+    double *h = K->rec + 3 * K->per * t, *hp = K->rpt + 3 * K->per * t;
+    if (k < k0 + K->head) {
+        pair_chunk(sim, lo, hi, h, hp, k0 * bs, pc1, u1, contacts, maxov);
+        return;
+    }
+    const size_t hn = (size_t)K->head * bs;
+    double *r = h + 3 * hn, *rp = hp + 3 * hn;
+    const int a = lo & (K->ring - 1), n1 = hi - lo < K->ring - a ? hi - lo : K->ring - a;
+    pair_chunk(sim, lo, lo + n1, r, rp, lo - a, pc1, u1, contacts, maxov);
+    if (lo + n1 < hi) { /* wrapped: the rest from the ring's start */
+        int c;
+        double m;
+        pair_chunk(sim, lo + n1, hi, r, rp, lo + n1, pc1, u1, &c, &m);
+        *contacts += c;
+        *maxov = m > *maxov ? m : *maxov;
+    }
 }
 
 int tg_contact_prepare(tg_sim *sim)
@@ -189,32 +259,37 @@ int tg_contact_prepare(tg_sim *sim)
 
 void tg_contact_pairs(tg_sim *sim)
 {
-    const int np = sim->p.n;
+    const tg_sched *K = &sim->sched;
     int contacts = 0;
     double maxov = 0.0;
     const tg_pairconst *pc1 = sim->mat1 >= 0 ? &sim->pc[sim->mat1][sim->mat1] : NULL;
     const double *u1 = sim->same_rm ? sim->u1 : NULL;
-    if (np <= TG_OMP_MIN) {
-        pair_chunk(sim, 0, np, pc1, u1, &contacts, &maxov);
-    } else {
-        TG_PRAGMA(omp parallel reduction(+ : contacts) reduction(max : maxov))
-        {
-            int nt = omp_get_num_threads(), t = omp_get_thread_num();
-            int lo = (int)((long)np * t / nt), hi = (int)((long)np * (t + 1) / nt);
-            pair_chunk(sim, lo, hi, pc1, u1, &contacts, &maxov);
+    /* range by range, as the force pass writes them */
+    TG_PRAGMA(omp parallel for schedule(static) num_threads(K->nt) if (K->nt > 1)
+              reduction(+ : contacts) reduction(max : maxov))
+    for (int t = 0; t < K->nt; t++) {
+        const int k0 = (int)((long)K->nblk * t / K->nt), k1 = (int)((long)K->nblk * (t + 1) / K->nt);
+        for (int k = k0; k < k1; k++) {
+            int c;
+            double m;
+            pair_block(sim, t, k, pc1, u1, &c, &m);
+            contacts += c;
+            maxov = m > maxov ? m : maxov;
         }
     }
     sim->contacts = contacts;
     sim->max_overlap = maxov;
 }
 
+int tg_contact_stale(const tg_sim *sim) { return sim->sched.nt != pass_threads(sim); }
+
 /* The pair pass in blocks, each block followed by the wall contacts of its
- * spheres and then by the bodies that block completes (tg_sched). Thread t
- * takes the blocks [K_t, K_t+1); a body whose records begin before its
- * thread's first block waits in defer until every thread is through. Which
- * thread finishes a body, and when, changes nothing in what it computes:
- * every record is written before it is read, and each body adds its own in
- * a fixed order. */
+ * spheres and then by the bodies that block completes (tg_sched). Range t
+ * is the blocks [nblk t/nt, nblk (t+1)/nt); a body whose records begin
+ * before its range's first block waits in defer until every range is
+ * through. Which thread finishes a body, and when, changes nothing in what
+ * it computes: every record is written before it is read, and each body
+ * adds its own in a fixed order. */
 typedef struct {
     int contacts, wall_contacts, bad;
     double maxov;
@@ -223,25 +298,24 @@ typedef struct {
 
 static int walls_range(tg_sim *sim, int q0, int q1, double *maxov);
 
-static void blocks(tg_sim *sim, int t, int nt, double h, const tg_pairconst *pc1,
-                   const double *u1, pass_out *o)
+/* Range t: its blocks and the bodies they complete; the deferred ones are
+ * listed in defer (from bstart[k0]) and counted in ndef[t]. */
+static void range_pass(tg_sim *sim, int t, double h, const tg_pairconst *pc1, const double *u1,
+                       pass_out *o)
 {
-    tg_sched *K = &sim->sched; /* ndef[t] is this thread's to write */
-    const int np = sim->p.n;
-    const int k0 = (int)((long)K->nblk * t / nt), k1 = (int)((long)K->nblk * (t + 1) / nt);
-    const int bs = K->bs, first = k0 * bs;
+    tg_sched *K = &sim->sched; /* ndef[t] is this range's to write */
+    const int k0 = (int)((long)K->nblk * t / K->nt), k1 = (int)((long)K->nblk * (t + 1) / K->nt);
+    const int first = k0 * K->bs;
+    const tg_recmap map = recmap(K, t, t);
     int32_t *defer = K->defer + K->bstart[k0];
     int nd = 0;
     for (int k = k0; k < k1; k++) {
-        int lo = k * bs < np ? k * bs : np, hi = lo + bs < np ? lo + bs : np;
         double t0 = tg_now();
-        if (hi > lo) {
-            int c;
-            double m;
-            pair_chunk(sim, lo, hi, pc1, u1, &c, &m);
-            o->contacts += c;
-            o->maxov = m > o->maxov ? m : o->maxov;
-        }
+        int c;
+        double m;
+        pair_block(sim, t, k, pc1, u1, &c, &m);
+        o->contacts += c;
+        o->maxov = m > o->maxov ? m : o->maxov;
         double t1 = tg_now();
         o->wall_contacts += walls_range(sim, K->qfirst[k], K->qfirst[k + 1], &o->maxov);
         double t2 = tg_now();
@@ -253,37 +327,47 @@ static void blocks(tg_sim *sim, int t, int nt, double h, const tg_pairconst *pc1
             if (K->plo[b] < 0 || K->plo[b] >= first)
                 continue;
             if (q > run) {
-                int e = tg_body_finish_list(sim, list + run, q - run, h);
+                int e = tg_body_finish_list(sim, list + run, q - run, h, &map);
                 o->bad = e < o->bad ? e : o->bad;
             }
             run = q + 1;
             defer[nd++] = b;
         }
         if (n > run) {
-            int e = tg_body_finish_list(sim, list + run, n - run, h);
+            int e = tg_body_finish_list(sim, list + run, n - run, h, &map);
             o->bad = e < o->bad ? e : o->bad;
         }
         o->t[0] += t1 - t0;
         o->t[1] += t2 - t1;
         o->t[2] += tg_now() - t2;
     }
-    /* every thread's records, before the deferred bodies read them; the
-     * deferred bodies of all threads are then shared out evenly (most are
-     * the later threads': a body's records begin before its last block) */
     K->ndef[t] = nd;
+}
+
+/* Member u of a team of nu: the ranges u, u + nu, .. (one each when the
+ * team has a thread per range), then, after every range's records are
+ * written, an even share of all the deferred bodies (most are the later
+ * ranges': a body's records begin before its last block). */
+static void blocks(tg_sim *sim, int u, int nu, double h, const tg_pairconst *pc1,
+                   const double *u1, pass_out *o)
+{
+    const tg_sched *K = &sim->sched;
+    for (int t = u; t < K->nt; t += nu)
+        range_pass(sim, t, h, pc1, u1, o);
 #ifdef _OPENMP
 #pragma omp barrier
 #endif
     double t3 = tg_now();
     int total = 0;
-    for (int u = 0; u < nt; u++)
-        total += K->ndef[u];
-    int a = (int)((long)total * t / nt), b = (int)((long)total * (t + 1) / nt);
-    for (int u = 0, at = 0; u < nt && at < b; at += K->ndef[u], u++) {
-        int lo = a > at ? a - at : 0, hi = b - at < K->ndef[u] ? b - at : K->ndef[u];
+    for (int t = 0; t < K->nt; t++)
+        total += K->ndef[t];
+    int a = (int)((long)total * u / nu), b = (int)((long)total * (u + 1) / nu);
+    for (int t = 0, at = 0; t < K->nt && at < b; at += K->ndef[t], t++) {
+        int lo = a > at ? a - at : 0, hi = b - at < K->ndef[t] ? b - at : K->ndef[t];
         if (hi > lo) {
-            const int32_t *list = K->defer + K->bstart[(int)((long)K->nblk * u / nt)];
-            int e = tg_body_finish_list(sim, list + lo, hi - lo, h);
+            const int32_t *list = K->defer + K->bstart[(int)((long)K->nblk * t / K->nt)];
+            const tg_recmap map = recmap(K, t, t - 1); /* t > 0: range 0 defers none */
+            int e = tg_body_finish_list(sim, list + lo, hi - lo, h, &map);
             o->bad = e < o->bad ? e : o->bad;
         }
     }
@@ -300,12 +384,8 @@ int tg_contact_forces(tg_sim *sim, double h)
     const tg_pairconst *pc1 = sim->mat1 >= 0 ? &sim->pc[sim->mat1][sim->mat1] : NULL;
     const double *u1 = sim->same_rm ? sim->u1 : NULL;
     pass_out all = {0, 0, sim->b.n, 0.0, {0, 0, 0}}, t0out = all;
-    const int nt = pass_threads(sim);
-    /* the thread count changed since the split was made (a state loaded
-     * before run.threads was applied): split again; if memory runs out, the
-     * old split stays, uneven but as correct */
-    if (K->nt != nt)
-        (void)schedule(sim);
+    /* a thread per range (the caller makes them agree: tg_contact_stale) */
+    const int nt = K->nt;
     if (nt == 1) {
         blocks(sim, 0, 1, h, pc1, u1, &all);
         t0out = all;

@@ -67,37 +67,47 @@ static inline __attribute__((always_inline)) tg_vec3 tg_hertz_mindlin(tg_vec3 n,
     return v3_axpy(ft, -fn, n);
 }
 
-#define TG_PREFETCH 16 /* reverse-index entries ahead */
+/* Pair p's force and contact point, where m says they are (tg_recmap):
+ * a select, not a branch, since both places are common. */
+static inline __attribute__((always_inline)) void tg_rec_at(const tg_recmap *m, int p,
+                                                           const double **rec,
+                                                           const double **rpt)
+{
+    uint32_t h = (uint32_t)(p - m->hlo);
+    int in = h < m->hn;
+    size_t k = in ? 3 * (size_t)h : 3 * (size_t)((uint32_t)p & m->mask);
+    *rec = (in ? m->hrec : m->rrec) + k;
+    *rpt = (in ? m->hrpt : m->rrpt) + k;
+}
 
 /* Adds to (*F, *T) the contact forces on the spheres [s0, s1) and their
  * torques about X: the pair records in which they are the owner, then those
  * in which they are the partner (each in list order), then their wall
- * records. Records of pairs apart hold exact zeros, so they are added like
+ * records (m: where the pair records are). Records of pairs apart hold exact zeros, so they are added like
  * the others, without a branch. A body's spheres are consecutive after
  * every rebuild, so a body is one such run. */
 static inline __attribute__((always_inline)) void tg_spheres_force(const tg_sim *sim, int s0,
                                                                   int s1, tg_vec3 X,
+                                                                  const tg_recmap *m,
                                                                   tg_vec3 *F, tg_vec3 *T)
 {
     const tg_pairs *P = &sim->p;
     const tg_spheres *S = &sim->s;
-    const double *restrict REC = P->rec, *restrict RPT = P->rpt;
     tg_vec3 f = *F, t = *T;
     for (int p = P->start[s0]; p < P->start[s1]; p++) {
-        const double *rec = REC + 3 * (size_t)p, *pt = RPT + 3 * (size_t)p;
+        const double *rec, *pt;
+        tg_rec_at(m, p, &rec, &pt);
         tg_vec3 fp = v3(rec[0], rec[1], rec[2]);
         tg_vec3 r = v3(pt[0] - X.x, pt[1] - X.y, pt[2] - X.z);
         f = v3_add(f, fp);
         t = v3_add(t, v3_cross(r, fp));
     }
-    /* the partner records lie where their owners' are, out of order: ask
-     * for one a few entries ahead */
-    const int rend = P->rstart[s1], last = P->n - 1;
+    /* the partner records lie where their owners' are, out of order (in
+     * the cache: written a few blocks ago at most) */
+    const int rend = P->rstart[s1];
     for (int k = P->rstart[s0]; k < rend; k++) {
-        int ahead = k + TG_PREFETCH < last ? k + TG_PREFETCH : last;
-        __builtin_prefetch(REC + 3 * (size_t)P->rlist[ahead]);
-        __builtin_prefetch(RPT + 3 * (size_t)P->rlist[ahead]);
-        const double *rec = REC + 3 * (size_t)P->rlist[k], *pt = RPT + 3 * (size_t)P->rlist[k];
+        const double *rec, *pt;
+        tg_rec_at(m, P->rlist[k], &rec, &pt);
         tg_vec3 fp = v3(-rec[0], -rec[1], -rec[2]);
         tg_vec3 r = v3(pt[0] - X.x, pt[1] - X.y, pt[2] - X.z);
         f = v3_add(f, fp);

@@ -81,7 +81,7 @@ static int pairs_reserve(tg_pairs *P, int np)
         size_t c = P->wcap ? (size_t)P->wcap : 4096;
         while (c < (size_t)np)
             c *= 2;
-        RE(i, 1); RE(j, 1); RE(rec, 3); RE(rpt, 3); RE(rlist, 1);
+        RE(i, 1); RE(j, 1); RE(rlist, 1);
         P->wcap = (int)c;
     }
 #undef RE

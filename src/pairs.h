@@ -9,12 +9,15 @@
 #include "contact.h"
 #include <stddef.h>
 
-/* The pairs [lo, hi): one flat pass without branches, so that the compiler
+/* The pairs [lo, hi), their records written at rec + 3 (p - off) and
+ * rpt + 3 (p - off): one flat pass without branches, so that the compiler
  * vectorises it. Pairs apart go through the same arithmetic with zero
  * overlap and their results are masked. Every operation is an IEEE add,
  * multiply, divide or square root (no contraction into FMA: the build sets
  * -ffp-contract=off), so the vector lanes give bitwise the scalar result. */
 static inline __attribute__((always_inline)) void tg_pair_range(tg_sim *sim, int lo, int hi,
+                                                                double *rec_out, double *rpt_out,
+                                                                int off,
                                                                 const tg_pairconst *pc1,
                                                                 const double *u1,
                                                                 int *contacts_out,
@@ -30,7 +33,7 @@ static inline __attribute__((always_inline)) void tg_pair_range(tg_sim *sim, int
     const double *restrict K = (const double *)S->kin;
     const double *restrict RAD = S->rad, *restrict MASS = S->mass;
     const int32_t *restrict MAT = S->mat, *restrict PI = P->i, *restrict PJ = P->j;
-    double *restrict XI = P->xi, *restrict REC = P->rec, *restrict RPT = P->rpt;
+    double *restrict XI = P->xi, *restrict REC = rec_out, *restrict RPT = rpt_out;
     uint8_t *restrict TOUCH = P->touch;
     const tg_pairconst *restrict pcs = &sim->pc[0][0];
     int contacts = 0;
@@ -80,7 +83,7 @@ static inline __attribute__((always_inline)) void tg_pair_range(tg_sim *sim, int
 #undef ki
 #undef kj
         c = v3(touch ? c.x : 0.0, touch ? c.y : 0.0, touch ? c.z : 0.0);
-        double *rec = REC + 3 * (size_t)p, *rpt = RPT + 3 * (size_t)p;
+        double *rec = REC + 3 * (size_t)(p - off), *rpt = RPT + 3 * (size_t)(p - off);
         rec[0] = f.x; rec[1] = f.y; rec[2] = f.z;
         rpt[0] = c.x; rpt[1] = c.y; rpt[2] = c.z;
         TOUCH[p] = (uint8_t)touch;
@@ -100,24 +103,24 @@ static inline __attribute__((always_inline)) void tg_pair_range(tg_sim *sim, int
  * instead of gathered per pair. They compute the same bits as the general
  * case (the same operations on the same values). */
 #define TG_PAIR_LEVEL(name)                                                                   \
-    void name(tg_sim *sim, int lo, int hi, const tg_pairconst *pc1, const double *u1,         \
-              int *contacts, double *maxov)                                                   \
+    void name(tg_sim *sim, int lo, int hi, double *rec, double *rpt, int off,                 \
+              const tg_pairconst *pc1, const double *u1, int *contacts, double *maxov)        \
     {                                                                                         \
         if (pc1 && u1)                                                                        \
-            tg_pair_range(sim, lo, hi, pc1, u1, contacts, maxov);                             \
+            tg_pair_range(sim, lo, hi, rec, rpt, off, pc1, u1, contacts, maxov);              \
         else if (pc1)                                                                         \
-            tg_pair_range(sim, lo, hi, pc1, NULL, contacts, maxov);                           \
+            tg_pair_range(sim, lo, hi, rec, rpt, off, pc1, NULL, contacts, maxov);            \
         else if (u1)                                                                          \
-            tg_pair_range(sim, lo, hi, NULL, u1, contacts, maxov);                            \
+            tg_pair_range(sim, lo, hi, rec, rpt, off, NULL, u1, contacts, maxov);             \
         else                                                                                  \
-            tg_pair_range(sim, lo, hi, NULL, NULL, contacts, maxov);                          \
+            tg_pair_range(sim, lo, hi, rec, rpt, off, NULL, NULL, contacts, maxov);           \
     }
 
-void tg_pairs_base(tg_sim *sim, int lo, int hi, const tg_pairconst *pc1, const double *u1,
-                   int *contacts, double *maxov);
-void tg_pairs_x86v3(tg_sim *sim, int lo, int hi, const tg_pairconst *pc1, const double *u1,
-                    int *contacts, double *maxov);
-void tg_pairs_x86v4(tg_sim *sim, int lo, int hi, const tg_pairconst *pc1, const double *u1,
-                    int *contacts, double *maxov);
+void tg_pairs_base(tg_sim *sim, int lo, int hi, double *rec, double *rpt, int off,
+                   const tg_pairconst *pc1, const double *u1, int *contacts, double *maxov);
+void tg_pairs_x86v3(tg_sim *sim, int lo, int hi, double *rec, double *rpt, int off,
+                    const tg_pairconst *pc1, const double *u1, int *contacts, double *maxov);
+void tg_pairs_x86v4(tg_sim *sim, int lo, int hi, double *rec, double *rpt, int off,
+                    const tg_pairconst *pc1, const double *u1, int *contacts, double *maxov);
 
 #endif

@@ -55,6 +55,8 @@ tg_status tg_sim_create(const tg_sim_params *p, tg_sim **out, tg_error *err)
     sim->par = *p;
     sim->need_rebuild = 1;
     sim->simd = tg_simd_level();
+    const char *bp = getenv("TG_BLOCK_PAIRS");
+    sim->block = bp && atoi(bp) >= 8 && atoi(bp) < TG_BLOCK ? atoi(bp) : TG_BLOCK;
     sim->mat1 = -1; /* the first step's rebuild sets it */
     *out = sim;
     return TG_OK;
@@ -62,7 +64,7 @@ tg_status tg_sim_create(const tg_sim_params *p, tg_sim **out, tg_error *err)
 
 static void free_pairs(tg_pairs *P)
 {
-    free(P->start); free(P->i); free(P->j); free(P->jpid); free(P->xi); free(P->rec); free(P->rpt);
+    free(P->start); free(P->i); free(P->j); free(P->jpid); free(P->xi);
     free(P->touch); free(P->rstart); free(P->rlist);
 }
 
@@ -83,6 +85,7 @@ void tg_sim_free(tg_sim *sim)
     free_pairs(&sim->p);
     free_pairs(&sim->pold);
     free(sim->sched.plo); free(sim->sched.bstart); free(sim->sched.order); free(sim->sched.defer);
+    free(sim->sched.rec); free(sim->sched.rpt);
     free(sim->sched.qfirst);
     free(sim->g.head); free(sim->g.csph); free(sim->g.cellof); free(sim->g.perm); free(sim->g.bmap); free(sim->g.bperm);
     free(sim->g.scratch);
@@ -233,6 +236,13 @@ static tg_status forces(tg_sim *sim, int moved, double h, int *bad, tg_error *er
             }
             return TG_ENOMEM;
         }
+    } else if (tg_contact_stale(sim) && tg_contact_prepare(sim)) {
+        /* the thread count changed: the force pass's split is made again */
+        if (err) {
+            err->code = TG_ENOMEM;
+            snprintf(err->msg, sizeof err->msg, "out of memory in the force pass's schedule");
+        }
+        return TG_ENOMEM;
     }
     *bad = tg_contact_forces(sim, h);
     return TG_OK;

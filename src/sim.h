@@ -21,7 +21,10 @@
 #define TG_WALL_SLOTS 4 /* wall contacts remembered per sphere */
 /* A pair's force record is two groups of three doubles, in two arrays: the
  * force on i (rec) and the contact point (rpt). GCC vectorises groups of 3
- * or 8 stores, not of 6 or 7 ('make bench' shows it, in ns per pair). */
+ * or 8 stores, not of 6 or 7 ('make bench' shows it, in ns per pair).
+ * Records live only from the block of the pair pass that writes them to the
+ * bodies that read them, a few blocks later: they are kept in per-thread
+ * rings (tg_sched), not per pair of the list. */
 /* Loops shorter than this run inline on the calling thread: entering an
  * OpenMP region costs microseconds even when its if-clause turns it off,
  * more than a small loop. TG_FOR(n, i, body) runs body for i in [0, n);
@@ -116,10 +119,10 @@ typedef struct tg_bodies {
     int sph_cap;       /* entries of sph_of */
 } tg_bodies;
 
-/* The Verlet half list with per-pair history and force records. The
- * history (start, jpid, xi, touch: capacity cap, cap_s) is what the previous
- * list keeps for the merge at a rebuild; the work arrays (i, j, rec, rstart,
- * rlist: capacity wcap, wcap_s) exist in the current list only. */
+/* The Verlet half list with per-pair history. The history (start, jpid,
+ * xi, touch: capacity cap, cap_s) is what the previous list keeps for the
+ * merge at a rebuild; the work arrays (i, j, rstart, rlist: capacity wcap,
+ * wcap_s) exist in the current list only. */
 typedef struct tg_pairs {
     int n, cap, wcap;
     int ns;            /* spheres the list was built for */
@@ -128,8 +131,6 @@ typedef struct tg_pairs {
     int32_t *j;        /* partner's current index */
     uint32_t *jpid;    /* partner's pid (history lookup at rebuild) */
     double *xi;        /* 3 per pair: tangential spring of i relative to j */
-    double *rec;       /* 3 per pair: force on i */
-    double *rpt;       /* 3 per pair: contact point */
     uint8_t *touch;    /* 1 while in contact */
     int32_t *rstart;   /* reverse index: pairs in which a sphere is j */
     int32_t *rlist;
@@ -139,12 +140,27 @@ typedef struct tg_pairs {
 /* When each body's forces are complete (contact.c): the pair pass runs in
  * blocks of bs <= TG_BLOCK pairs, and a body is finished right after the block
  * that holds the last record it reads, while its records are still in
- * cache. Made at each rebuild and on loading (tg_contact_prepare). */
+ * cache. Made at each rebuild and on loading (tg_contact_prepare).
+ *
+ * Where the records are: thread range t (blocks [nblk t/nt, nblk (t+1)/nt))
+ * writes its first `head` blocks into its own head, kept through the pass
+ * (bodies that begin in the range before, deferred, read them after the
+ * barrier), and the rest into its own ring of `ring` pairs (a power of two):
+ * pair p at 3 (p & (ring - 1)). A body's records span at most `span` blocks,
+ * so a ring of span blocks or more holds every record until it is read.
+ * Where the ranges are too short for this (small systems), one array holds
+ * every pair's records (ring = 0). docs/architecture.md. */
 #define TG_BLOCK 2048 /* 96 KiB of records; 512 to 8192 measured within 10% of each other */
 typedef struct tg_sched {
     int nb, np, ns, nblk; /* bodies, pairs, spheres and blocks it was made for */
     int bs;            /* pairs per block (the last may have fewer) */
     int nt;            /* threads the blocks were split for: nblk is a multiple */
+    int span;          /* blocks that any body's records span, at most */
+    int head;          /* blocks of each range kept in its head (0: one array) */
+    int ring;          /* pairs in each range's ring, a power of two (0: none) */
+    size_t per;        /* pairs' worth of records per range: head, then ring */
+    double *rec, *rpt; /* 3 doubles per pair each */
+    size_t cap_rec, cap_rpt; /* doubles */
     int32_t *plo;      /* per body: the first pair record it reads, or -1 */
     int32_t *bstart;   /* nblk + 1 offsets into order */
     int32_t *order;    /* bodies by the block after which they are complete */
@@ -155,6 +171,14 @@ typedef struct tg_sched {
     size_t cap_b, cap_o, cap_d, cap_k, cap_q; /* entries of the arrays */
     int ndef[TG_MAX_THREADS]; /* per thread, during the pass: bodies in defer */
 } tg_sched;
+
+/* Where the records of a body lie (tg_sched): pair p is in the head at
+ * 3 (p - hlo) if 0 <= p - hlo < hn, else in the ring at 3 (p & mask). */
+typedef struct tg_recmap {
+    int32_t hlo;
+    uint32_t hn, mask;
+    const double *hrec, *hrpt, *rrec, *rrpt;
+} tg_recmap;
 
 typedef struct tg_grid {
     double lo[3], cell;
@@ -237,6 +261,9 @@ struct tg_sim {
     double max_overlap;
     double prof[TG_PROF_N]; /* seconds */
     int simd;             /* 0, 3 or 4: the pair pass's lane width (above) */
+    int block;            /* pairs per block at most: TG_BLOCK, or less where the
+                             environment variable TG_BLOCK_PAIRS says so (tests:
+                             small blocks put a small bed's records in rings) */
     /* what every sphere shares, set at each rebuild (tg_contact_prepare):
      * the pair pass takes these once instead of per pair */
     int mat1;             /* their one material, or -1 */
@@ -252,6 +279,9 @@ tg_status tg_error_set(tg_error *err, tg_status code, const char *fmt, ...)
 void tg_pairconst_set(tg_pairconst *pc, const tg_material *a, const tg_material *b);
 int tg_contact_prepare(tg_sim *sim); /* after a rebuild or a checkpoint load; -1: out of memory */
 void tg_contact_pairs(tg_sim *sim);   /* the pair pass alone (the benchmark times it) */
+/* 1 if the schedule was made for another thread count than the force pass
+ * would use now: tg_contact_prepare again before tg_contact_forces */
+int tg_contact_stale(const tg_sim *sim);
 /* All contact forces of the current state, summed onto the bodies, which
  * are then kicked by h (none when h = 0). Returns the lowest body index
  * whose state is not finite, or -1. */
@@ -266,7 +296,7 @@ void tg_body_place_spheres(tg_sim *sim);
 /* sum the sphere forces onto the bodies list[0..n), then (h > 0) kick them
  * by h; returns the lowest body index with a non-finite state after the
  * kick, or sim->b.n if none */
-int tg_body_finish_list(tg_sim *sim, const int32_t *list, int n, double h);
+int tg_body_finish_list(tg_sim *sim, const int32_t *list, int n, double h, const tg_recmap *m);
 tg_vec3 tg_body_omega(const tg_sim *sim, int b);
 int tg_body_reserve(tg_bodies *b, int n);
 int tg_spheres_reserve(tg_spheres *s, int n);

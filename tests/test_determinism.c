@@ -19,6 +19,14 @@
  *     The runs follow one another in this process, each on a heap that the
  *     one before left full of stale data, so that a read of memory the
  *     state does not own shows as a difference (or a crash).
+ * (2b) The force pass's record rings (tg_sched in src/sim.h): a deep
+ *     narrow bed of 1,500 spheres (0.2 m vessel) filling for 1 s (0.8 s
+ *     under sanitizers), with the blocks cut to 16 pairs (TG_BLOCK_PAIRS)
+ *     so that a small bed's records go to rings, deferred bodies included:
+ *     the state hash at 1, 2 and 3 threads equals that of the default
+ *     blocks (one array of records for a bed this small) at 1 thread, and
+ *     the last schedule of the 2- and 3-thread runs (2 only, sanitized) did
+ *     use rings: the test exercises what it checks.
  * (3) Health guard, injected NaN: after 0.3 s a cluster's velocity (then,
  *     in a second run, another's angular velocity) is set to NaN;
  *     tg_run_execute must return TG_EHEALTH within one step, with a
@@ -36,6 +44,7 @@
  */
 #include "check.h"
 #include "spawn_util.h"
+#include "sim.h"
 #include "tangle.h"
 #include <math.h>
 
@@ -114,6 +123,26 @@ static void two_runs(void)
           same_file(d1, d2, "summary.txt", 1));
 }
 
+/* A run of case c at that many threads, with the environment variable var
+ * set to val (or unset: val NULL); NULL, counted as a failure, if it cannot
+ * be made. */
+static tg_run *start_run(const tg_case *c, const char *var, const char *val, int threads)
+{
+    if (val)
+        setenv(var, val, 1);
+    else
+        unsetenv(var);
+    tg_run *run;
+    tg_error err = {0};
+    if (tg_run_create(c, NULL, &run, &err) != TG_OK) {
+        printf("FAIL create: %s\n", err.msg);
+        tg_check_failures++;
+        return NULL;
+    }
+    tg_run_set_threads(run, threads);
+    return run;
+}
+
 /* (2) */
 static void threads(void)
 {
@@ -130,18 +159,10 @@ static void threads(void)
     uint64_t h[5] = {0};
     for (int k = 0; k < 5; k++) {
         int th = run_threads[k];
-        if (run_simd[k])
-            setenv("TG_SIMD", run_simd[k], 1);
-        else
-            unsetenv("TG_SIMD");
-        tg_run *run;
-        tg_error err = {0};
-        if (tg_run_create(&c, NULL, &run, &err) != TG_OK) {
-            printf("FAIL create: %s\n", err.msg);
-            tg_check_failures++;
+        tg_run *run = start_run(&c, "TG_SIMD", run_simd[k], th);
+        if (!run)
             return;
-        }
-        tg_run_set_threads(run, th);
+        tg_error err = {0};
         double w0 = tg_wall_now();
         tg_status st = tg_run_execute(run, t_stop, &err);
         tg_sim *sim = tg_run_sim(run);
@@ -170,6 +191,50 @@ static void threads(void)
     CHECK("state hash: 3 threads == 1 thread", h[2] == h[0]);
     CHECK("state hash: pair pass at x86-64-v3 (or less), 2 threads == widest, 1 thread", h[3] == h[0]);
     CHECK("state hash: pair pass at the baseline, 1 thread == widest, 1 thread", h[4] == h[0]);
+}
+
+/* (2b) */
+static void rings(void)
+{
+    const char *sets[] = {"vessel.diameter=0.2", "vessel.outlet_diameter=0.1",
+                          "vessel.height=1.6", "particles.shapes=sphere",
+                          "particles.count=1500", "fill.interval=0.15",
+                          "fill.region_height=0.6", "run.end_time=2", "run.checkpoint_interval=0"};
+    const double t_stop = tg_sanitized() ? 0.8 : 1.0;
+    tg_case c;
+    if (load(sets, 9, &c) != TG_OK)
+        return;
+    const int run_threads[4] = {1, 1, 2, 3};
+    const char *run_block[4] = {NULL, "16", "16", "16"};
+    uint64_t h[4] = {0};
+    int ring[4] = {0}, nrun = tg_sanitized() ? 3 : 4;
+    for (int k = 0; k < nrun; k++) {
+        tg_run *run = start_run(&c, "TG_BLOCK_PAIRS", run_block[k], run_threads[k]);
+        if (!run)
+            return;
+        tg_error err = {0};
+        tg_status st = tg_run_execute(run, t_stop, &err);
+        tg_sim *sim = tg_run_sim(run);
+        const tg_sched *K = &sim->sched;
+        h[k] = tg_sim_state_hash(sim);
+        ring[k] = K->ring;
+        printf("     %d thread%s, blocks of <= %d pairs: %d pairs in %d blocks, records %s "
+               "(span %d blocks), hash %016llx\n",
+               run_threads[k], run_threads[k] > 1 ? "s" : "", sim->block, K->np, K->nblk,
+               K->ring ? "in rings" : "in one array", K->span, (unsigned long long)h[k]);
+        char what[200];
+        snprintf(what, sizeof what, "rings run %d: tg_run_execute status", k + 1);
+        CHECK_ABS(what, st, TG_OK, 0);
+        tg_run_free(run);
+    }
+    unsetenv("TG_BLOCK_PAIRS");
+    CHECK("rings: blocks of 16 pairs, 1 thread == default blocks", h[1] == h[0]);
+    CHECK("rings: blocks of 16 pairs, 2 threads == default blocks", h[2] == h[0]);
+    CHECK("rings: the 2-thread run's records were in rings", ring[2] > 0);
+    if (nrun > 3) {
+        CHECK("rings: blocks of 16 pairs, 3 threads == default blocks", h[3] == h[0]);
+        CHECK("rings: the 3-thread run's records were in rings", ring[3] > 0);
+    }
 }
 
 /* (3) */
@@ -308,6 +373,7 @@ int main(int argc, char **argv)
     }
     two_runs();
     threads();
+    rings();
     nan_injection(0);
     nan_injection(1);
     blowup();
