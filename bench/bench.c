@@ -37,8 +37,9 @@
  * scene's definition, so a changed definition makes a new state. Delete the
  * folder to make them again.
  *
- * Each scene runs in a child process, so that the peak RSS that wait4
- * reports (ru_maxrss) is that scene's own. Making a missing state runs in a
+ * Each timing runs in a child process of its own, so that the peak RSS that
+ * wait4 reports (ru_maxrss) is that of one run; a scene's peak is the
+ * largest of its timings'. Making a missing state runs in a
  * child of its own before, so it does not count in the timed scene's peak.
  * Internal headers: the benchmark reads the profile timers and the sizes of
  * the arrays, and uses tg_checkpoint_read/write (run.h).
@@ -323,12 +324,13 @@ static void alloc_bytes(const tg_run *run, double out[6])
     const tg_pairs *P[2] = {&sim->p, &sim->pold};
     for (int k = 0; k < 2; k++) { /* history for both lists, work arrays for the current */
         double per_hist = sizeof(uint32_t) + 3 * sizeof(double) + 1;
-        double per_work = 3 * sizeof(int32_t) + 6 * sizeof(double);
+        double per_work = 3 * sizeof(int32_t);
         out[2 + k] = per_hist * P[k]->cap + sizeof(int32_t) * (double)P[k]->cap_s +
                      per_work * P[k]->wcap + sizeof(int32_t) * (double)P[k]->wcap_s;
     }
     const tg_grid *G = &sim->g;
     const tg_sched *K = &sim->sched; /* with the grid: made at each rebuild */
+    out[2] += sizeof(double) * (double)(K->cap_rec + K->cap_rpt); /* the pair records' rings */
     out[4] = sizeof(int32_t) * ((double)G->head_cap + 3.0 * G->sph_cap + G->body_cap + G->bperm_cap +
                                 (double)(K->cap_b + K->cap_o + K->cap_d + K->cap_k + K->cap_q)) +
              (double)G->scratch_bytes;
@@ -1157,31 +1159,26 @@ static long steps_of(const scene_def *sc)
 }
 
 /* The body of a scene's process. */
-static int run_scene(const scene_def *sc)
+/* The timing a child makes: thread count cfg.threads[cur_t], repeat cur_rep
+ * (set by the parent before the fork). */
+static int cur_t, cur_rep;
+
+/* One timing of a scene, in a process of its own; the first also prints
+ * the scene's memory line. */
+static int run_timing(const scene_def *sc)
 {
     child_base_kib = rss_kib();
     char path[2048];
     state_path(sc->state, path, sizeof path);
-    result r, first;
-    memset(&first, 0, sizeof first);
+    result r;
     if (sc->kind == SC_OUTPUTS)
         return outputs_scene(sc, path, &r) ? 1 : (send_result(&r), 0);
-    int rc = 0;
-    for (int t = 0; t < cfg.nthreads && rc == 0; t++)
-        for (int rep = 0; rep < cfg.repeat && rc == 0; rep++) {
-            if (time_scene(sc, path, cfg.threads[t], steps_of(sc), &r)) {
-                rc = 1;
-                break;
-            }
-            if (t == 0 && rep == 0)
-                first = r;
-            print_bench(&r);
-            send_result(&r);
-        }
-    if (rc == 0) {
-        /* the first timing's process: what a run holds (later ones may
-         * reuse what the allocator kept of the earlier ones) */
-        const result *m = &first;
+    if (time_scene(sc, path, cfg.threads[cur_t], steps_of(sc), &r))
+        return 1;
+    print_bench(&r);
+    send_result(&r);
+    if (cur_t == 0 && cur_rep == 0) {
+        const result *m = &r;
         double n = m->spheres > 0 ? m->spheres : 1;
         double tot = 0;
         for (int k = 0; k < 6; k++) tot += m->alloc[k];
@@ -1193,7 +1190,7 @@ static int run_scene(const scene_def *sc)
                m->alloc[2] / n, m->alloc[3] / n, m->alloc[4] / n, m->alloc[5] / n, m->state_bytes / n);
         fflush(stdout);
     }
-    return rc;
+    return 0;
 }
 
 /* Runs fn(sc) in a child; returns its exit status and its peak RSS. */
@@ -1326,7 +1323,7 @@ static void summary(const result *res, int nres, const long *peak, const int *ra
     for (int s = 0; s < NSCENES; s++) {
         if (!ran[s] || scenes[s].kind == SC_OUTPUTS)
             continue;
-        const result *r = NULL; /* the scene's first timing: see run_scene */
+        const result *r = NULL; /* the scene's first timing: see run_timing */
         for (int k = 0; k < nres && !r; k++)
             if (!strcmp(res[k].scene, scenes[s].name) && res[k].kind == 0) r = &res[k];
         if (!r)
@@ -1486,21 +1483,34 @@ int main(int argc, char **argv)
         }
         if (prepare_only)
             continue;
-        if (in_child(run_scene, &scenes[s], fds[1], &peak[s]))
-            fails++;
-        /* collect what the child sent (a pipe holds far more than a scene's few records) */
-        for (;;) {
-            fd_set rd;
-            FD_ZERO(&rd);
-            FD_SET(fds[0], &rd);
-            struct timeval tv = {0, 0};
-            if (select(fds[0] + 1, &rd, NULL, NULL, &tv) <= 0)
+        /* each timing in a process of its own: several loads in one would
+         * count in its peak what the allocator kept of the earlier ones
+         * (+50 B per sphere for the cluster bed's 1- and 2-thread timings) */
+        int ntim = scenes[s].kind == SC_OUTPUTS ? 1 : cfg.nthreads * cfg.repeat;
+        for (int k = 0; k < ntim; k++) {
+            cur_t = k / cfg.repeat;
+            cur_rep = k % cfg.repeat;
+            long pk = 0;
+            if (in_child(run_timing, &scenes[s], fds[1], &pk)) {
+                fails++;
                 break;
-            result r;
-            if (read(fds[0], &r, sizeof r) != (ssize_t)sizeof r)
-                break;
-            if (nres < MAX_RESULTS)
-                res[nres++] = r;
+            }
+            peak[s] = pk > peak[s] ? pk : peak[s];
+            /* collect what the child sent (a pipe holds far more than a
+             * timing's record) */
+            for (;;) {
+                fd_set rd;
+                FD_ZERO(&rd);
+                FD_SET(fds[0], &rd);
+                struct timeval tv = {0, 0};
+                if (select(fds[0] + 1, &rd, NULL, NULL, &tv) <= 0)
+                    break;
+                result r;
+                if (read(fds[0], &r, sizeof r) != (ssize_t)sizeof r)
+                    break;
+                if (nres < MAX_RESULTS)
+                    res[nres++] = r;
+            }
         }
     }
     close(fds[0]);
