@@ -229,10 +229,13 @@ static int permute_spheres(tg_sim *sim, int m)
     tg_spheres *S = &sim->s;
     tg_grid *G = &sim->g;
     /* one double per sphere: the fields are permuted one component at a
-     * time; and room for one body field (tg_body_reorder: at most a
-     * quaternion per body) */
+     * time; two bits per sphere (the packed values, below); and room for
+     * one body field (tg_body_reorder: at most a quaternion per body) */
+    const int n = S->n;
     size_t need = (size_t)m * sizeof(double), nb = (size_t)sim->b.n * sizeof(tg_quat);
-    need = (need > nb ? need : nb) + 64;
+    size_t bits = 2 * ((size_t)n / 8 + 1);
+    need = need > nb ? need : nb;
+    need = (need > bits ? need : bits) + 64;
     if (need > G->scratch_bytes) {
         void *np = realloc(G->scratch, need);
         if (!np)
@@ -240,7 +243,7 @@ static int permute_spheres(tg_sim *sim, int m)
         G->scratch = np;
         G->scratch_bytes = need;
     }
-    const int32_t *perm = G->perm;
+    int32_t *perm = G->perm;
     double *td = G->scratch;
     int32_t *ti = G->scratch;
 #define PD(a)                                                                                 \
@@ -254,17 +257,42 @@ static int permute_spheres(tg_sim *sim, int m)
         memcpy(S->a, ti, (size_t)m * sizeof *ti);                                             \
     } while (0)
     PI(pid); PI(body); PI(local); PI(mat); PI(near);
-    /* the packed values one component at a time, through the same scratch */
-#define PK(c)                                                                                 \
-    do {                                                                                      \
-        for (int i = 0; i < m; i++) td[i] = S->kin[perm[i]].c;                               \
-        for (int i = 0; i < m; i++) S->kin[i].c = td[i];                                      \
-    } while (0)
     PD(rad); PD(mass);
-    PK(x); PK(y); PK(z); PK(vx); PK(vy); PK(vz); PK(wx); PK(wy); PK(wz);
-#undef PK
 #undef PD
 #undef PI
+    /* The packed values whole, in place: a component at a time through the
+     * scratch took nine strided passes, half of a rebuild's serial time at
+     * 400k spheres. perm is made a permutation of all n spheres by the
+     * removed ones after the m kept (ascending; nothing reads them but
+     * this), then followed cycle by cycle, one record held aside per cycle. */
+    uint8_t *seen = G->scratch;
+#define BIT(a, k) ((a)[(k) >> 3] >> ((k) & 7) & 1)
+#define SET(a, k) ((a)[(k) >> 3] |= (uint8_t)(1u << ((k) & 7)))
+    memset(seen, 0, (size_t)n / 8 + 1);
+    for (int i = 0; i < m; i++)
+        SET(seen, perm[i]);
+    for (int o = 0, e = m; o < n; o++)
+        if (!BIT(seen, o))
+            perm[e++] = o;
+    uint8_t *done = seen + (size_t)n / 8 + 1;
+    memset(done, 0, (size_t)n / 8 + 1);
+    for (int i = 0; i < n; i++) {
+        if (BIT(done, i))
+            continue;
+        tg_sphkin held = S->kin[i];
+        for (int j = i;;) {
+            SET(done, j);
+            int k = perm[j];
+            if (k == i) {
+                S->kin[j] = held;
+                break;
+            }
+            S->kin[j] = S->kin[k];
+            j = k;
+        }
+    }
+#undef SET
+#undef BIT
     /* the wall histories stay where they are, as the old ones; each sphere
      * takes along where its own is (near), and tg_grid_mark_near_walls moves
      * them */
