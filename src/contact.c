@@ -161,10 +161,10 @@ static int schedule(tg_sim *sim)
      * the next range read its last span - 1 blocks from the ring), and
      * where that takes less memory than one array for all */
     int ring = 1;
-    while (ring < span * bs)
+    while (ring < span * bs && ring < (1 << 30))
         ring *= 2;
     const int per_range = nblk / nt;
-    const int rings = np > 0 && per_range >= 2 * span &&
+    const int rings = np > 0 && per_range >= 2 * span && ring >= span * bs &&
                       (size_t)span * bs + ring < (size_t)per_range * bs;
     const size_t per = rings ? (size_t)span * bs + ring : (size_t)np + 1;
     const size_t need = 3 * per * (rings ? (size_t)nt : 1);

@@ -293,9 +293,9 @@ int tg_simd_level(void); /* what the processor and TG_SIMD allow */
  * returns 1 if a sphere moved more than skin/2 since the last rebuild */
 int tg_body_advance(tg_sim *sim, double dt);
 void tg_body_place_spheres(tg_sim *sim);
-/* sum the sphere forces onto the bodies list[0..n), then (h > 0) kick them
- * by h; returns the lowest body index with a non-finite state after the
- * kick, or sim->b.n if none */
+/* sum the sphere forces onto the bodies list[0..n), their pair records
+ * where m says (tg_recmap), then (h > 0) kick them by h; returns the lowest
+ * body index with a non-finite state after the kick, or sim->b.n if none */
 int tg_body_finish_list(tg_sim *sim, const int32_t *list, int n, double h, const tg_recmap *m);
 tg_vec3 tg_body_omega(const tg_sim *sim, int b);
 int tg_body_reserve(tg_bodies *b, int n);
