@@ -181,8 +181,9 @@ static int sort_spheres(tg_sim *sim)
     if (tg_grow((void **)&G->head, &G->head_cap, (size_t)nc + 1, sizeof(int32_t)))
         return -1;
 
-    for (int i = 0; i < n; i++)
+    TG_FOR(n, i,
         G->cellof[i] = B->mass[S->body[i]] > 0.0 ? cell_of(G, S->kin[i].x, S->kin[i].y, S->kin[i].z) : -1;
+    );
     /* the bodies' cells (bperm as scratch), counted into head */
     int32_t *bcell = G->bperm, *border = G->bmap;
     memset(G->head, 0, (size_t)(nc + 1) * sizeof(int32_t));
@@ -248,12 +249,12 @@ static int permute_spheres(tg_sim *sim, int m)
     int32_t *ti = G->scratch;
 #define PD(a)                                                                                 \
     do {                                                                                      \
-        for (int i = 0; i < m; i++) td[i] = S->a[perm[i]];                                   \
+        TG_FOR(m, i, td[i] = S->a[perm[i]];);                                                \
         memcpy(S->a, td, (size_t)m * sizeof *td);                                             \
     } while (0)
 #define PI(a)                                                                                 \
     do {                                                                                      \
-        for (int i = 0; i < m; i++) ti[i] = (int32_t)S->a[perm[i]];                          \
+        TG_FOR(m, i, ti[i] = (int32_t)S->a[perm[i]];);                                       \
         memcpy(S->a, ti, (size_t)m * sizeof *ti);                                             \
     } while (0)
     PI(pid); PI(body); PI(local); PI(mat); PI(near);
@@ -437,11 +438,11 @@ int tg_grid_rebuild(tg_sim *sim)
         return -1;
     /* the positions of this rebuild, which the scan below reads (three
      * arrays: fewer bytes per candidate than the packed values) */
-    for (int i = 0; i < m; i++) {
+    TG_FOR(m, i,
         S->x0[i] = S->kin[i].x;
         S->y0[i] = S->kin[i].y;
         S->z0[i] = S->kin[i].z;
-    }
+    );
     cell_lists(sim, m);
     if (tg_body_compact(sim, sim->g.bmap))
         return -1;
