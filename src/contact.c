@@ -71,6 +71,36 @@ static void pair_chunk(tg_sim *sim, int lo, int hi, double *rec, double *rpt, in
     tg_pairs_base(sim, lo, hi, rec, rpt, off, pc1, u1, contacts, maxov);
 }
 
+/* pair_chunk in pieces of PF_CHUNK pairs, each after a prefetch of the
+ * packed values of the spheres K->ahead past its owners. A pair's partner
+ * can lie that far ahead of its owner in the rebuild's order (the spheres
+ * of about a cell layer), and the owners' stream reaches those lines only
+ * later: the kernel waited for them even at 24,000 spheres (bed-spheres
+ * 20 -> 14 ns per pair with the prefetch, the 400k bed 31 -> 18). */
+#define PF_CHUNK 512
+static void pair_chunk_pf(tg_sim *sim, int lo, int hi, double *rec, double *rpt, int off,
+                          const tg_pairconst *pc1, const double *u1, int *contacts, double *maxov)
+{
+    const int32_t *PI = sim->p.i;
+    const int ns = sim->s.n, ahead = sim->sched.ahead;
+    const char *K = (const char *)sim->s.kin;
+    *contacts = 0;
+    *maxov = 0.0;
+    for (int a = lo; a < hi; a += PF_CHUNK) {
+        int b = a + PF_CHUNK < hi ? a + PF_CHUNK : hi;
+        int s0 = PI[a] + ahead, s1 = PI[b - 1] + ahead;
+        s1 = s1 < ns ? s1 : ns - 1;
+        for (size_t q = (size_t)s0 * sizeof(tg_sphkin); s0 <= s1 && q <= (size_t)s1 * sizeof(tg_sphkin);
+             q += 64)
+            __builtin_prefetch(K + q);
+        int c;
+        double m;
+        pair_chunk(sim, a, b, rec, rpt, off, pc1, u1, &c, &m);
+        *contacts += c;
+        *maxov = m > *maxov ? m : *maxov;
+    }
+}
+
 /* The threads that the force pass will use. */
 static int pass_threads(const tg_sim *sim)
 {
@@ -184,6 +214,13 @@ static int schedule(tg_sim *sim)
     K->nblk = nblk;
     K->bs = bs;
     K->nt = nt;
+    /* how far ahead of its owner a partner lies, at most (pair_chunk_pf):
+     * up to 8,192 spheres (590 KiB of packed values, within L2) */
+    int ahead = 64;
+    if (have)
+        for (int p = 0; p < np; p++)
+            ahead = P->j[p] - P->i[p] > ahead ? P->j[p] - P->i[p] : ahead;
+    K->ahead = ahead < 8192 ? ahead : 8192;
     K->span = span;
     K->head = rings ? span : 0;
     K->ring = rings ? ring : 0;
@@ -217,23 +254,23 @@ static void pair_block(tg_sim *sim, int t, int k, const tg_pairconst *pc1, const
     if (hi <= lo)
         return;
     if (!K->ring) {
-        pair_chunk(sim, lo, hi, K->rec, K->rpt, 0, pc1, u1, contacts, maxov);
+        pair_chunk_pf(sim, lo, hi, K->rec, K->rpt, 0, pc1, u1, contacts, maxov);
         return;
     }
     const int k0 = (int)((long)K->nblk * t / K->nt);
     double *h = K->rec + 3 * K->per * t, *hp = K->rpt + 3 * K->per * t;
     if (k < k0 + K->head) {
-        pair_chunk(sim, lo, hi, h, hp, k0 * bs, pc1, u1, contacts, maxov);
+        pair_chunk_pf(sim, lo, hi, h, hp, k0 * bs, pc1, u1, contacts, maxov);
         return;
     }
     const size_t hn = (size_t)K->head * bs;
     double *r = h + 3 * hn, *rp = hp + 3 * hn;
     const int a = lo & (K->ring - 1), n1 = hi - lo < K->ring - a ? hi - lo : K->ring - a;
-    pair_chunk(sim, lo, lo + n1, r, rp, lo - a, pc1, u1, contacts, maxov);
+    pair_chunk_pf(sim, lo, lo + n1, r, rp, lo - a, pc1, u1, contacts, maxov);
     if (lo + n1 < hi) { /* wrapped: the rest from the ring's start */
         int c;
         double m;
-        pair_chunk(sim, lo + n1, hi, r, rp, lo + n1, pc1, u1, &c, &m);
+        pair_chunk_pf(sim, lo + n1, hi, r, rp, lo + n1, pc1, u1, &c, &m);
         *contacts += c;
         *maxov = m > *maxov ? m : *maxov;
     }

@@ -156,6 +156,7 @@ typedef struct tg_sched {
     int bs;            /* pairs per block (the last may have fewer) */
     int nt;            /* threads the blocks were split for: nblk is a multiple */
     int span;          /* blocks that any body's records span, at most */
+    int ahead;         /* spheres a partner lies past its owner, at most (capped) */
     int head;          /* blocks of each range kept in its head (0: one array) */
     int ring;          /* pairs in each range's ring, a power of two (0: none) */
     size_t per;        /* pairs' worth of records per range: head, then ring */
