@@ -1479,40 +1479,46 @@ int main(int argc, char **argv)
             fprintf(stderr, "tangle_bench: %s: no settled state\n", scenes[s].name);
             ran[s] = 0;
             fails++;
-            continue;
-        }
-        if (prepare_only)
-            continue;
-        /* each timing in a process of its own: several loads in one would
-         * count in its peak what the allocator kept of the earlier ones
-         * (+50 B per sphere for the cluster bed's 1- and 2-thread timings) */
-        int ntim = scenes[s].kind == SC_OUTPUTS ? 1 : cfg.nthreads * cfg.repeat;
-        for (int k = 0; k < ntim; k++) {
-            cur_t = k / cfg.repeat;
-            cur_rep = k % cfg.repeat;
-            long pk = 0;
-            if (in_child(run_timing, &scenes[s], fds[1], &pk)) {
-                fails++;
-                break;
-            }
-            peak[s] = pk > peak[s] ? pk : peak[s];
-            /* collect what the child sent (a pipe holds far more than a
-             * timing's record) */
-            for (;;) {
-                fd_set rd;
-                FD_ZERO(&rd);
-                FD_SET(fds[0], &rd);
-                struct timeval tv = {0, 0};
-                if (select(fds[0] + 1, &rd, NULL, NULL, &tv) <= 0)
-                    break;
-                result r;
-                if (read(fds[0], &r, sizeof r) != (ssize_t)sizeof r)
-                    break;
-                if (nres < MAX_RESULTS)
-                    res[nres++] = r;
-            }
         }
     }
+    /* Each timing in a process of its own: several loads in one would count
+     * in its peak what the allocator kept of the earlier ones (+50 B per
+     * sphere for the cluster bed's 1- and 2-thread timings). Repeat by
+     * repeat over all scenes, so that this machine's slow drift (a factor
+     * up to 1.6 over minutes) falls on every scene and size alike instead
+     * of on whichever was timed in a slow minute. */
+    int bad[NSCENES] = {0};
+    for (int rep = 0; rep < cfg.repeat && !prepare_only; rep++)
+        for (int s = 0; s < NSCENES; s++) {
+            if (!ran[s] || bad[s] || (scenes[s].kind == SC_OUTPUTS && rep > 0))
+                continue;
+            int nt = scenes[s].kind == SC_OUTPUTS ? 1 : cfg.nthreads;
+            for (int t = 0; t < nt && !bad[s]; t++) {
+                cur_t = t;
+                cur_rep = rep;
+                long pk = 0;
+                if (in_child(run_timing, &scenes[s], fds[1], &pk)) {
+                    fails++;
+                    bad[s] = 1;
+                }
+                peak[s] = pk > peak[s] ? pk : peak[s];
+                /* collect what the child sent (a pipe holds far more than a
+                 * timing's record) */
+                for (;;) {
+                    fd_set rd;
+                    FD_ZERO(&rd);
+                    FD_SET(fds[0], &rd);
+                    struct timeval tv = {0, 0};
+                    if (select(fds[0] + 1, &rd, NULL, NULL, &tv) <= 0)
+                        break;
+                    result r;
+                    if (read(fds[0], &r, sizeof r) != (ssize_t)sizeof r)
+                        break;
+                    if (nres < MAX_RESULTS)
+                        res[nres++] = r;
+                }
+            }
+        }
     close(fds[0]);
     close(fds[1]);
     if (!prepare_only)
