@@ -177,12 +177,10 @@ static int schedule(tg_sim *sim)
         K->qfirst[k] = k > 0 ? q : 0;
     }
 #undef HOME
-    memset(K->bstart, 0, (size_t)(nblk + 1) * sizeof *K->bstart);
     int span = 1;
     for (int b = 0; b < nb; b++) { /* phi < 0 only without pairs: one block */
         int k = phi[b] < 0 ? 0 : phi[b] / bs;
         phi[b] = k < nblk ? k : nblk - 1;
-        K->bstart[phi[b] + 1]++;
         if (K->plo[b] >= 0 && phi[b] - K->plo[b] / bs + 1 > span)
             span = phi[b] - K->plo[b] / bs + 1;
     }
@@ -201,13 +199,7 @@ static int schedule(tg_sim *sim)
     if (tg_grow((void **)&K->rec, &K->cap_rec, need, sizeof(double)) ||
         tg_grow((void **)&K->rpt, &K->cap_rpt, need, sizeof(double)))
         return -1;
-    for (int k = 0; k < nblk; k++)
-        K->bstart[k + 1] += K->bstart[k];
-    for (int b = 0; b < nb; b++) /* stable: body order within a block */
-        K->order[K->bstart[phi[b]]++] = b;
-    for (int k = nblk; k > 0; k--)
-        K->bstart[k] = K->bstart[k - 1];
-    K->bstart[0] = 0;
+    tg_bucket(phi, nb, nblk, K->bstart, K->order); /* body order within a block */
     K->nb = nb;
     K->np = np;
     K->ns = ns;
@@ -228,17 +220,24 @@ static int schedule(tg_sim *sim)
     return 0;
 }
 
+/* Range t's first block, and the start of its head (ring = 0) or of its
+ * ring (ring = 1) in a record array (rec or rpt) of K. */
+static int range_first(const tg_sched *K, int t) { return (int)((long)K->nblk * t / K->nt); }
+static double *range_recs(const tg_sched *K, double *a, int t, int ring)
+{
+    return a + 3 * (K->per * t + (ring ? (size_t)K->head * K->bs : 0));
+}
+
 /* Where range t's records are (tg_sched); its deferred bodies read the ring
  * of the range before (ring_of = t - 1), the others its own (ring_of = t). */
 static tg_recmap recmap(const tg_sched *K, int t, int ring_of)
 {
     if (!K->ring)
         return (tg_recmap){0, (uint32_t)K->np, 0, K->rec, K->rpt, K->rec, K->rpt};
-    const int k0 = (int)((long)K->nblk * t / K->nt);
-    const size_t hn = (size_t)K->head * K->bs;
-    const double *h = K->rec + 3 * K->per * t, *hp = K->rpt + 3 * K->per * t;
-    const double *r = K->rec + 3 * (K->per * ring_of + hn), *rp = K->rpt + 3 * (K->per * ring_of + hn);
-    return (tg_recmap){k0 * K->bs, (uint32_t)hn, (uint32_t)K->ring - 1, h, hp, r, rp};
+    return (tg_recmap){range_first(K, t) * K->bs, (uint32_t)((size_t)K->head * K->bs),
+                       (uint32_t)K->ring - 1, range_recs(K, K->rec, t, 0),
+                       range_recs(K, K->rpt, t, 0), range_recs(K, K->rec, ring_of, 1),
+                       range_recs(K, K->rpt, ring_of, 1)};
 }
 
 /* The pair pass over block k of range t, its records where recmap(t, t)
@@ -257,14 +256,13 @@ static void pair_block(tg_sim *sim, int t, int k, const tg_pairconst *pc1, const
         pair_chunk_pf(sim, lo, hi, K->rec, K->rpt, 0, pc1, u1, contacts, maxov);
         return;
     }
-    const int k0 = (int)((long)K->nblk * t / K->nt);
-    double *h = K->rec + 3 * K->per * t, *hp = K->rpt + 3 * K->per * t;
+    const int k0 = range_first(K, t);
     if (k < k0 + K->head) {
-        pair_chunk_pf(sim, lo, hi, h, hp, k0 * bs, pc1, u1, contacts, maxov);
+        pair_chunk_pf(sim, lo, hi, range_recs(K, K->rec, t, 0), range_recs(K, K->rpt, t, 0), k0 * bs,
+                      pc1, u1, contacts, maxov);
         return;
     }
-    const size_t hn = (size_t)K->head * bs;
-    double *r = h + 3 * hn, *rp = hp + 3 * hn;
+    double *r = range_recs(K, K->rec, t, 1), *rp = range_recs(K, K->rpt, t, 1);
     const int a = lo & (K->ring - 1), n1 = hi - lo < K->ring - a ? hi - lo : K->ring - a;
     pair_chunk_pf(sim, lo, lo + n1, r, rp, lo - a, pc1, u1, contacts, maxov);
     if (lo + n1 < hi) { /* wrapped: the rest from the ring's start */
@@ -305,7 +303,7 @@ void tg_contact_pairs(tg_sim *sim)
     TG_PRAGMA(omp parallel for schedule(static) num_threads(K->nt) if (K->nt > 1)
               reduction(+ : contacts) reduction(max : maxov))
     for (int t = 0; t < K->nt; t++) {
-        const int k0 = (int)((long)K->nblk * t / K->nt), k1 = (int)((long)K->nblk * (t + 1) / K->nt);
+        const int k0 = range_first(K, t), k1 = range_first(K, t + 1);
         for (int k = k0; k < k1; k++) {
             int c;
             double m;
@@ -341,7 +339,7 @@ static void range_pass(tg_sim *sim, int t, double h, const tg_pairconst *pc1, co
                        pass_out *o)
 {
     tg_sched *K = &sim->sched; /* ndef[t] is this range's to write */
-    const int k0 = (int)((long)K->nblk * t / K->nt), k1 = (int)((long)K->nblk * (t + 1) / K->nt);
+    const int k0 = range_first(K, t), k1 = range_first(K, t + 1);
     const int first = k0 * K->bs;
     const tg_recmap map = recmap(K, t, t);
     int32_t *defer = K->defer + K->bstart[k0];
@@ -402,7 +400,7 @@ static void blocks(tg_sim *sim, int u, int nu, double h, const tg_pairconst *pc1
     for (int t = 0, at = 0; t < K->nt && at < b; at += K->ndef[t], t++) {
         int lo = a > at ? a - at : 0, hi = b - at < K->ndef[t] ? b - at : K->ndef[t];
         if (hi > lo) {
-            const int32_t *list = K->defer + K->bstart[(int)((long)K->nblk * t / K->nt)];
+            const int32_t *list = K->defer + K->bstart[range_first(K, t)];
             const tg_recmap map = recmap(K, t, t - 1); /* t > 0: range 0 defers none */
             int e = tg_body_finish_list(sim, list + lo, hi - lo, h, &map);
             o->bad = e < o->bad ? e : o->bad;

@@ -50,6 +50,22 @@ int tg_grow(void **p, size_t *cap, size_t n, size_t sz)
     return 0;
 }
 
+void tg_bucket(const int32_t *key, int n, long nkeys, int32_t *start, int32_t *out)
+{
+    memset(start, 0, (size_t)(nkeys + 1) * sizeof *start);
+    for (int i = 0; i < n; i++)
+        if (key[i] >= 0)
+            start[key[i] + 1]++;
+    for (long k = 0; k < nkeys; k++)
+        start[k + 1] += start[k];
+    for (int i = 0; i < n; i++) /* stable: i ascending within a key */
+        if (key[i] >= 0)
+            out[start[key[i]]++] = i;
+    for (long k = nkeys; k > 0; k--)
+        start[k] = start[k - 1];
+    start[0] = 0;
+}
+
 static int pairs_reserve_spheres(tg_pairs *P, int n)
 {
     size_t cap = (size_t)P->cap_s, cap2 = (size_t)P->wcap_s;
@@ -184,20 +200,13 @@ static int sort_spheres(tg_sim *sim)
     TG_FOR(n, i,
         G->cellof[i] = B->mass[S->body[i]] > 0.0 ? cell_of(G, S->kin[i].x, S->kin[i].y, S->kin[i].z) : -1;
     );
-    /* the bodies' cells (bperm as scratch), counted into head */
+    /* the bodies by cell (bperm holds their cells, head the offsets until
+     * cell_lists makes the spheres'); removed bodies (cell -1) drop out */
     int32_t *bcell = G->bperm, *border = G->bmap;
-    memset(G->head, 0, (size_t)(nc + 1) * sizeof(int32_t));
-    for (int b = 0; b < B->n; b++) {
-        bcell[b] = B->mass[b] > 0.0 ? cell_of(G, B->pos[b].x, B->pos[b].y, B->pos[b].z) : -1;
-        if (bcell[b] >= 0)
-            G->head[bcell[b] + 1]++;
-    }
-    for (long c = 0; c < nc; c++)
-        G->head[c + 1] += G->head[c];
-    int live = G->head[nc];
     for (int b = 0; b < B->n; b++)
-        if (bcell[b] >= 0)
-            border[G->head[bcell[b]]++] = b;
+        bcell[b] = B->mass[b] > 0.0 ? cell_of(G, B->pos[b].x, B->pos[b].y, B->pos[b].z) : -1;
+    tg_bucket(bcell, B->n, nc, G->head, border);
+    int live = G->head[nc];
     int m = 0;
     for (int q = 0; q < live; q++) {
         int b = border[q], ns = sim->shapes[B->shape[b]]->n;
@@ -212,17 +221,7 @@ static int sort_spheres(tg_sim *sim)
 static void cell_lists(tg_sim *sim, int m)
 {
     tg_grid *G = &sim->g;
-    const long nc = G->ncells;
-    memset(G->head, 0, (size_t)(nc + 1) * sizeof(int32_t));
-    for (int i = 0; i < m; i++)
-        G->head[G->cellof[i] + 1]++;
-    for (long c = 0; c < nc; c++)
-        G->head[c + 1] += G->head[c];
-    for (int i = 0; i < m; i++)
-        G->csph[G->head[G->cellof[i]]++] = i;
-    for (long c = nc; c > 0; c--)
-        G->head[c] = G->head[c - 1];
-    G->head[0] = 0;
+    tg_bucket(G->cellof, m, G->ncells, G->head, G->csph);
 }
 
 static int permute_spheres(tg_sim *sim, int m)
@@ -505,16 +504,7 @@ int tg_grid_rebuild(tg_sim *sim)
     sim->prof[TG_PROF_HISTORY] += tg_now() - t_hist;
     /* reverse index: for each sphere the pairs in which it is the partner,
      * in ascending pair order */
-    memset(P->rstart, 0, (size_t)(m + 1) * sizeof *P->rstart);
-    for (int p = 0; p < np; p++)
-        P->rstart[P->j[p] + 1]++;
-    for (int i = 0; i < m; i++)
-        P->rstart[i + 1] += P->rstart[i];
-    for (int p = 0; p < np; p++)
-        P->rlist[P->rstart[P->j[p]]++] = p;
-    for (int i = m; i > 0; i--)
-        P->rstart[i] = P->rstart[i - 1];
-    P->rstart[0] = 0;
+    tg_bucket(P->j, np, m, P->rstart, P->rlist);
 
     if (tg_grid_mark_near_walls(sim))
         return -1;

@@ -308,6 +308,9 @@ void tg_body_reorder(tg_sim *sim, int32_t *bmap, int32_t *perm, void *scratch);
 
 /* grid.c */
 int tg_grow(void **p, size_t *cap, size_t n, size_t sz); /* room for n of size sz, doubling */
+/* Counting sort: the i in [0, n) with key[i] >= 0, by key (ascending i within
+ * a key), into out; start (nkeys + 1 entries) gets each key's offset in out. */
+void tg_bucket(const int32_t *key, int n, long nkeys, int32_t *start, int32_t *out);
 int tg_grid_needs_rebuild(const tg_sim *sim);
 int tg_grid_rebuild(tg_sim *sim);
 /* the near-wall spheres and their wall histories from the positions at the
