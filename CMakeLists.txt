@@ -48,10 +48,13 @@ target_link_libraries(tangle PUBLIC m PkgConfig::INIH PkgConfig::CAIRO)
 # use hardware gathers, which its generic tuning avoids.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_definitions(tangle PRIVATE TG_SIMD_LEVELS=1)
-  set_source_files_properties(${CMAKE_SOURCE_DIR}/src/pairs_x86v3.c PROPERTIES
-    COMPILE_OPTIONS "-march=x86-64-v3;-mtune=skylake")
-  set_source_files_properties(${CMAKE_SOURCE_DIR}/src/pairs_x86v4.c PROPERTIES
-    COMPILE_OPTIONS "-march=x86-64-v4;-mtune=icelake-server;-mprefer-vector-width=512")
+  # the same for the bodies' first half step (src/advance.h)
+  foreach(kind pairs advance)
+    set_source_files_properties(${CMAKE_SOURCE_DIR}/src/${kind}_x86v3.c PROPERTIES
+      COMPILE_OPTIONS "-march=x86-64-v3;-mtune=skylake")
+    set_source_files_properties(${CMAKE_SOURCE_DIR}/src/${kind}_x86v4.c PROPERTIES
+      COMPILE_OPTIONS "-march=x86-64-v4;-mtune=icelake-server;-mprefer-vector-width=512")
+  endforeach()
 endif()
 if(TG_OPENMP)
   find_package(OpenMP REQUIRED)

@@ -14,6 +14,8 @@
  * (contact.c calls it between blocks of the pair pass).
  */
 #include "contact.h"
+#include "advance.h"
+#include "rotation.h"
 #include <stdlib.h>
 #include <string.h>
 
@@ -69,63 +71,17 @@ static inline void kick(tg_bodies *B, int b, tg_vec3 g, double h)
     B->angmom[b] = v3_axpy(B->angmom[b], h, B->torque[b]);
 }
 
-/* q <- cos(a) q + sin(a) P_k q, p likewise, with a = h (p . P_k q) / (4 I_k).
- * P_k q = q (x) e_k, the quaternion product with the k-th unit vector. */
-static inline tg_quat times_axis(int k, tg_quat a)
-{
-    /* a (x) e_k, written out: a permutation with signs, no arithmetic */
-    tg_quat r = k == 1 ? (tg_quat){-a.x, a.w, a.z, -a.y}
-              : k == 2 ? (tg_quat){-a.y, -a.z, a.w, a.x}
-                       : (tg_quat){-a.z, a.y, -a.x, a.w};
-    return r;
-}
-
-/* a = h / (4 I_k), from the kept 1/I_k: no divide on the integrator's path */
-static inline __attribute__((always_inline)) void rotate_k(int k, double a, tg_quat *q, tg_quat *p)
-{
-    tg_quat pq = times_axis(k, *q), pp = times_axis(k, *p);
-    double s, c;
-    tg_sincos((p->w * pq.w + p->x * pq.x + p->y * pq.y + p->z * pq.z) * a, &s, &c);
-    tg_quat nq = {c * q->w + s * pq.w, c * q->x + s * pq.x, c * q->y + s * pq.y, c * q->z + s * pq.z};
-    tg_quat np = {c * p->w + s * pp.w, c * p->x + s * pp.x, c * p->y + s * pp.y, c * p->z + s * pp.z};
-    *q = nq;
-    *p = np;
-}
-
-/* The free rotation of body b over h. A body with three equal moments (a
- * single sphere, or any spherical top) turns at the constant rate
- * omega = L / I about a fixed axis, so its exact rotation is used:
- * q <- (cos x, sin(x) omega / |omega|) q with x = h |omega| / 2, written in
- * x^2 so that it needs no square root. Any other body takes the NO_SQUISH
- * sequence. */
+/* The free rotation of body b over h (rotation.h). */
 static inline __attribute__((always_inline)) void rotate(tg_bodies *B, int b, double h)
 {
     tg_vec3 L = B->angmom[b];
     if (L.x == 0.0 && L.y == 0.0 && L.z == 0.0)
         return;
-    tg_quat q = B->q[b];
     const tg_vec3 I = B->inertia[b];
-    if (I.x == I.y && I.y == I.z) {
-        tg_vec3 w = v3_scale(L, B->inv_inertia[b].x);
-        double hh = 0.5 * h, c, sx;
-        tg_cos_sinc2(hh * hh * v3_dot(w, w), &c, &sx);
-        tg_quat r = {c, hh * sx * w.x, hh * sx * w.y, hh * sx * w.z};
-        B->q[b] = quat_renorm(quat_mul(r, q));
-        return;
-    }
-    double m[9];
-    quat_to_mat(q, m);
-    tg_vec3 Lb = mat_tmul(m, L);
-    tg_quat lb = {0.0, 2.0 * Lb.x, 2.0 * Lb.y, 2.0 * Lb.z};
-    tg_quat p = quat_mul(q, lb);
-    const tg_vec3 iI = B->inv_inertia[b];
-    const double a3 = 0.125 * h * iI.z, a2 = 0.125 * h * iI.y, a1 = 0.25 * h * iI.x;
-    rotate_k(3, a3, &q, &p);
-    rotate_k(2, a2, &q, &p);
-    rotate_k(1, a1, &q, &p);
-    rotate_k(2, a2, &q, &p);
-    rotate_k(3, a3, &q, &p);
-    B->q[b] = quat_renorm(q);
+    int ok = 1;
+    B->q[b] = I.x == I.y && I.y == I.z
+                  ? tg_rotate_top(B->q[b], L, B->inv_inertia[b].x, h, 0, &ok)
+                  : tg_rotate_nosquish(B->q[b], L, B->inv_inertia[b], h, 0, &ok);
 }
 
 /* The world-frame angular velocity of body b, with its rotation matrix m. */
@@ -185,20 +141,61 @@ void tg_body_place_spheres(tg_sim *sim)
     TG_FOR(sim->b.n, b, place(sim, b, 0.0););
 }
 
-int tg_body_advance(tg_sim *sim, double dt)
+/* Bodies [lo, hi) (at most TG_ADV_CHUNK) through the first half of a step:
+ * kick, drift and rotation in vector lanes (advance.h), stored here; the
+ * bodies the lanes left (ok = 0) the scalar way; then their spheres placed. */
+static int advance_chunk(tg_sim *sim, int lo, int hi, double dt, tg_vec3 g, double lim2,
+                         int *scalar)
 {
     tg_bodies *B = &sim->b;
-    const tg_vec3 g = v3(sim->par.gravity[0], sim->par.gravity[1], sim->par.gravity[2]);
-    const double lim2 = 0.25 * sim->par.skin * sim->par.skin;
+    tg_adv a;
+    if (!sim->lanes)
+        memset(a.ok, 0, sizeof a.ok);
+#ifdef TG_SIMD_LEVELS
+    else if (sim->simd >= 4)
+        tg_advance_x86v4(sim, lo, hi, dt, &a);
+    else if (sim->simd >= 3)
+        tg_advance_x86v3(sim, lo, hi, dt, &a);
+#endif
+    else
+        tg_advance_base(sim, lo, hi, dt, &a);
     int moved = 0;
-    TG_FOR_R(B->n, b, reduction(| : moved),
-        if (B->mass[b] > 0.0) { /* else removed: dropped at the coming rebuild */
+    for (int b = lo; b < hi; b++) {
+        const int k = b - lo;
+        if (a.ok[k]) {
+            B->vel[b] = v3(a.v[0][k], a.v[1][k], a.v[2][k]);
+            B->angmom[b] = v3(a.l[0][k], a.l[1][k], a.l[2][k]);
+            B->pos[b] = v3(a.x[0][k], a.x[1][k], a.x[2][k]);
+            B->q[b] = (tg_quat){a.q[0][k], a.q[1][k], a.q[2][k], a.q[3][k]};
+        } else if (B->mass[b] > 0.0) { /* else removed: dropped at the coming rebuild */
+            ++*scalar;
             kick(B, b, g, 0.5 * dt);
             B->pos[b] = v3_axpy(B->pos[b], dt, B->vel[b]);
             rotate(B, b, dt);
         }
         moved |= place(sim, b, lim2);
-    );
+    }
+    return moved;
+}
+
+int tg_body_advance(tg_sim *sim, double dt)
+{
+    const tg_vec3 g = v3(sim->par.gravity[0], sim->par.gravity[1], sim->par.gravity[2]);
+    const double lim2 = 0.25 * sim->par.skin * sim->par.skin;
+    const int n = sim->b.n, nc = (n + TG_ADV_CHUNK - 1) / TG_ADV_CHUNK;
+    int moved = 0, scalar = 0;
+    /* TG_FOR_R's threshold counts the chunks here, so the test is on the bodies */
+    if (n > TG_OMP_MIN) {
+        TG_PRAGMA(omp parallel for schedule(static) reduction(| : moved) reduction(+ : scalar))
+        for (int c = 0; c < nc; c++)
+            moved |= advance_chunk(sim, c * TG_ADV_CHUNK, c + 1 < nc ? (c + 1) * TG_ADV_CHUNK : n,
+                                   dt, g, lim2, &scalar);
+    } else {
+        for (int c = 0; c < nc; c++)
+            moved |= advance_chunk(sim, c * TG_ADV_CHUNK, c + 1 < nc ? (c + 1) * TG_ADV_CHUNK : n,
+                                   dt, g, lim2, &scalar);
+    }
+    sim->advanced_scalar += scalar;
     return moved;
 }
 

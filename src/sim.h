@@ -262,6 +262,9 @@ struct tg_sim {
     double max_overlap;
     double prof[TG_PROF_N]; /* seconds */
     int simd;             /* 0, 3 or 4: the pair pass's lane width (above) */
+    int lanes;            /* 1: bodies advanced in vector lanes (advance.h); the
+                             environment variable TG_LANES=0 says none (tests) */
+    long advanced_scalar; /* body advances the lanes left to the scalar way */
     int block;            /* pairs per block at most: TG_BLOCK, or less where the
                              environment variable TG_BLOCK_PAIRS says so (tests:
                              small blocks put a small bed's records in rings) */

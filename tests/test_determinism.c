@@ -27,6 +27,15 @@
  *     blocks (one array of records for a bed this small) at 1 thread, and
  *     the last schedule of the 2- and 3-thread runs (2 only, sanitized) did
  *     use rings: the test exercises what it checks.
+ * (2c) The bodies' first half step in vector lanes (src/advance.h): a
+ *     cluster bed (the NO_SQUISH rotation) and a sphere bed (the spherical
+ *     top's) after 0.3 s of filling (0.2 s sanitized), every fourth body then
+ *     spun up to 1,500 rad/s, beyond the sin/cos series that the lanes use,
+ *     so that those bodies are left to the scalar way; 200 steps on. The
+ *     state hash with the lanes equals that with every body the scalar way
+ *     (TG_LANES=0), at 1 and 2 threads and with the lanes at the baseline
+ *     instruction set; and the lanes did leave some bodies, not all, to the
+ *     scalar way: the test exercises both.
  * (3) Health guard, injected NaN: after 0.3 s a cluster's velocity (then,
  *     in a second run, another's angular velocity) is set to NaN;
  *     tg_run_execute must return TG_EHEALTH within one step, with a
@@ -237,6 +246,63 @@ static void rings(void)
     }
 }
 
+/* (2c) */
+static void lanes_case(const char *shape, int count)
+{
+    char sh[64], cnt[64];
+    snprintf(sh, sizeof sh, "particles.shapes=%s", shape);
+    snprintf(cnt, sizeof cnt, "particles.count=%d", count);
+    const char *sets[] = {"run.checkpoint_interval=0", sh, cnt, "fill.interval=0.1"};
+    tg_case c;
+    if (load(sets, 4, &c) != TG_OK)
+        return;
+    const double t_fill = tg_sanitized() ? 0.2 : 0.3;
+    const int run_threads[4] = {1, 1, 2, 1};
+    const char *var[4] = {"TG_LANES", "TG_LANES", "TG_LANES", "TG_SIMD"};
+    const char *val[4] = {NULL, "0", NULL, "0"};
+    uint64_t h[4] = {0};
+    long scalar[4] = {0}, advances = 0;
+    for (int k = 0; k < 4; k++) {
+        tg_run *run = start_run(&c, var[k], val[k], run_threads[k]);
+        if (!run)
+            return;
+        tg_error err = {0};
+        tg_status st = tg_run_execute(run, t_fill, &err);
+        tg_sim *sim = tg_run_sim(run);
+        const int nb = tg_sim_body_count(sim);
+        for (int b = 0; b < nb; b += 4) {
+            tg_body_state s;
+            tg_sim_body_get(sim, b, &s);
+            double w[3] = {1500.0 * (b % 3 == 0), 1500.0 * (b % 3 == 1), 1500.0 * (b % 3 == 2)};
+            tg_sim_body_set_velocity(sim, b, s.vel, w);
+        }
+        const long before = sim->advanced_scalar;
+        if (st == TG_OK)
+            st = tg_sim_step(sim, 200, &err);
+        h[k] = tg_sim_state_hash(sim);
+        scalar[k] = sim->advanced_scalar - before;
+        advances = 200L * nb;
+        printf("     %s bed, %d thread%s, %s=%s: %d bodies, %ld of %ld body steps the scalar way, "
+               "hash %016llx\n", shape, run_threads[k], run_threads[k] > 1 ? "s" : "", var[k],
+               val[k] ? val[k] : "(unset)", nb, scalar[k], advances, (unsigned long long)h[k]);
+        char what[200];
+        snprintf(what, sizeof what, "lanes, %s bed, run %d: status", shape, k + 1);
+        CHECK_ABS(what, st, TG_OK, 0);
+        tg_run_free(run);
+    }
+    unsetenv("TG_LANES");
+    unsetenv("TG_SIMD");
+    char what[200];
+    snprintf(what, sizeof what, "lanes, %s bed: lanes == every body the scalar way, 1 thread", shape);
+    CHECK(what, h[0] == h[1]);
+    snprintf(what, sizeof what, "lanes, %s bed: 2 threads == 1 thread", shape);
+    CHECK(what, h[2] == h[0]);
+    snprintf(what, sizeof what, "lanes, %s bed: lanes at the baseline == widest", shape);
+    CHECK(what, h[3] == h[0]);
+    snprintf(what, sizeof what, "lanes, %s bed: the lanes left some body steps to the scalar way, not all", shape);
+    CHECK(what, scalar[0] > 0 && scalar[0] < advances && scalar[1] == advances);
+}
+
 /* (3) */
 static void nan_injection(int omega)
 {
@@ -374,6 +440,8 @@ int main(int argc, char **argv)
     two_runs();
     threads();
     rings();
+    lanes_case("u(2:6,90)", 100);
+    lanes_case("sphere", 400);
     nan_injection(0);
     nan_injection(1);
     blowup();

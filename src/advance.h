@@ -1,0 +1,92 @@
+/* advance.h: the first half of a step (kick, drift and free rotation) of
+ * many bodies at once, in vector lanes.
+ *
+ * A body's rotation is a chain of dependent operations: five turns of the
+ * NO_SQUISH sequence, each a dot product, a sin/cos series and a
+ * quaternion update (rotation.h). One body at a time, the processor waits
+ * on that chain, and the first body pass cost as much as the pair pass in
+ * the 24,000-sphere cluster bed (docs/performance.md). Here eight (AVX-512)
+ * or four (AVX2) bodies go through it together. Written once, compiled by
+ * advance_base.c, advance_x86v3.c and advance_x86v4.c at three
+ * instruction-set levels like the pair pass (pairs.h), picked by sim->simd.
+ *
+ * The lanes only compute, into planes of a tg_adv (unit stride: GCC does
+ * not mask stores into the bodies' arrays of 3 or 4 doubles); body.c stores
+ * the results and places the spheres. A lane whose body is removed, or
+ * whose rotation over the step is too large for the series (sin and cos are
+ * not vectorised), clears ok, and body.c advances that body the scalar way.
+ * Where ok is set, every value is the same operations on the same operands
+ * as body.c's kick, drift and rotate (with -ffp-contract=off the lanes
+ * round alike): the same bits by either way.
+ */
+#ifndef TG_ADVANCE_H
+#define TG_ADVANCE_H
+
+#include "rotation.h"
+#include "sim.h"
+
+#define TG_ADV_CHUNK 128
+typedef struct tg_adv {
+    double v[3][TG_ADV_CHUNK], l[3][TG_ADV_CHUNK], x[3][TG_ADV_CHUNK], q[4][TG_ADV_CHUNK];
+    int32_t ok[TG_ADV_CHUNK];
+} tg_adv;
+
+/* Bodies lo + k, k < hi - lo <= TG_ADV_CHUNK, into out's planes at k. */
+static inline __attribute__((always_inline)) void tg_advance_lanes(const tg_sim *sim, int lo,
+                                                                  int hi, double dt,
+                                                                  tg_adv *out)
+{
+    const tg_bodies *B = &sim->b;
+    /* as doubles: the vectoriser gathers array elements, not struct fields */
+    const double *restrict V = (const double *)B->vel, *restrict X = (const double *)B->pos;
+    const double *restrict L = (const double *)B->angmom, *restrict Q = (const double *)B->q;
+    const double *restrict F = (const double *)B->force, *restrict T = (const double *)B->torque;
+    const double *restrict I = (const double *)B->inertia;
+    const double *restrict II = (const double *)B->inv_inertia;
+    const double *restrict IM = B->inv_mass, *restrict M = B->mass;
+    tg_adv *restrict o = out;
+    const double gx = sim->par.gravity[0], gy = sim->par.gravity[1], gz = sim->par.gravity[2];
+    const double h = 0.5 * dt;
+    const int n = hi - lo;
+    TG_PRAGMA(omp simd)
+    for (int k = 0; k < n; k++) {
+        const int b = lo + k, b3 = 3 * b, b4 = 4 * b;
+        /* kick(dt/2) and drift(dt): body.c's kick and v3_axpy */
+        const double im = IM[b];
+        const tg_vec3 v = v3(V[b3] + h * (gx + im * F[b3]), V[b3 + 1] + h * (gy + im * F[b3 + 1]),
+                             V[b3 + 2] + h * (gz + im * F[b3 + 2]));
+        const tg_vec3 l = v3(L[b3] + h * T[b3], L[b3 + 1] + h * T[b3 + 1], L[b3 + 2] + h * T[b3 + 2]);
+        const tg_quat q0 = {Q[b4], Q[b4 + 1], Q[b4 + 2], Q[b4 + 3]};
+        const tg_vec3 iI = v3(II[b3], II[b3 + 1], II[b3 + 2]);
+        /* both rotations, the body's kind selected (no branch in the lanes) */
+        int ok_top = 1, ok_ns = 1;
+        const tg_quat qt = tg_rotate_top(q0, l, iI.x, dt, 1, &ok_top);
+        const tg_quat qn = tg_rotate_nosquish(q0, l, iI, dt, 1, &ok_ns);
+        const int top = (I[b3] == I[b3 + 1]) & (I[b3 + 1] == I[b3 + 2]);
+        const int still = (l.x == 0.0) & (l.y == 0.0) & (l.z == 0.0); /* q as it was */
+        o->q[0][k] = still ? q0.w : top ? qt.w : qn.w;
+        o->q[1][k] = still ? q0.x : top ? qt.x : qn.x;
+        o->q[2][k] = still ? q0.y : top ? qt.y : qn.y;
+        o->q[3][k] = still ? q0.z : top ? qt.z : qn.z;
+        o->v[0][k] = v.x; o->v[1][k] = v.y; o->v[2][k] = v.z;
+        o->l[0][k] = l.x; o->l[1][k] = l.y; o->l[2][k] = l.z;
+        o->x[0][k] = X[b3] + dt * v.x;
+        o->x[1][k] = X[b3 + 1] + dt * v.y;
+        o->x[2][k] = X[b3 + 2] + dt * v.z;
+        /* & rather than &&: nothing loaded under a mask */
+        o->ok[k] = (M[b] > 0.0) & (still | (top ? ok_top : ok_ns));
+    }
+}
+
+/* One level's entry point (advance_*.c). */
+#define TG_ADVANCE_LEVEL(name)                                                                \
+    void name(const tg_sim *sim, int lo, int hi, double dt, tg_adv *out)                      \
+    {                                                                                         \
+        tg_advance_lanes(sim, lo, hi, dt, out);                                               \
+    }
+
+void tg_advance_base(const tg_sim *sim, int lo, int hi, double dt, tg_adv *out);
+void tg_advance_x86v3(const tg_sim *sim, int lo, int hi, double dt, tg_adv *out);
+void tg_advance_x86v4(const tg_sim *sim, int lo, int hi, double dt, tg_adv *out);
+
+#endif
