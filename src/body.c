@@ -184,17 +184,10 @@ int tg_body_advance(tg_sim *sim, double dt)
     const double lim2 = 0.25 * sim->par.skin * sim->par.skin;
     const int n = sim->b.n, nc = (n + TG_ADV_CHUNK - 1) / TG_ADV_CHUNK;
     int moved = 0, scalar = 0;
-    /* TG_FOR_R's threshold counts the chunks here, so the test is on the bodies */
-    if (n > TG_OMP_MIN) {
-        TG_PRAGMA(omp parallel for schedule(static) reduction(| : moved) reduction(+ : scalar))
-        for (int c = 0; c < nc; c++)
-            moved |= advance_chunk(sim, c * TG_ADV_CHUNK, c + 1 < nc ? (c + 1) * TG_ADV_CHUNK : n,
-                                   dt, g, lim2, &scalar);
-    } else {
-        for (int c = 0; c < nc; c++)
-            moved |= advance_chunk(sim, c * TG_ADV_CHUNK, c + 1 < nc ? (c + 1) * TG_ADV_CHUNK : n,
-                                   dt, g, lim2, &scalar);
-    }
+    TG_FOR_IF(n > TG_OMP_MIN, nc, c, reduction(| : moved) reduction(+ : scalar),
+        moved |= advance_chunk(sim, c * TG_ADV_CHUNK, c + 1 < nc ? (c + 1) * TG_ADV_CHUNK : n,
+                               dt, g, lim2, &scalar);
+    );
     sim->advanced_scalar += scalar;
     return moved;
 }

@@ -28,20 +28,22 @@
 /* Loops shorter than this run inline on the calling thread: entering an
  * OpenMP region costs microseconds even when its if-clause turns it off,
  * more than a small loop. TG_FOR(n, i, body) runs body for i in [0, n);
- * TG_FOR_R adds OpenMP clauses (reductions). */
+ * TG_FOR_R adds OpenMP clauses (reductions); TG_FOR_IF takes the test
+ * itself (a loop over chunks of items tests the items, not the chunks). */
 #define TG_OMP_MIN 256
 #define TG_MAX_THREADS 256 /* threads the force pass and the neighbour scan use, at most */
 #define TG_PRAGMA(x) _Pragma(#x)
-#define TG_FOR_R(n, i, clauses, ...)                                                          \
+#define TG_FOR_IF(par, n, i, clauses, ...)                                                    \
     do {                                                                                      \
         const int n_ = (n);                                                                   \
-        if (n_ > TG_OMP_MIN) {                                                                \
+        if (par) {                                                                            \
             TG_PRAGMA(omp parallel for schedule(static) clauses)                              \
             for (int i = 0; i < n_; i++) { __VA_ARGS__ }                                      \
         } else {                                                                              \
             for (int i = 0; i < n_; i++) { __VA_ARGS__ }                                      \
         }                                                                                     \
     } while (0)
+#define TG_FOR_R(n, i, clauses, ...) TG_FOR_IF((n) > TG_OMP_MIN, n, i, clauses, __VA_ARGS__)
 #define TG_FOR(n, i, ...) TG_FOR_R(n, i, , __VA_ARGS__)
 
 /* The pair pass (pairs.h) is compiled three times on x86-64 with GCC or
