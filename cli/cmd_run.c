@@ -110,12 +110,12 @@ int cmd_resume(int argc, char **argv)
         else if (!strcmp(argv[i], "--profile")) profile = 1;
         else if (!dir && argv[i][0] != '-') dir = argv[i];
         else {
-            fprintf(stderr, "usage: tangle resume RUN_DIR [--threads N]\n");
+            fprintf(stderr, "usage: tangle resume RUN_DIR [--threads N] [--profile]\n");
             return 2;
         }
     }
     if (!dir) {
-        fprintf(stderr, "usage: tangle resume RUN_DIR [--threads N]\n");
+        fprintf(stderr, "usage: tangle resume RUN_DIR [--threads N] [--profile]\n");
         return 2;
     }
     tg_run *run;

@@ -254,7 +254,8 @@ tg_status tg_run_resume(const char *outdir, tg_run **out, tg_error *err);
 void tg_run_set_stop_flag(tg_run *run, volatile sig_atomic_t *flag);
 /* 1 if the last tg_run_execute stopped on the flag. */
 int tg_run_interrupted(const tg_run *run);
-/* Prints where the wall time went (tangle run --profile). */
+/* Prints where the wall time went (tangle run --profile): in this process,
+ * i.e. since the resume for a run read from a checkpoint. */
 void tg_run_print_profile(const tg_run *run, FILE *f);
 /* Sets the OpenMP thread count for the rest of the run (0: default). */
 void tg_run_set_threads(tg_run *run, int threads);

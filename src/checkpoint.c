@@ -170,6 +170,7 @@ static void unpack_blocks(tg_run *run, const sim_block *sb, const run_block *rb,
     run->last_output_time = rb->last_output_time; run->wall_time = rb->wall_time;
     run->next_checkpoint = rb->next_checkpoint; run->next_snapshot = rb->next_snapshot;
     run->sphere_steps = rb->sphere_steps; run->ts_offset = rb->ts_offset; run->snapshots = rb->snapshots;
+    run->prof_wall0 = run->wall_time; run->prof_step0 = sim->step; run->prof_ss0 = run->sphere_steps;
     memcpy(run->rng, rb->rng, sizeof run->rng);
     run->settle_end = rb->settle_code == 0 ? "" : (rb->settle_code == 1 ? TG_SETTLE_REST : TG_SETTLE_TIMEOUT);
     for (int w = 0; w < sim->nwalls && w < sb->nwalls; w++) {

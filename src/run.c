@@ -447,11 +447,16 @@ void tg_run_print_profile(const tg_run *run, FILE *f)
     double sec[8];
     const char *names[8];
     int n = tg_sim_get_profile(run->sim, sec, names, 8);
-    double total = run->wall_time, known = run->output_time;
+    /* this process's part of the run: its timers started at zero here */
+    double total = run->wall_time - run->prof_wall0, known = run->output_time;
+    long steps = run->sim->step - run->prof_step0, ss = run->sphere_steps - run->prof_ss0;
     for (int k = 0; k < n; k++)
         known += sec[k];
-    fprintf(f, "profile: %.3f s wall, %ld steps, %.4g sphere-steps/s\n", total, run->sim->step,
-            total > 0 ? run->sphere_steps / total : 0.0);
+    fprintf(f, "profile: %.3f s wall, %ld steps, %.4g sphere-steps/s", total, steps,
+            total > 0 ? ss / total : 0.0);
+    if (run->prof_step0 > 0)
+        fprintf(f, " (since the resume at step %ld)", run->prof_step0);
+    fprintf(f, "\n");
     for (int k = 0; k < n; k++)
         fprintf(f, "  %-26s %9.3f s %6.1f %%\n", names[k], sec[k], total > 0 ? 100 * sec[k] / total : 0.0);
     fprintf(f, "  %-26s %9.3f s %6.1f %%\n", "output (rows, snapshots)", run->output_time,

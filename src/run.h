@@ -53,6 +53,12 @@ struct tg_run {
     double last_discharged_mass, last_output_time;
     long sphere_steps;     /* sum over steps of the spheres present */
     double wall_start, wall_time;
+    /* wall_time, step and sphere_steps when this process took the run over
+     * (zero, or what a checkpoint held): the profile timers (sim->prof,
+     * output_time) start at zero in every process, so the profile covers
+     * the run from here (tg_run_print_profile) */
+    double prof_wall0;
+    long prof_step0, prof_ss0;
     double output_time;    /* wall seconds spent writing outputs */
     double next_progress;  /* wall-clock time of the next progress line */
     int tty;

@@ -13,6 +13,14 @@
  *     wall springs right after loading as the format-3 one (some non-zero);
  * (3) the two runs end with equal state hashes (tg_sim_state_hash), i.e.
  *     the old file resumes bit for bit like the new one.
+ * (4) The profile of a resumed run (tangle resume --profile) covers this
+ *     process only: its timers start at zero on loading, so its wall time,
+ *     steps and sphere-steps must too. After 200 steps of the run resumed
+ *     at t = 0.45 s it reports exactly 200 steps, at most the wall time
+ *     measured around them (to its printed millisecond), and timers that
+ *     add up to no more than that
+ *     (the run's checkpointed wall time was once counted in and the
+ *     "protocol and the rest" line held the whole run before the resume).
  */
 #include "check.h"
 #include "run.h"
@@ -190,6 +198,39 @@ int main(void)
     CHECK("(3) the format-2 file resumes bit for bit like the format-3 one", ha == hb);
     tg_run_free(a);
     tg_run_free(b);
+
+    tg_run *r = NULL;
+    if (tg_checkpoint_read(p3, NULL, &r, &err) != TG_OK) {
+        printf("FAIL (4) reloading: %s\n", err.msg);
+        return tg_check_failures + 1;
+    }
+    const double w0 = tg_now();
+    tg_status s4 = tg_run_execute(r, r->sim->t + 200 * r->c.dt, &err);
+    const double elapsed = tg_now() - w0;
+    char *text = NULL;
+    size_t len = 0;
+    FILE *mf = open_memstream(&text, &len);
+    tg_run_print_profile(r, mf);
+    fclose(mf);
+    double wall = -1.0, pct = 0.0, v;
+    long steps = -1;
+    char name[64];
+    const char *line = text;
+    sscanf(line, "profile: %lf s wall, %ld steps", &wall, &steps);
+    /* the timer lines: "  name words   seconds s   percent %" */
+    while ((line = strchr(line, '\n')) && *++line)
+        if (sscanf(line, " %63[a-z (),+-] %lf s %lf %%", name, &v, &v) == 3 && !strstr(name, "rest"))
+            pct += v;
+    printf("     resumed: %s", text);
+    CHECK("(4) the resumed run steps", s4 == TG_OK);
+    CHECK_ABS("(4) profile steps: this process's", (double)steps, 200.0, 0.0);
+    printf("     profile wall %.6f s, measured %.6f s\n", wall, elapsed);
+    /* printed to the millisecond: within half of one of the measured time */
+    CHECK("(4) profile wall time within the time measured around the steps",
+          wall > 0.0 && wall <= elapsed + 0.0005);
+    CHECK("(4) the timers take at most the profile's wall time", pct <= 100.0 + 0.05 * 6);
+    free(text);
+    tg_run_free(r);
     printf("%d checks, %d failed\n", tg_check_count, tg_check_failures);
     return tg_leave_workdir(dir, tg_check_failures);
 }
