@@ -25,6 +25,14 @@
  *                 diameter (make_stack below says exactly how), then
  *                 relaxed; the 25k bed is the same construction with no
  *                 copy, so all three are made alike.
+ *   paper-fill, paper-flow
+ *                 the paper's case (cases/paper/u90-2-6-out0.8.ini: 1.8 m
+ *                 bed, 0.8 m outlet, u(2:6,90) clusters of 15 mm spheres)
+ *                 half filled (made to t = 6.4 s, ~100,000 spheres); then
+ *                 1,000 steps through tg_run_execute going on filling
+ *                 (paper-fill), or with the fill stopped and the outlet
+ *                 opened at once (paper-flow). The summary turns their
+ *                 rates into hours for the paper's whole case.
  *   outputs       what the progress line, the time series and snapshots
  *                 cost: the quick case's discharge for a fixed simulated
  *                 interval with the outputs at their default intervals,
@@ -133,9 +141,16 @@ typedef struct state_def {
     int target;                   /* stack: spheres wanted */
     double make_dt;               /* > 0: fill and settle with this step, then
                                      go on at the case's dt (see make_settled) */
+    double stop_t;                /* > 0: stop making it at this simulated time
+                                     (a bed still filling), not when settled */
 } state_def;
 
-typedef enum { SC_BED, SC_DISCHARGE, SC_OUTPUTS } scene_kind;
+/* SC_BED: tg_sim_step, walls closed; SC_DISCHARGE: tg_run_execute, the
+ * protocol included, from a settled state (the outlet opens at the first
+ * warm-up step); SC_FLOW: the same from a state still filling, made to open
+ * at once (the fill stopped where it is); SC_FILL: tg_run_execute from a
+ * state still filling, which goes on filling. */
+typedef enum { SC_BED, SC_DISCHARGE, SC_FLOW, SC_FILL, SC_OUTPUTS } scene_kind;
 
 typedef struct {
     const char *name;
@@ -146,7 +161,7 @@ typedef struct {
 
 typedef struct {
     int quick;
-    long steps_bed, steps_discharge, steps_scaling, steps_override;
+    long steps_bed, steps_discharge, steps_scaling, steps_paper, steps_override;
     int warm;
     int relax;              /* steps to relax a stacked bed, after */
     int relax_damped;       /* steps with velocity damping */
@@ -197,19 +212,38 @@ static state_def st_spheres = {
     "bed-spheres",
     {BED_KEYS, "particles.shapes=sphere", "particles.count=24000", "vessel.diameter=0.6",
      "vessel.height=3.5", "settle.max_time=2"},
-    BED_NKEYS + 5, NULL, 0, 2e-4};
+    BED_NKEYS + 5, NULL, 0, 2e-4, 0};
 static state_def st_clusters = {
     "bed-clusters",
     {BED_KEYS, "particles.shapes=u(2:6,90)", "particles.count=3000", "vessel.diameter=0.6",
      "vessel.height=3.5", "settle.max_time=2"},
-    BED_NKEYS + 5, NULL, 0, 2e-4};
+    BED_NKEYS + 5, NULL, 0, 2e-4, 0};
 /* The quick case as it is (cases/quick.ini, embedded), made at dt = 1.5e-4 s
  * (0.2 of its Rayleigh time with 10 mm elements), then re-settled at its
  * own dt. */
-static state_def st_quick = {"quick", {"run.name=quick"}, 1, NULL, 0, 1.5e-4};
-static state_def st_s25 = {"scaling-25k", {""}, 0, &st_clusters, 25000, 0};
-static state_def st_s100 = {"scaling-100k", {""}, 0, &st_clusters, 100000, 0};
-static state_def st_s400 = {"scaling-400k", {""}, 0, &st_clusters, 400000, 0};
+static state_def st_quick = {"quick", {"run.name=quick"}, 1, NULL, 0, 1.5e-4, 0};
+static state_def st_s25 = {"scaling-25k", {""}, 0, &st_clusters, 25000, 0, 0};
+static state_def st_s100 = {"scaling-100k", {""}, 0, &st_clusters, 100000, 0, 0};
+static state_def st_s400 = {"scaling-400k", {""}, 0, &st_clusters, 400000, 0, 0};
+/* The paper's case as cases/paper/u90-2-6-out0.8.ini sets it (1.8 m bed, 4 m
+ * cylinder, 30-degree cone, 0.8 m outlet, 27,000 u(2:6,90) clusters of 15 mm
+ * spheres, its fill), made at dt = 2e-4 s like the beds and stopped at t =
+ * 6.4 s, half filled (some 13,000 clusters, 100,000 spheres): filling it
+ * whole and settling it would take an hour here. */
+#define PAPER_NKEYS 31
+static state_def st_paper = {
+    "paper-half",
+    {"run.end_time=90", "run.seed=1", "run.output_interval=0.05", "run.snapshot_interval=0",
+     "run.checkpoint_interval=0", "time.dt=5e-5", "material.youngs_modulus=1e7",
+     "material.poisson_ratio=0.35", "material.restitution=0.97", "material.friction=0.3",
+     "material.density=1760", "vessel.diameter=1.8", "vessel.height=4", "vessel.cone_angle=30",
+     "vessel.outlet_diameter=0.8", "particles.shapes=u(2:6,90)", "particles.radius=0.015",
+     "particles.count=27000", "fill.mode=follow", "fill.drop_height=0.3",
+     "fill.region_height=0.5", "fill.interval=0.6", "settle.rest_speed=0.01",
+     "settle.hold_time=0.2", "settle.max_time=10", "discharge.arch_time=5", "discharge.layers=8",
+     "wall.youngs_modulus=1e7", "wall.poisson_ratio=0.35", "wall.restitution=0.97",
+     "wall.friction=0.3"},
+    PAPER_NKEYS, NULL, 0, 2e-4, 6.4};
 
 /* --quick: small versions of the same scenes, for a smoke run. */
 static void make_quick(void)
@@ -218,16 +252,18 @@ static void make_quick(void)
         "bed-spheres",
         {BED_KEYS, "particles.shapes=sphere", "particles.count=1500", "vessel.diameter=0.3",
          "vessel.outlet_diameter=0.18", "vessel.height=1.0", "settle.max_time=0.3"},
-        BED_NKEYS + 6, NULL, 0, 2e-4};
+        BED_NKEYS + 6, NULL, 0, 2e-4, 0};
     static state_def qc = {
         "bed-clusters",
         {BED_KEYS, "particles.shapes=u(2:6,90)", "particles.count=120", "vessel.diameter=0.3",
          "vessel.outlet_diameter=0.18", "vessel.height=1.0", "settle.max_time=0.3"},
-        BED_NKEYS + 6, NULL, 0, 2e-4};
-    static state_def qq = {"quick", {"run.name=quick", "particles.count=120", "settle.max_time=0.3"}, 3, NULL, 0, 1.5e-4};
+        BED_NKEYS + 6, NULL, 0, 2e-4, 0};
+    static state_def qq = {"quick", {"run.name=quick", "particles.count=120", "settle.max_time=0.3"}, 3, NULL, 0, 1.5e-4, 0};
+    static state_def qp = {"paper-half", {"run.name=quick", "particles.count=120"}, 2, NULL, 0, 1.5e-4, 0.3};
     st_spheres = qs;
     st_clusters = qc;
     st_quick = qq;
+    st_paper = qp;
     st_s25.target = 1500;
     st_s100.target = 3000;
     st_s400.target = 6000;
@@ -240,6 +276,8 @@ static const scene_def scenes[] = {
     {"scaling-25k", SC_BED, &st_s25, "scaling"},
     {"scaling-100k", SC_BED, &st_s100, "scaling"},
     {"scaling-400k", SC_BED, &st_s400, "scaling"},
+    {"paper-fill", SC_FILL, &st_paper, "paper"},
+    {"paper-flow", SC_FLOW, &st_paper, "paper"},
     {"outputs", SC_OUTPUTS, &st_quick, ""},
 };
 #define NSCENES (int)(sizeof scenes / sizeof scenes[0])
@@ -256,6 +294,10 @@ static void state_path(const state_def *s, char *out, size_t n)
         snprintf(t, sizeof t, " %s target %d relax %d damped %d", d->name, d->target,
                  d->base ? cfg.relax : 0, d->base ? cfg.relax_damped : 0);
         h = fnv(h, t);
+        if (d->stop_t > 0) {
+            snprintf(t, sizeof t, " stop_t %g", d->stop_t);
+            h = fnv(h, t);
+        }
         if (d->make_dt > 0) {
             snprintf(t, sizeof t, " make_dt %g resettle %d", d->make_dt, cfg.resettle);
             h = fnv(h, t);
@@ -404,11 +446,11 @@ static int make_settled(const state_def *d, const char *path)
     }
     tg_sim *sim = run->sim;
     fprintf(stderr,
-            "bench: making the settled state of %s (once, then cached): %d clusters of %s, R = %g m, "
+            "bench: making the %s of %s (once, then cached): %d clusters of %s, R = %g m, "
             "vessel %g m wide, %g m cylinder, cone %g deg, outlet %g m; dt %g s (made at %g s); "
             "%d thread%s\n",
-            d->name, c.count, c.shape[0], c.radius, c.bed_diameter, c.bed_height, c.cone_angle_deg,
-            c.outlet_diameter, case_dt, c.dt, c.threads, c.threads > 1 ? "s" : "");
+            d->stop_t > 0 ? "state" : "settled state", d->name, c.count, c.shape[0], c.radius,
+            c.bed_diameter, c.bed_height, c.cone_angle_deg, c.outlet_diameter, case_dt, c.dt, c.threads, c.threads > 1 ? "s" : "");
     double w0 = now(), wlast = w0;
     long ss = 0;
     int rc = 0;
@@ -416,6 +458,10 @@ static int make_settled(const state_def *d, const char *path)
     while (rc == 0) {
         double t = sim->t;
         long n;
+        if (d->stop_t > 0.0 && t >= d->stop_t - 0.5 * c.dt) {
+            why = "stop time";
+            break;
+        }
         if (run->phase == TG_PHASE_FILL) {
             n = 1000;
         } else if (run->phase == TG_PHASE_SETTLE) {
@@ -449,6 +495,10 @@ static int make_settled(const state_def *d, const char *path)
             fprintf(stderr, "tangle_bench: %s left the settle phase unexpectedly\n", d->name);
             rc = -1;
             break;
+        }
+        if (d->stop_t > 0.0) { /* no step past the stop time */
+            long left = lround((d->stop_t - t) / c.dt);
+            n = left < n ? (left > 0 ? left : 1) : n;
         }
         long s0 = sim->step;
         int nsph = sim->s.n;
@@ -500,7 +550,7 @@ static int make_settled(const state_def *d, const char *path)
         tg_sim_stats st;
         tg_sim_get_stats(sim, &st);
         fprintf(stderr,
-                "bench: made %s: %d clusters, %d spheres, settled at t = %.3f s (%s; fill ended at "
+                "bench: made %s: %d clusters, %d spheres, stopped at t = %.3f s (%s; fill ended at "
                 "%.3f s), bed height %.3f m, packing fraction %.3f, max overlap %.3g R, max speed "
                 "%.3g m/s, %.0f s wall\n",
                 d->name, sim->b.n, sim->s.n, sim->t, why, run->t_fill_end, h, phi, st.max_overlap,
@@ -986,6 +1036,10 @@ static int time_scene(const scene_def *sc, const char *path, int threads, long s
         }
     } else { /* discharge: the outlet opens at the first step of the warm-up */
         double dt = run->c.dt;
+        if (sc->kind == SC_FLOW) { /* no more clusters: settle ends at once, opening */
+            run->c.count = run->inserted;
+            run->c.settle_max_time = 0.0;
+        }
         if ((st = tg_run_execute(run, sim->t + cfg.warm * dt, &err)) == TG_OK) {
             tg_sim_get_profile(sim, p0, names, TG_PROF_N);
             long reb0 = sim->rebuilds, s0 = sim->step, ss0 = run->sphere_steps;
@@ -1153,6 +1207,8 @@ static long steps_of(const scene_def *sc)
         return cfg.steps_override;
     if (sc->kind == SC_DISCHARGE)
         return cfg.steps_discharge;
+    if (sc->kind == SC_FLOW || sc->kind == SC_FILL)
+        return cfg.steps_paper;
     if (sc->state->base)
         return cfg.steps_scaling;
     return cfg.steps_bed;
@@ -1318,6 +1374,20 @@ static void summary(const result *res, int nres, const long *peak, const int *ra
             printf("; 400k vs 100k %+.1f%%", 100 * (ns400 / ref100 - 1));
         if (any) printf("  [target: 400k within 15%% of 25k]\n");
     }
+    /* the paper's case: 216,000 spheres for 90 s at dt = 5e-5 s is at most
+     * 3.9e11 sphere-steps (fewer: the bed fills, then empties) */
+    for (int t = 1; t <= 2; t++) {
+        double mf, mo, lo, hi;
+        int nf = median_rate(res, nres, "paper-fill", t, &mf, &lo, &hi);
+        int no = median_rate(res, nres, "paper-flow", t, &mo, &lo, &hi);
+        if (!nf && !no)
+            continue;
+        const double paper = 216000.0 * 90.0 / 5e-5;
+        printf("  the paper's case (at most %.2g sphere-steps), %d thread%s:", paper, t, t > 1 ? "s" : "");
+        if (nf && mf > 0) printf(" %.1f h at the paper-fill rate;", paper / mf / 3600.0);
+        if (no && mo > 0) printf(" %.1f h at the paper-flow rate;", paper / mo / 3600.0);
+        printf("  [target: under 6 h on 2 threads]\n");
+    }
     /* memory */
     printf("  memory (target <= 512 B per element sphere):\n");
     for (int s = 0; s < NSCENES; s++) {
@@ -1352,9 +1422,10 @@ static int usage(void)
     fprintf(stderr, "usage: tangle_bench [--quick] [--scene NAME] [--steps N] [--threads LIST] "
                     "[--repeat N] [--cache DIR] [--prepare] [--list]\n"
                     "  --quick        small versions of the scenes, few steps: a smoke run\n"
-                    "  --scene NAME   one scene (or 'scaling' for the three sizes); --list names them\n"
+                    "  --scene NAME   one scene (or 'scaling' for the three sizes, 'paper' for the\n"
+                    "                 two paper-size ones); --list names them\n"
                     "  --steps N      timed steps of every scene (default 2000 beds, 4000 discharge,\n"
-                    "                 500 scaling)\n"
+                    "                 500 scaling, 1000 paper)\n"
                     "  --threads LIST thread counts, e.g. 1,2 (default)\n"
                     "  --repeat N     time each scene N times per thread count (1..9); the summary\n"
                     "                 gives the median and the range\n"
@@ -1372,6 +1443,7 @@ int main(int argc, char **argv)
     cfg.steps_bed = 2000;
     cfg.steps_discharge = 4000;
     cfg.steps_scaling = 500;
+    cfg.steps_paper = 1000;
     cfg.warm = 20;
     cfg.relax = 1000;
     cfg.relax_damped = 2000;
@@ -1418,6 +1490,7 @@ int main(int argc, char **argv)
         make_quick();
         cfg.steps_bed = cfg.steps_scaling = 50;
         cfg.steps_discharge = 100;
+        cfg.steps_paper = 100;
         cfg.warm = 5;
         cfg.relax = 100;
         cfg.relax_damped = 100;
