@@ -550,10 +550,12 @@ static int make_settled(const state_def *d, const char *path)
         tg_sim_stats st;
         tg_sim_get_stats(sim, &st);
         fprintf(stderr,
-                "bench: made %s: %d clusters, %d spheres, stopped at t = %.3f s (%s; fill ended at "
+                "bench: made %s: %d clusters, %d spheres, stopped at t = %.3f s (%s; fill %s at "
                 "%.3f s), bed height %.3f m, packing fraction %.3f, max overlap %.3g R, max speed "
                 "%.3g m/s, %.0f s wall\n",
-                d->name, sim->b.n, sim->s.n, sim->t, why, run->t_fill_end, h, phi, st.max_overlap,
+                d->name, sim->b.n, sim->s.n, sim->t, why,
+                run->t_fill_end >= 0.0 ? "ended" : "going on", run->t_fill_end >= 0.0 ? run->t_fill_end : sim->t,
+                h, phi, st.max_overlap,
                 max_speed(run), now() - w0);
         rc = save_state(run, path);
     }
