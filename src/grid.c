@@ -20,6 +20,10 @@
 #include <omp.h>
 #endif
 
+/* Entries of a cell row that the neighbour scan copies at once
+ * (scan_neighbours); csph has as many past its end. */
+#define TG_ROW_COPY 16
+
 int tg_grid_needs_rebuild(const tg_sim *sim)
 {
     const tg_spheres *S = &sim->s;
@@ -152,7 +156,7 @@ static int sort_spheres(tg_sim *sim)
     if (!np)
         return -1;
     G->perm = np;
-    np = realloc(G->csph, (G->sph_cap) * sizeof(int32_t));
+    np = realloc(G->csph, (G->sph_cap + TG_ROW_COPY) * sizeof(int32_t));
     if (!np)
         return -1;
     G->csph = np;
@@ -222,6 +226,8 @@ static void cell_lists(tg_sim *sim, int m)
 {
     tg_grid *G = &sim->g;
     tg_bucket(G->cellof, m, G->ncells, G->head, G->csph);
+    /* what the scan's fixed-size copies read past the last cell (never used) */
+    memset(G->csph + m, 0, sizeof(int32_t) * TG_ROW_COPY);
 }
 
 static int permute_spheres(tg_sim *sim, int m)
@@ -329,29 +335,55 @@ static int rows_around(const tg_sim *sim, int i, int lo[9], int hi[9], int *tota
     return nr;
 }
 
-/* Partners of sphere i in those ranges, written to out (room for every
- * sphere of the ranges); returns their number. The test is written without
- * branches (about half the candidates pass, at random): every candidate is
- * written and the count moves on only for those that pass. */
-static int scan_neighbours(const tg_sim *sim, int i, const int *lo, const int *hi, int nr,
-                           int32_t *restrict out)
+/* The candidate test of sphere i against the spheres list[0 .. n), written
+ * to out; returns how many pass. Without branches (about half the
+ * candidates pass, at random): every candidate is written and the count
+ * moves on only for those that pass. */
+static inline int test_candidates(const tg_sim *sim, int i, const int32_t *restrict list, int n,
+                                  int32_t *restrict out)
 {
     const tg_spheres *S = &sim->s;
     const double *restrict X = S->x0, *restrict Y = S->y0, *restrict Z = S->z0, *restrict R = S->rad;
     const uint32_t *restrict PID = S->pid;
-    const int32_t *restrict BODY = S->body, *restrict CS = sim->g.csph;
-    uint32_t pi = PID[i];
-    int bi = BODY[i];
-    double xi = X[i], yi = Y[i], zi = Z[i], ri = R[i] + sim->par.skin;
+    const int32_t *restrict BODY = S->body;
+    const uint32_t pi = PID[i];
+    const int bi = BODY[i];
+    const double xi = X[i], yi = Y[i], zi = Z[i], ri = R[i] + sim->par.skin;
     int k = 0;
-    for (int r = 0; r < nr; r++)
-        for (int q = lo[r]; q < hi[r]; q++) {
-            int j = CS[q];
-            double dx = X[j] - xi, dy = Y[j] - yi, dz = Z[j] - zi, rc = ri + R[j];
-            out[k] = j;
-            k += (PID[j] > pi) & (BODY[j] != bi) & (dx * dx + dy * dy + dz * dz < rc * rc);
-        }
+    for (int c = 0; c < n; c++) {
+        int j = list[c];
+        double dx = X[j] - xi, dy = Y[j] - yi, dz = Z[j] - zi, rc = ri + R[j];
+        out[k] = j;
+        k += (PID[j] > pi) & (BODY[j] != bi) & (dx * dx + dy * dy + dz * dz < rc * rc);
+    }
     return k;
+}
+
+/* Partners of sphere i in those ranges, written to out (room for every
+ * sphere of the ranges); returns their number. A row holds a few spheres
+ * (3 on average in the paper's bed, 4.6 in the sphere bed), and a loop per
+ * row mispredicted its end nine times a sphere: the rows are copied into
+ * one list first, TG_ROW_COPY entries each whatever their length (a copy of
+ * fixed size, no loop: csph has that much room past its end), and tested
+ * in one loop. Longer rows (a sparse cloud's large cells) are tested where
+ * they lie. The partners' order does not matter: each sphere's are sorted
+ * by pid afterwards. */
+static int scan_neighbours(const tg_sim *sim, int i, const int *lo, const int *hi, int nr,
+                           int32_t *restrict out)
+{
+    const int32_t *CS = sim->g.csph;
+    int32_t cand[9 * TG_ROW_COPY];
+    int n = 0, k = 0;
+    for (int r = 0; r < nr; r++) {
+        const int len = hi[r] - lo[r];
+        if (len <= TG_ROW_COPY) {
+            memcpy(cand + n, CS + lo[r], sizeof(int32_t) * TG_ROW_COPY);
+            n += len;
+        } else {
+            k += test_candidates(sim, i, CS + lo[r], len, out + k);
+        }
+    }
+    return k + test_candidates(sim, i, cand, n, out + k);
 }
 
 /* The half list's partners, in one scan: each thread takes a contiguous

@@ -193,7 +193,7 @@ typedef struct tg_grid {
     int32_t *cellof;      /* per sphere: its cell */
     int32_t *perm;        /* new index -> old index */
     int32_t *bmap;        /* old body index -> new, -1 if removed */
-    size_t sph_cap, body_cap; /* entries of cellof/perm/csph, of bmap */
+    size_t sph_cap, body_cap; /* entries of cellof/perm/csph (csph: TG_ROW_COPY more), of bmap */
     int32_t *bperm;       /* bodies: new index -> old, at the reordering */
     size_t bperm_cap;
     void *scratch;        /* reorder buffer */
