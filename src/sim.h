@@ -341,6 +341,7 @@ static inline double *tg_sphere_wf(const tg_spheres *S, int s)
 
 /* wall.c */
 int tg_wall_hits(const tg_wall *w, int wall_index, tg_vec3 c, double rad, tg_wallhit *out, int max);
+int tg_wall_may_touch(const tg_wall *w, tg_vec3 c, double rad); /* 0: certainly no hit */
 
 /* shape.c */
 void tg_shape_mass_integrate(int n, const double *c, const double *r, double density, int res,

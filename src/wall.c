@@ -54,7 +54,7 @@ static double dir2(double qr, double qz, double pr, double pz, double fr, double
  * segments the turn of the profile and the direction that tells on which
  * side of the edge a centre lies. Square roots and divides are most of the
  * test's cost otherwise. */
-enum { G_BR, G_BZ, G_LEN2, G_LEN, G_FR, G_FZ, G_TURN, G_SR, G_SZ, TG_GEO };
+enum { G_BR, G_BZ, G_LEN2, G_LEN, G_FR, G_FZ, G_TURN, G_SR, G_SZ, G_ILEN2, TG_GEO };
 
 static void profile_geometry(tg_wall *w)
 {
@@ -71,6 +71,7 @@ static void profile_geometry(tg_wall *w)
             g[G_BZ] = bz;
             g[G_LEN2] = len2;
             g[G_LEN] = len;
+            g[G_ILEN2] = 1.0 / len2;
             g[G_FR] = -bz / len;
             g[G_FZ] = br / len;
         }
@@ -136,6 +137,32 @@ static int hit_profile(const tg_wall *w, int wi, tg_vec3 c, double rad, tg_wallh
         nh++;
     }
     return nh;
+}
+
+/* 0 if a sphere of radius rad at c certainly does not touch wall w. Every
+ * hit of hit_profile lies closer than rad to a point of the profile in the
+ * meridian plane, so a sphere farther than that from every segment has
+ * none; the distance here is computed without divides, and with a margin
+ * far above its rounding (1e-9 of rad), so only spheres that hit_profile
+ * would reject are passed over and the near-wall list is the same. For the
+ * rebuild's marking, which asks this of every sphere. */
+int tg_wall_may_touch(const tg_wall *w, tg_vec3 c, double rad)
+{
+    if (w->type != TG_WALL_PROFILE)
+        return 1;
+    const double rho = sqrt(c.x * c.x + c.y * c.y);
+    double lim = rad * (1.0 + 1e-9) + 1e-12;
+    lim *= lim;
+    for (int k = w->first_seg; k < w->npts - 1; k++) {
+        const double *g = w->geo + (size_t)k * TG_GEO;
+        const double ar = w->r[k], az = w->z[k], br = g[G_BR], bz = g[G_BZ];
+        double t = ((rho - ar) * br + (c.z - az) * bz) * g[G_ILEN2];
+        t = t < 0.0 ? 0.0 : t > 1.0 ? 1.0 : t;
+        const double dr = rho - (ar + t * br), dz = c.z - (az + t * bz);
+        if (dr * dr + dz * dz < lim)
+            return 1;
+    }
+    return 0;
 }
 
 int tg_wall_hits(const tg_wall *w, int wall_index, tg_vec3 c, double rad, tg_wallhit *out, int max)
@@ -222,7 +249,7 @@ int tg_grid_mark_near_walls(tg_sim *sim)
         tg_vec3 c = v3(S->x0[s], S->y0[s], S->z0[s]);
         int near = 0;
         for (int w = 0; w < sim->nwalls && !near; w++)
-            if (sim->walls[w].enabled)
+            if (sim->walls[w].enabled && tg_wall_may_touch(&sim->walls[w], c, S->rad[s] + skin))
                 near = tg_wall_hits(&sim->walls[w], w, c, S->rad[s] + skin, h, TG_WALL_SLOTS) > 0;
         S->near[s] = near ? S->near[s] + 2 : -(S->near[s] + 2);
     );

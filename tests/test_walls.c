@@ -58,6 +58,14 @@
  *     falls freely (no contact, exact free-fall), and one whose footprint
  *     overlaps the rim circle hits the rim edge only (vertex contacts, normal
  *     checked as in (2)) and still falls through the outlet.
+ * (5) The bound that the rebuild's near-wall marking asks first
+ *     (tg_wall_may_touch: 0 = certainly no contact) never passes over a
+ *     sphere that tg_wall_hits touches: 400,000 random centres in and around
+ *     the vessel (shutter closed and open), radii from 1 mm to 10 cm, a
+ *     quarter of them within 1e-9 m of the contact distance from a random
+ *     point of a face, along its normal, where the two tests' rounding
+ *     differs (a bound tighter by 1e-9 of the radius fails here).
+ *     It must also pass over most of the far ones (else it is no bound).
  */
 #include "check.h"
 #include "sim.h"
@@ -792,6 +800,61 @@ static void shutter(void)
     shutter_case("10 mm inside the rim", ROUT - 0.010, 1);
 }
 
+/* (5) */
+static double urand(uint64_t *st)
+{
+    *st = *st * 6364136223846793005ULL + 1442695040888963407ULL;
+    return (double)(*st >> 11) * 0x1.0p-53;
+}
+
+static void near_bound(void)
+{
+    int wi;
+    tg_sim *sim = make_sim(&wi);
+    if (!sim)
+        return;
+    tg_wall *w = &sim->walls[wi];
+    const double pr[4] = {0.0, ROUT, RV, RV}, pz[4] = {0.0, 0.0, ZC, ZTOP};
+    uint64_t st = 12345;
+    long missed = 0, far = 0, far_skipped = 0, hits = 0, edge = 0;
+    for (int open = 0; open <= 1; open++) {
+        w->first_seg = open;
+        for (int n = 0; n < 200000; n++) {
+            double rad = 0.001 + 0.099 * urand(&st), rho, z;
+            if (n % 4 == 0) { /* at the contact distance from a face, along its normal */
+                int k = open + (int)(urand(&st) * (3 - open));
+                double t = urand(&st), br = pr[k + 1] - pr[k], bz = pz[k + 1] - pz[k];
+                double len = sqrt(br * br + bz * bz), side = urand(&st) < 0.5 ? -1.0 : 1.0;
+                double qr = pr[k] + t * br, qz = pz[k] + t * bz;
+                double d = rad + 1e-9 * (2 * urand(&st) - 1);
+                rho = fabs(qr - side * d * bz / len);
+                z = qz + side * d * br / len;
+                edge++;
+            } else {
+                rho = 1.2 * RV * urand(&st);
+                z = -0.3 + (ZTOP + 0.6) * urand(&st);
+            }
+            double phi = 2 * M_PI * urand(&st);
+            tg_vec3 c = v3(rho * cos(phi), rho * sin(phi), z);
+            tg_wallhit h[TG_WALL_SLOTS];
+            int hit = tg_wall_hits(w, wi, c, rad, h, TG_WALL_SLOTS) > 0;
+            int may = tg_wall_may_touch(w, c, rad);
+            hits += hit;
+            missed += hit && !may;
+            if (n % 4 && !hit) {
+                far++;
+                far_skipped += !may;
+            }
+        }
+    }
+    w->first_seg = 0;
+    printf("     %ld hits (%ld centres at the contact distance), %ld of %ld far centres passed over\n",
+           hits, edge, far_skipped, far);
+    CHECK_ABS("(5) contacts the near-wall bound passes over", (double)missed, 0.0, 0.0);
+    CHECK("(5) the bound passes over most centres without contact (> 50%)", far_skipped > far / 2);
+    tg_sim_free(sim);
+}
+
 int main(void)
 {
     constants();
@@ -799,5 +862,6 @@ int main(void)
     rim();
     seam();
     shutter();
+    near_bound();
     return check_done();
 }
