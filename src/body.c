@@ -261,16 +261,14 @@ void tg_body_reorder(tg_sim *sim, int32_t *bmap, int32_t *perm, void *scratch)
 #define PERMUTE(a)                                                                            \
     do {                                                                                      \
         __typeof__(B->a[0]) *t_ = scratch;                                                    \
-        for (int k = 0; k < n; k++)                                                           \
-            t_[k] = B->a[perm[k]];                                                            \
+        TG_FOR(n, k, t_[k] = B->a[perm[k]];);                                                 \
         memcpy(B->a, t_, (size_t)n * sizeof *t_);                                             \
     } while (0)
     PERMUTE(id); PERMUTE(shape); PERMUTE(mat); PERMUTE(mass); PERMUTE(inertia);
     PERMUTE(inv_mass); PERMUTE(inv_inertia); PERMUTE(pos);
     PERMUTE(vel); PERMUTE(q); PERMUTE(angmom); PERMUTE(force); PERMUTE(torque);
 #undef PERMUTE
-    for (int s = 0; s < S->n; s++)
-        S->body[s] = bmap[S->body[s]];
+    TG_FOR(S->n, s, S->body[s] = bmap[S->body[s]];);
 }
 
 /* Recomputes first[] and sph_of[] from the spheres' (body, local) tags. */
@@ -290,8 +288,7 @@ int tg_body_map_spheres(tg_sim *sim)
         B->sph_cap = cap;
     }
     const tg_spheres *S = &sim->s;
-    for (int s = 0; s < S->n; s++)
-        B->sph_of[B->first[S->body[s]] + S->local[s]] = s;
+    TG_FOR(S->n, s, B->sph_of[B->first[S->body[s]] + S->local[s]] = s;);
     return 0;
 }
 

@@ -210,8 +210,9 @@ static int schedule(tg_sim *sim)
      * up to 8,192 spheres (590 KiB of packed values, within L2) */
     int ahead = 64;
     if (have)
-        for (int p = 0; p < np; p++)
+        TG_FOR_R(np, p, reduction(max : ahead),
             ahead = P->j[p] - P->i[p] > ahead ? P->j[p] - P->i[p] : ahead;
+        );
     K->ahead = ahead < 8192 ? ahead : 8192;
     K->span = span;
     K->head = rings ? span : 0;

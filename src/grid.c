@@ -164,16 +164,20 @@ static int sort_spheres(tg_sim *sim)
         tg_grow((void **)&G->bperm, &G->bperm_cap, (size_t)B->n + 1, sizeof(int32_t)))
         return -1;
 
-    double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
-    for (int i = 0; i < n; i++) {
-        if (B->mass[S->body[i]] <= 0.0)
-            continue;
-        double p[3] = {S->kin[i].x, S->kin[i].y, S->kin[i].z};
-        for (int d = 0; d < 3; d++) {
-            if (p[d] < lo[d]) lo[d] = p[d];
-            if (p[d] > hi[d]) hi[d] = p[d];
+    /* min and max are exact, so the reduction's order does not matter */
+    double lx = 1e300, ly = 1e300, lz = 1e300, hx = -1e300, hy = -1e300, hz = -1e300;
+    TG_FOR_R(n, i, reduction(min : lx, ly, lz) reduction(max : hx, hy, hz),
+        if (B->mass[S->body[i]] > 0.0) {
+            const tg_sphkin *k = &S->kin[i];
+            if (k->x < lx) lx = k->x;
+            if (k->x > hx) hx = k->x;
+            if (k->y < ly) ly = k->y;
+            if (k->y > hy) hy = k->y;
+            if (k->z < lz) lz = k->z;
+            if (k->z > hz) hz = k->z;
         }
-    }
+    );
+    double lo[3] = {lx, ly, lz}, hi[3] = {hx, hy, hz};
     double cell = 2.0 * sim->rmax + sim->par.skin;
     long limit = 8L * n + 1000, nc;
     for (;;) {
