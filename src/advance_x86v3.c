@@ -1,4 +1,4 @@
-/* advance_x86v3.c: the bodies' first half step in lanes (advance.h) for x86-64-v3 (AVX2): CMakeLists.txt compiles this file as pairs_x86v3.c. */
+/* advance_x86v3.c: the bodies' first half step in lanes (advance.h) for x86-64-v3 (AVX2): CMakeLists.txt compiles this file with the flags of pairs_x86v3.c. */
 #include "advance.h"
 
 #if defined(TG_SIMD_LEVELS) && defined(__AVX2__)

@@ -1,4 +1,4 @@
-/* advance_x86v4.c: the bodies' first half step in lanes (advance.h) for x86-64-v4 (AVX-512): CMakeLists.txt compiles this file as pairs_x86v4.c. */
+/* advance_x86v4.c: the bodies' first half step in lanes (advance.h) for x86-64-v4 (AVX-512): CMakeLists.txt compiles this file with the flags of pairs_x86v4.c. */
 #include "advance.h"
 
 #if defined(TG_SIMD_LEVELS) && defined(__AVX512F__)

@@ -89,11 +89,16 @@ static inline tg_vec3 quat_rotate(tg_quat q, tg_vec3 v)
  * of the libm in use. For |x| <= 1/32 the first omitted terms are below
  * x * 2.5e-18 (sin) and 2.4e-22 (cos), far under half an ulp. */
 #define TG_SINCOS_SMALL 0.03125 /* |x| up to this: the series */
+/* cos(x) from x2 = x^2 by its series (both functions below use it) */
+static inline double tg_cos_series(double x2)
+{
+    return 1.0 - x2 * (1.0 / 2.0) * (1.0 - x2 * (1.0 / 12.0) * (1.0 - x2 * (1.0 / 30.0) * (1.0 - x2 * (1.0 / 56.0))));
+}
 static inline void tg_sincos_small(double x, double *s, double *c)
 {
     double x2 = x * x;
     *s = x * (1.0 - x2 * (1.0 / 6.0) * (1.0 - x2 * (1.0 / 20.0) * (1.0 - x2 * (1.0 / 42.0))));
-    *c = 1.0 - x2 * (1.0 / 2.0) * (1.0 - x2 * (1.0 / 12.0) * (1.0 - x2 * (1.0 / 30.0) * (1.0 - x2 * (1.0 / 56.0))));
+    *c = tg_cos_series(x2);
 }
 static inline void tg_sincos(double x, double *s, double *c)
 {
@@ -106,11 +111,11 @@ static inline void tg_sincos(double x, double *s, double *c)
 }
 
 /* cos(x) and sin(x)/x from x2 = x^2, the same way (no square root for small x). */
-#define TG_SINC2_SMALL (0.03125 * 0.03125) /* x2 up to this: the series */
+#define TG_SINC2_SMALL (TG_SINCOS_SMALL * TG_SINCOS_SMALL) /* x2 up to this: the series */
 static inline void tg_cos_sinc2_small(double x2, double *c, double *sinc)
 {
     *sinc = 1.0 - x2 * (1.0 / 6.0) * (1.0 - x2 * (1.0 / 20.0) * (1.0 - x2 * (1.0 / 42.0) * (1.0 - x2 * (1.0 / 72.0))));
-    *c = 1.0 - x2 * (1.0 / 2.0) * (1.0 - x2 * (1.0 / 12.0) * (1.0 - x2 * (1.0 / 30.0) * (1.0 - x2 * (1.0 / 56.0))));
+    *c = tg_cos_series(x2);
 }
 static inline void tg_cos_sinc2(double x2, double *c, double *sinc)
 {
