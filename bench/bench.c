@@ -198,12 +198,16 @@ static int make_threads(void)
  * then re-settled at the case's dt = 5e-5 s (cfg.resettle steps): a settled
  * bed is a mechanical equilibrium whatever the step that got it there, and
  * this makes the states four times cheaper to make. */
+/* Table 1's material, for the clusters and the walls (every scene's) */
+#define TABLE1_KEYS                                                                           \
+    "time.dt=5e-5", "material.youngs_modulus=1e7", "material.poisson_ratio=0.35",                \
+        "material.restitution=0.97", "material.friction=0.3", "material.density=1760",           \
+        "wall.youngs_modulus=1e7", "wall.poisson_ratio=0.35", "wall.restitution=0.97",           \
+        "wall.friction=0.3"
+#define TABLE1_NKEYS 10
 #define BED_KEYS                                                                              \
     "run.end_time=60", "run.seed=1", "run.output_interval=0.02", "run.snapshot_interval=0",       \
-        "run.checkpoint_interval=0", "time.dt=5e-5", "material.youngs_modulus=1e7",              \
-        "material.poisson_ratio=0.35", "material.restitution=0.97", "material.friction=0.3",     \
-        "material.density=1760", "wall.youngs_modulus=1e7", "wall.poisson_ratio=0.35",           \
-        "wall.restitution=0.97", "wall.friction=0.3", "vessel.cone_angle=30",                    \
+        "run.checkpoint_interval=0", TABLE1_KEYS, "vessel.cone_angle=30",                        \
         "vessel.outlet_diameter=0.36", "particles.radius=0.015", "fill.mode=follow",             \
         "fill.drop_height=0.1", "fill.region_height=0.8", "fill.interval=0.45",                  \
         "settle.rest_speed=0.02", "settle.hold_time=0.1", "discharge.arch_time=2"
@@ -229,21 +233,17 @@ static state_def st_s400 = {"scaling-400k", {""}, 0, &st_clusters, 400000, 0, 0}
  * cylinder, 30-degree cone, 0.8 m outlet, 27,000 u(2:6,90) clusters of 15 mm
  * spheres, its fill), made at dt = 2e-4 s like the beds and stopped at t =
  * 6.4 s, half filled (some 13,000 clusters, 100,000 spheres): filling it
- * whole and settling it would take an hour here. */
-#define PAPER_NKEYS 31
+ * whole and settling it would add some half an hour (an estimate). */
 static state_def st_paper = {
     "paper-half",
-    {"run.end_time=90", "run.seed=1", "run.output_interval=0.05", "run.snapshot_interval=0",
-     "run.checkpoint_interval=0", "time.dt=5e-5", "material.youngs_modulus=1e7",
-     "material.poisson_ratio=0.35", "material.restitution=0.97", "material.friction=0.3",
-     "material.density=1760", "vessel.diameter=1.8", "vessel.height=4", "vessel.cone_angle=30",
-     "vessel.outlet_diameter=0.8", "particles.shapes=u(2:6,90)", "particles.radius=0.015",
-     "particles.count=27000", "fill.mode=follow", "fill.drop_height=0.3",
-     "fill.region_height=0.5", "fill.interval=0.6", "settle.rest_speed=0.01",
-     "settle.hold_time=0.2", "settle.max_time=10", "discharge.arch_time=5", "discharge.layers=8",
-     "wall.youngs_modulus=1e7", "wall.poisson_ratio=0.35", "wall.restitution=0.97",
-     "wall.friction=0.3"},
-    PAPER_NKEYS, NULL, 0, 2e-4, 6.4};
+    {TABLE1_KEYS, "run.end_time=90", "run.seed=1", "run.output_interval=0.05",
+     "run.snapshot_interval=0", "run.checkpoint_interval=0", "vessel.diameter=1.8",
+     "vessel.height=4", "vessel.cone_angle=30", "vessel.outlet_diameter=0.8",
+     "particles.shapes=u(2:6,90)", "particles.radius=0.015", "particles.count=27000",
+     "fill.mode=follow", "fill.drop_height=0.3", "fill.region_height=0.5", "fill.interval=0.6",
+     "settle.rest_speed=0.01", "settle.hold_time=0.2", "settle.max_time=10",
+     "discharge.arch_time=5", "discharge.layers=8"},
+    TABLE1_NKEYS + 21, NULL, 0, 2e-4, 6.4};
 
 /* --quick: small versions of the same scenes, for a smoke run. */
 static void make_quick(void)
@@ -450,7 +450,8 @@ static int make_settled(const state_def *d, const char *path)
             "vessel %g m wide, %g m cylinder, cone %g deg, outlet %g m; dt %g s (made at %g s); "
             "%d thread%s\n",
             d->stop_t > 0 ? "state" : "settled state", d->name, c.count, c.shape[0], c.radius,
-            c.bed_diameter, c.bed_height, c.cone_angle_deg, c.outlet_diameter, case_dt, c.dt, c.threads, c.threads > 1 ? "s" : "");
+            c.bed_diameter, c.bed_height, c.cone_angle_deg, c.outlet_diameter, case_dt, c.dt,
+            c.threads, c.threads > 1 ? "s" : "");
     double w0 = now(), wlast = w0;
     long ss = 0;
     int rc = 0;
@@ -553,9 +554,8 @@ static int make_settled(const state_def *d, const char *path)
                 "bench: made %s: %d clusters, %d spheres, stopped at t = %.3f s (%s; fill %s at "
                 "%.3f s), bed height %.3f m, packing fraction %.3f, max overlap %.3g R, max speed "
                 "%.3g m/s, %.0f s wall\n",
-                d->name, sim->b.n, sim->s.n, sim->t, why,
-                run->t_fill_end >= 0.0 ? "ended" : "going on", run->t_fill_end >= 0.0 ? run->t_fill_end : sim->t,
-                h, phi, st.max_overlap,
+                d->name, sim->b.n, sim->s.n, sim->t, why, run->t_fill_end >= 0.0 ? "ended" : "going on",
+                run->t_fill_end >= 0.0 ? run->t_fill_end : sim->t, h, phi, st.max_overlap,
                 max_speed(run), now() - w0);
         rc = save_state(run, path);
     }
@@ -1036,7 +1036,8 @@ static int time_scene(const scene_def *sc, const char *path, int threads, long s
             if (threads == 1)
                 pair_levels(sc->name, sim);
         }
-    } else { /* discharge: the outlet opens at the first step of the warm-up */
+    } else { /* through the protocol: SC_DISCHARGE's outlet opens at the first
+              * warm-up step, SC_FLOW's at the second (below), SC_FILL fills on */
         double dt = run->c.dt;
         if (sc->kind == SC_FLOW) { /* no more clusters: settle ends at once, opening */
             run->c.count = run->inserted;
