@@ -53,6 +53,7 @@
  * the arrays, and uses tg_checkpoint_read/write (run.h).
  */
 #include "hgrid.h"
+#include "machine.h"
 #include "run.h"
 #include <dirent.h>
 #include <errno.h>
@@ -1314,7 +1315,45 @@ static int median_rate(const result *res, int nres, const char *scene, int threa
     return n;
 }
 
-static void summary(const result *res, int nres, const long *peak, const int *ran, double load0[3])
+/* The reference loops (machine.c), in a process of their own like every
+ * timing: libgomp's threads do not survive a fork, so the parent never
+ * starts any. */
+static int machine_child(const scene_def *sc)
+{
+    (void)sc;
+    bench_machine_result m;
+    if (bench_machine(cfg.quick, &m))
+        return 1;
+    return write(result_fd, &m, sizeof m) == (ssize_t)sizeof m ? 0 : 1;
+}
+
+/* At the start (when = "start") or the end; *ok = 0 if they did not run. */
+static void machine_line(const char *when, bench_machine_result *m, int *ok)
+{
+    int fds[2];
+    *ok = 0;
+    if (pipe(fds))
+        return;
+    /* a result is far smaller than a pipe's buffer: the child never blocks */
+    if (!in_child(machine_child, NULL, fds[1], NULL) &&
+        read(fds[0], m, sizeof *m) == (ssize_t)sizeof *m)
+        *ok = 1;
+    close(fds[0]);
+    close(fds[1]);
+    if (!*ok) {
+        printf("machine %s: the reference loops did not run\n", when);
+        return;
+    }
+    printf("machine %s: two copies of a loop at once on 2 threads run %.2f (arithmetic), %.2f "
+           "(random reads, 32 MiB each), %.2f (streamed sum, 32 MiB each) times as fast as one; "
+           "one copy: %.2f ns per step, %.0f ns per read, %.1f GB/s\n",
+           when, m->speedup[BENCH_ARITH], m->speedup[BENCH_CHASE], m->speedup[BENCH_STREAM],
+           m->one[BENCH_ARITH], m->one[BENCH_CHASE], m->one[BENCH_STREAM]);
+    fflush(stdout);
+}
+
+static void summary(const result *res, int nres, const long *peak, const int *ran, double load0[3],
+                    const bench_machine_result mach[2], const int mach_ok[2])
 {
     char cpu[256];
     cpu_name(cpu, sizeof cpu);
@@ -1325,6 +1364,12 @@ static void summary(const result *res, int nres, const long *peak, const int *ra
            "%.2f at the end)\n",
            cpu, cfg.quick ? "; --quick: small smoke-test scenes, not the benchmark" : "",
            sysconf(_SC_NPROCESSORS_ONLN), load0[0], load0[1], load0[2], load1[0], load1[1], load1[2]);
+    if (mach_ok[0] && mach_ok[1])
+        printf("  the machine's own 2-thread speed-up (machine.c; start / end): arithmetic %.2f / %.2f, "
+               "random reads %.2f / %.2f, streamed sum %.2f / %.2f\n",
+               mach[0].speedup[BENCH_ARITH], mach[1].speedup[BENCH_ARITH],
+               mach[0].speedup[BENCH_CHASE], mach[1].speedup[BENCH_CHASE],
+               mach[0].speedup[BENCH_STREAM], mach[1].speedup[BENCH_STREAM]);
     printf("  sphere-steps/s%s:\n", cfg.repeat > 1 ? " (median of the repeats, and their range)" : "");
     printf("  %-14s %8s %24s %24s %9s   %s\n", "scene", "spheres", "1 thread", "2 threads",
            "speed-up", "target 1.0e7 / 1.8e7 (bed scenes)");
@@ -1564,6 +1609,10 @@ int main(int argc, char **argv)
      * up to 1.6 over minutes) falls on every scene and size alike instead
      * of on whichever was timed in a slow minute. */
     int bad[NSCENES] = {0};
+    bench_machine_result mach[2];
+    int mach_ok[2] = {0, 0};
+    if (!prepare_only)
+        machine_line("start", &mach[0], &mach_ok[0]);
     for (int rep = 0; rep < cfg.repeat && !prepare_only; rep++)
         for (int s = 0; s < NSCENES; s++) {
             if (!ran[s] || bad[s] || (scenes[s].kind == SC_OUTPUTS && rep > 0))
@@ -1597,7 +1646,9 @@ int main(int argc, char **argv)
         }
     close(fds[0]);
     close(fds[1]);
-    if (!prepare_only)
-        summary(res, nres, peak, ran, load0);
+    if (!prepare_only) {
+        machine_line("end", &mach[1], &mach_ok[1]);
+        summary(res, nres, peak, ran, load0, mach, mach_ok);
+    }
     return fails ? 1 : 0;
 }
