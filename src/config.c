@@ -3,7 +3,8 @@
  * One table lists every key: its section, type, field, allowed range and
  * default. Defaults, parsing, range checks, the "did you mean" suggestion and
  * docs/case-files.md all come from it. Cross-key checks (outlet narrower than
- * the bed, dt against the Rayleigh time, shapes that parse) run after the
+ * the bed, dt against the Rayleigh time, shapes that parse and fit, a
+ * removal depth below the largest cluster's reach) run after the
  * whole file is read, and still name the line of the key at fault. Nothing
  * is written anywhere: a bad case stops before any work.
  */
@@ -412,6 +413,8 @@ static void cross_checks(parse_ctx *x)
                 "[particles] shapes: fractions add up to %g, must add up to 1", sum);
         return;
     }
+    double bound = 0.0; /* the largest bounding radius, and of which shape */
+    int widest = 0;
     for (int k = 0; k < c->nshapes; k++) {
         tg_shape *s;
         tg_error e = {0};
@@ -420,6 +423,10 @@ static void cross_checks(parse_ctx *x)
             return;
         }
         double width = 2.0 * s->bound_radius;
+        if (s->bound_radius > bound) {
+            bound = s->bound_radius;
+            widest = k;
+        }
         tg_shape_free(s);
         if (width >= c->bed_diameter) {
             fail_at(x, line_of(x, "particles", "shapes"),
@@ -427,6 +434,16 @@ static void cross_checks(parse_ctx *x)
                     c->shape[k], width, c->bed_diameter);
             return;
         }
+    }
+    /* Removal tests the centre of mass: a shallower depth would take away a
+     * cluster whose upper spheres are still in the outlet, in contact with
+     * the bed and the cone (docs/model.md, removal). */
+    if (c->remove_depth < bound) {
+        fail_at(x, line_of(x, "vessel", "remove_depth"),
+                "[vessel] remove_depth = %g: clusters would be removed while part of one is still "
+                "above the outlet, allowed [%.4g, inf) m (the bounding radius of %s)",
+                c->remove_depth, bound, c->shape[widest]);
+        return;
     }
     if (c->nshapes == 1) c->fraction[0] = 1.0;
 }

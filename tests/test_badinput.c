@@ -130,17 +130,18 @@ static const bad_case cases[] = {
     {"outlet-wider", "vessel", "outlet_diameter", "outlet_diameter = {DW}", {"[vessel] outlet_diameter = {DW}", "narrower than the bed", "allowed (0, {D})"}},
     {"disconnected-cluster", "particles", "shapes", "shapes = file:{DIR}/disconnected.txt", {"[particles] shapes", "disconnected.txt", "not form one connected cluster", "touch or overlap"}},
     {"coinciding-spheres", "particles", "shapes", "shapes = file:{DIR}/coinciding.txt", {"[particles] shapes", "coinciding.txt", "spheres 2 and 3 coincide", "its own centre"}},
+    {"remove-in-outlet", "vessel", "remove_depth", "remove_depth = 0.001", {"[vessel] remove_depth = 0.001", "still above the outlet", "allowed [{BR}, inf) m", "bounding radius of"}},
     {"not-key-value", "time", "dt", "dt", {"expected '[section]' or 'key = value'"}},
 };
 #define NCASES (sizeof cases / sizeof cases[0])
 
-static char val_D[32], val_DW[32], val_DTBAD[32], val_DTMAX[32];
+static char val_D[32], val_DW[32], val_DTBAD[32], val_DTMAX[32], val_BR[32];
 
 /* Replaces the {NAME} tokens of in (see bad_case). */
 static void subst(char *out, size_t n, const char *in)
 {
     static const struct { const char *tok; const char *val; } t[] = {
-        {"{DIR}", base}, {"{DW}", val_DW}, {"{D}", val_D}, {"{DTBAD}", val_DTBAD}, {"{DTMAX}", val_DTMAX},
+        {"{DIR}", base}, {"{BR}", val_BR}, {"{DW}", val_DW}, {"{D}", val_D}, {"{DTBAD}", val_DTBAD}, {"{DTMAX}", val_DTMAX},
     };
     size_t o = 0;
     while (*in && o + 1 < n) {
@@ -177,6 +178,25 @@ static int default_numbers(void)
     snprintf(val_DW, sizeof val_DW, "%g", c.bed_diameter + 0.1);
     snprintf(val_DTBAD, sizeof val_DTBAD, "%g", 3.0 * dtmax);
     snprintf(val_DTMAX, sizeof val_DTMAX, "%.4g", dtmax);
+    /* the largest bounding radius of the default shapes, from their sphere
+     * centres and radii (not tg_shape's own figure) */
+    double br = 0.0;
+    for (int k = 0; k < c.nshapes; k++) {
+        tg_shape *s;
+        tg_error e = {0};
+        if (tg_shape_create(c.shape[k], c.radius, c.particle.density, &s, &e) != TG_OK) {
+            printf("FAIL default shape %s: %s\n", c.shape[k], e.msg);
+            tg_check_failures++;
+            return -1;
+        }
+        for (int i = 0; i < s->n; i++) {
+            const double *q = s->pos + 3 * i;
+            double r = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]) + s->rad[i];
+            br = r > br ? r : br;
+        }
+        tg_shape_free(s);
+    }
+    snprintf(val_BR, sizeof val_BR, "%.4g", br);
     printf("     default case: bed %s m, largest dt %s s (%g of the Rayleigh time %.4g s)\n", val_D, val_DTMAX,
            c.max_dt_rayleigh, tr);
     return 0;
