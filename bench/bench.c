@@ -144,14 +144,17 @@ typedef struct state_def {
                                      go on at the case's dt (see make_settled) */
     double stop_t;                /* > 0: stop making it at this simulated time
                                      (a bed still filling), not when settled */
+    double flow_t;                /* > 0: made from base (not a stack): its fill
+                                     stopped where it is, the outlet opened at
+                                     once, then this long of discharge */
 } state_def;
 
 /* SC_BED: tg_sim_step, walls closed; SC_DISCHARGE: tg_run_execute, the
  * protocol included, from a settled state (the outlet opens at the first
- * warm-up step); SC_FLOW: the same from a state still filling, made to open
- * at once (the fill stopped where it is); SC_FILL: tg_run_execute from a
- * state still filling, which goes on filling. */
-typedef enum { SC_BED, SC_DISCHARGE, SC_FLOW, SC_FILL, SC_OUTPUTS } scene_kind;
+ * warm-up step), or from one already discharging (flow_t), which goes on;
+ * SC_FILL: tg_run_execute from a state still filling, which goes on
+ * filling. */
+typedef enum { SC_BED, SC_DISCHARGE, SC_FILL, SC_OUTPUTS } scene_kind;
 
 typedef struct {
     const char *name;
@@ -217,19 +220,19 @@ static state_def st_spheres = {
     "bed-spheres",
     {BED_KEYS, "particles.shapes=sphere", "particles.count=24000", "vessel.diameter=0.6",
      "vessel.height=3.5", "settle.max_time=2"},
-    BED_NKEYS + 5, NULL, 0, 2e-4, 0};
+    BED_NKEYS + 5, NULL, 0, 2e-4, 0, 0};
 static state_def st_clusters = {
     "bed-clusters",
     {BED_KEYS, "particles.shapes=u(2:6,90)", "particles.count=3000", "vessel.diameter=0.6",
      "vessel.height=3.5", "settle.max_time=2"},
-    BED_NKEYS + 5, NULL, 0, 2e-4, 0};
+    BED_NKEYS + 5, NULL, 0, 2e-4, 0, 0};
 /* The quick case as it is (cases/quick.ini, embedded), made at dt = 1.5e-4 s
  * (0.2 of its Rayleigh time with 10 mm elements), then re-settled at its
  * own dt. */
-static state_def st_quick = {"quick", {"run.name=quick"}, 1, NULL, 0, 1.5e-4, 0};
-static state_def st_s25 = {"scaling-25k", {""}, 0, &st_clusters, 25000, 0, 0};
-static state_def st_s100 = {"scaling-100k", {""}, 0, &st_clusters, 100000, 0, 0};
-static state_def st_s400 = {"scaling-400k", {""}, 0, &st_clusters, 400000, 0, 0};
+static state_def st_quick = {"quick", {"run.name=quick"}, 1, NULL, 0, 1.5e-4, 0, 0};
+static state_def st_s25 = {"scaling-25k", {""}, 0, &st_clusters, 25000, 0, 0, 0};
+static state_def st_s100 = {"scaling-100k", {""}, 0, &st_clusters, 100000, 0, 0, 0};
+static state_def st_s400 = {"scaling-400k", {""}, 0, &st_clusters, 400000, 0, 0, 0};
 /* The paper's case as cases/paper/u90-2-6-out0.8.ini sets it (1.8 m bed, 4 m
  * cylinder, 30-degree cone, 0.8 m outlet, 27,000 u(2:6,90) clusters of 15 mm
  * spheres, its fill), made at dt = 2e-4 s like the beds and stopped at t =
@@ -242,9 +245,15 @@ static state_def st_paper = {
      "vessel.height=4", "vessel.cone_angle=30", "vessel.outlet_diameter=0.8",
      "particles.shapes=u(2:6,90)", "particles.radius=0.015", "particles.count=27000",
      "fill.mode=follow", "fill.drop_height=0.3", "fill.region_height=0.5", "fill.interval=0.6",
-     "settle.rest_speed=0.01", "settle.hold_time=0.2", "settle.max_time=10",
-     "discharge.arch_time=5", "discharge.layers=8"},
-    TABLE1_NKEYS + 21, NULL, 0, 2e-4, 6.4};
+     "vessel.remove_depth=0.2", "settle.rest_speed=0.01", "settle.hold_time=0.2",
+     "settle.max_time=10", "discharge.arch_time=5", "discharge.layers=8"},
+    TABLE1_NKEYS + 22, NULL, 0, 2e-4, 6.4, 0};
+/* The same bed discharging: the fill stopped at 6.4 s, the outlet opened at
+ * once, then 0.3 s of flow, by when the stream below the outlet is all there
+ * (a cluster takes 0.2 s to fall the 0.2 m to removal from rest), which sets
+ * the rebuilds' pace: the first 1,000 steps after opening rebuilt 92 times,
+ * the steady flow 130-150 times with clusters removed at 0.5 m. */
+static state_def st_paper_flow = {"paper-flowing", {""}, 0, &st_paper, 0, 0, 0, 0.3};
 
 /* --quick: small versions of the same scenes, for a smoke run. */
 static void make_quick(void)
@@ -253,18 +262,19 @@ static void make_quick(void)
         "bed-spheres",
         {BED_KEYS, "particles.shapes=sphere", "particles.count=1500", "vessel.diameter=0.3",
          "vessel.outlet_diameter=0.18", "vessel.height=1.0", "settle.max_time=0.3"},
-        BED_NKEYS + 6, NULL, 0, 2e-4, 0};
+        BED_NKEYS + 6, NULL, 0, 2e-4, 0, 0};
     static state_def qc = {
         "bed-clusters",
         {BED_KEYS, "particles.shapes=u(2:6,90)", "particles.count=120", "vessel.diameter=0.3",
          "vessel.outlet_diameter=0.18", "vessel.height=1.0", "settle.max_time=0.3"},
-        BED_NKEYS + 6, NULL, 0, 2e-4, 0};
-    static state_def qq = {"quick", {"run.name=quick", "particles.count=120", "settle.max_time=0.3"}, 3, NULL, 0, 1.5e-4, 0};
-    static state_def qp = {"paper-half", {"run.name=quick", "particles.count=120"}, 2, NULL, 0, 1.5e-4, 0.3};
+        BED_NKEYS + 6, NULL, 0, 2e-4, 0, 0};
+    static state_def qq = {"quick", {"run.name=quick", "particles.count=120", "settle.max_time=0.3"}, 3, NULL, 0, 1.5e-4, 0, 0};
+    static state_def qp = {"paper-half", {"run.name=quick", "particles.count=120"}, 2, NULL, 0, 1.5e-4, 0.3, 0};
     st_spheres = qs;
     st_clusters = qc;
     st_quick = qq;
     st_paper = qp;
+    st_paper_flow.flow_t = 0.02;
     st_s25.target = 1500;
     st_s100.target = 3000;
     st_s400.target = 6000;
@@ -278,7 +288,7 @@ static const scene_def scenes[] = {
     {"scaling-100k", SC_BED, &st_s100, "scaling"},
     {"scaling-400k", SC_BED, &st_s400, "scaling"},
     {"paper-fill", SC_FILL, &st_paper, "paper"},
-    {"paper-flow", SC_FLOW, &st_paper, "paper"},
+    {"paper-flow", SC_DISCHARGE, &st_paper_flow, "paper"},
     {"outputs", SC_OUTPUTS, &st_quick, ""},
 };
 #define NSCENES (int)(sizeof scenes / sizeof scenes[0])
@@ -297,6 +307,10 @@ static void state_path(const state_def *s, char *out, size_t n)
         h = fnv(h, t);
         if (d->stop_t > 0) {
             snprintf(t, sizeof t, " stop_t %g", d->stop_t);
+            h = fnv(h, t);
+        }
+        if (d->flow_t > 0) {
+            snprintf(t, sizeof t, " flow_t %g", d->flow_t);
             h = fnv(h, t);
         }
         if (d->make_dt > 0) {
@@ -902,6 +916,35 @@ static int make_stack(const state_def *d, const char *base_path, const char *pat
 }
 
 /* Makes the state (and what it is made from) if it is not cached. */
+/* d from its base, a bed still filling: no more clusters, so the settle
+ * ends at once and the outlet opens at the next step; then d->flow_t of
+ * discharge through the protocol. */
+static int make_flowing(const state_def *d, const char *base_path, const char *path)
+{
+    tg_run *run = load_state(base_path, NULL, 0);
+    if (!run)
+        return -1;
+    tg_run_set_threads(run, make_threads());
+    run->c.count = run->inserted;
+    run->c.settle_max_time = 0.0;
+    double t0 = run->sim->t, w0 = now();
+    tg_error err = {0};
+    tg_status st = tg_run_execute(run, t0 + d->flow_t, &err);
+    if (st != TG_OK) {
+        fprintf(stderr, "tangle_bench: %s: %s\n", d->name, err.msg);
+        tg_run_free(run);
+        return -1;
+    }
+    printf("bench: made %s: %s opened at t = %.3f s, %.2f s of discharge: %ld clusters out, %d "
+           "spheres left, %.0f s wall\n",
+           d->name, d->base->name, run->t_open, run->sim->t - run->t_open, (long)run->discharged,
+           run->sim->s.n, now() - w0);
+    fflush(stdout);
+    int rc = save_state(run, path);
+    tg_run_free(run);
+    return rc;
+}
+
 static int ensure_state(const state_def *d)
 {
     char path[2048];
@@ -926,7 +969,7 @@ static int ensure_state(const state_def *d)
             return -1;
         char bp[2048];
         state_path(d->base, bp, sizeof bp);
-        return make_stack(d, bp, path);
+        return d->flow_t > 0 ? make_flowing(d, bp, path) : make_stack(d, bp, path);
     }
     return make_settled(d, path);
 }
@@ -1038,12 +1081,8 @@ static int time_scene(const scene_def *sc, const char *path, int threads, long s
                 pair_levels(sc->name, sim);
         }
     } else { /* through the protocol: SC_DISCHARGE's outlet opens at the first
-              * warm-up step, SC_FLOW's at the second (below), SC_FILL fills on */
+              * warm-up step (or has opened), SC_FILL fills on */
         double dt = run->c.dt;
-        if (sc->kind == SC_FLOW) { /* no more clusters: settle ends at once, opening */
-            run->c.count = run->inserted;
-            run->c.settle_max_time = 0.0;
-        }
         if ((st = tg_run_execute(run, sim->t + cfg.warm * dt, &err)) == TG_OK) {
             tg_sim_get_profile(sim, p0, names, TG_PROF_N);
             long reb0 = sim->rebuilds, s0 = sim->step, ss0 = run->sphere_steps;
@@ -1209,10 +1248,10 @@ static long steps_of(const scene_def *sc)
 {
     if (cfg.steps_override > 0)
         return cfg.steps_override;
+    if (sc->state == &st_paper || sc->state == &st_paper_flow)
+        return cfg.steps_paper;
     if (sc->kind == SC_DISCHARGE)
         return cfg.steps_discharge;
-    if (sc->kind == SC_FLOW || sc->kind == SC_FILL)
-        return cfg.steps_paper;
     if (sc->state->base)
         return cfg.steps_scaling;
     return cfg.steps_bed;

@@ -15,6 +15,12 @@ cat > "$1.ini" <<CASE
 ; which lands them at ~2.4 m/s and keeps overlaps physical; the settled bed
 ; is what matters for the discharge. For the paper's fixed entrance set
 ; fill.mode = top (summary.txt reports the largest overlap seen while filling).
+;
+; Removal: a cluster goes once its centre of mass is 0.2 m below the outlet,
+; when all of it is below (the widest of these clusters reaches 0.117 m from
+; its centre of mass). Falling 0.5 m (the default) the stream below the
+; outlet reaches 3.6 m/s and sets the pace of the neighbour rebuilds: 130-150
+; per 1,000 steps against ~100 at 0.2 m (docs/performance.md).
 
 [run]
 name = $1
@@ -39,6 +45,7 @@ diameter = 1.8
 height = 4
 cone_angle = 30
 outlet_diameter = $4
+remove_depth = 0.2
 
 [particles]
 shapes = $2
