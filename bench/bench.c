@@ -30,9 +30,13 @@
  *                 bed, 0.8 m outlet, u(2:6,90) clusters of 15 mm spheres)
  *                 half filled (made to t = 6.4 s, ~100,000 spheres); then
  *                 1,000 steps through tg_run_execute going on filling
- *                 (paper-fill), or with the fill stopped and the outlet
- *                 opened at once (paper-flow). The summary turns their
- *                 rates into hours for the paper's whole case.
+ *                 (paper-fill), or discharging (paper-flow: the fill stopped
+ *                 where it was, the outlet opened at once and 0.3 s of
+ *                 discharge run before, so that the stream below the outlet
+ *                 is all there). The summary turns their rates into hours
+ *                 for the paper's whole case.
+ *   machine lines before the first timing and after the last: what this
+ *                 shared machine gives a second thread then (machine.c).
  *   outputs       what the progress line, the time series and snapshots
  *                 cost: the quick case's discharge for a fixed simulated
  *                 interval with the outputs at their default intervals,
