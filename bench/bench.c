@@ -77,13 +77,6 @@
 
 /* ---- small helpers -------------------------------------------------------- */
 
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 static long rss_kib(void)
 {
     FILE *f = fopen("/proc/self/statm", "r");
@@ -256,7 +249,7 @@ static state_def st_paper = {
  * once, then 0.3 s of flow, by when the stream below the outlet is all there
  * (a cluster takes 0.2 s to fall the 0.2 m to removal from rest), which sets
  * the rebuilds' pace: the first 1,000 steps after opening rebuilt 92 times,
- * the steady flow 130-150 times with clusters removed at 0.5 m. */
+ * the steady flow 128-148 times with clusters removed at 0.5 m. */
 static state_def st_paper_flow = {"paper-flowing", {""}, 0, &st_paper, 0, 0, 0, 0.3};
 
 /* --quick: small versions of the same scenes, for a smoke run. */
@@ -471,7 +464,7 @@ static int make_settled(const state_def *d, const char *path)
             d->stop_t > 0 ? "state" : "settled state", d->name, c.count, c.shape[0], c.radius,
             c.bed_diameter, c.bed_height, c.cone_angle_deg, c.outlet_diameter, case_dt, c.dt,
             c.threads, c.threads > 1 ? "s" : "");
-    double w0 = now(), wlast = w0;
+    double w0 = tg_now(), wlast = w0;
     long ss = 0;
     int rc = 0;
     const char *why = "";
@@ -539,7 +532,7 @@ static int make_settled(const state_def *d, const char *path)
             why = "opened";
             break;
         }
-        double w = now();
+        double w = tg_now();
         if (w - wlast > 20.0) {
             wlast = w;
             tg_run_counts k;
@@ -575,7 +568,7 @@ static int make_settled(const state_def *d, const char *path)
                 "%.3g m/s, %.0f s wall\n",
                 d->name, sim->b.n, sim->s.n, sim->t, why, run->t_fill_end >= 0.0 ? "ended" : "going on",
                 run->t_fill_end >= 0.0 ? run->t_fill_end : sim->t, h, phi, st.max_overlap,
-                max_speed(run), now() - w0);
+                max_speed(run), tg_now() - w0);
         rc = save_state(run, path);
     }
     tg_run_free(run);
@@ -759,7 +752,7 @@ static int make_stack(const state_def *d, const char *base_path, const char *pat
     const tg_sim *bs = base->sim;
     const tg_bodies *B = &bs->b;
     const tg_spheres *S = &bs->s;
-    double w0 = now();
+    double w0 = tg_now();
     double hb = tg_bed_height(base); /* rebuilds the grid of base: harmless */
     double za = base->z_cone + 2.0 * base->bound, zb = hb - 3.0 * base->bound, L = zb - za;
     int nM = 0, sM = 0;
@@ -913,13 +906,12 @@ static int make_stack(const state_def *d, const char *base_path, const char *pat
             "energy %.3g J; %.0f s wall\n",
             d->name, sim->b.n, sim->s.n, dropped_all, h, maxov / sim->rmax, st0.max_overlap,
             ms_damped, cfg.relax_damped, cfg.relax, st.max_overlap, max_speed(run), st.kinetic_energy,
-            now() - w0);
+            tg_now() - w0);
     rc = save_state(run, path);
     tg_run_free(run);
     return rc;
 }
 
-/* Makes the state (and what it is made from) if it is not cached. */
 /* d from its base, a bed still filling: no more clusters, so the settle
  * ends at once and the outlet opens at the next step; then d->flow_t of
  * discharge through the protocol. */
@@ -931,7 +923,7 @@ static int make_flowing(const state_def *d, const char *base_path, const char *p
     tg_run_set_threads(run, make_threads());
     run->c.count = run->inserted;
     run->c.settle_max_time = 0.0;
-    double t0 = run->sim->t, w0 = now();
+    double t0 = run->sim->t, w0 = tg_now();
     tg_error err = {0};
     tg_status st = tg_run_execute(run, t0 + d->flow_t, &err);
     if (st != TG_OK) {
@@ -939,16 +931,17 @@ static int make_flowing(const state_def *d, const char *base_path, const char *p
         tg_run_free(run);
         return -1;
     }
-    printf("bench: made %s: %s opened at t = %.3f s, %.2f s of discharge: %ld clusters out, %d "
-           "spheres left, %.0f s wall\n",
-           d->name, d->base->name, run->t_open, run->sim->t - run->t_open, (long)run->discharged,
-           run->sim->s.n, now() - w0);
-    fflush(stdout);
+    fprintf(stderr,
+            "bench: made %s: %s opened at t = %.3f s, %.2f s of discharge: %ld clusters out, %d "
+            "spheres left, %.0f s wall\n",
+            d->name, d->base->name, run->t_open, run->sim->t - run->t_open, (long)run->discharged,
+            run->sim->s.n, tg_now() - w0);
     int rc = save_state(run, path);
     tg_run_free(run);
     return rc;
 }
 
+/* Makes the state (and what it is made from) if it is not cached. */
 static int ensure_state(const state_def *d)
 {
     char path[2048];
@@ -1038,9 +1031,9 @@ static void pair_levels(const char *scene, tg_sim *sim)
         sim->simd = levels[k];
         double best = 1e300;
         for (int rep = 0; rep < 10; rep++) {
-            double t0 = now();
+            double t0 = tg_now();
             tg_contact_pairs(sim);
-            double t = now() - t0;
+            double t = tg_now() - t0;
             best = t < best ? t : best;
         }
         printf(" %s %.2f ns/pair", tg_sim_simd_name(sim), 1e9 * best / (sim->p.n > 0 ? sim->p.n : 1));
@@ -1075,9 +1068,9 @@ static int time_scene(const scene_def *sc, const char *path, int threads, long s
             long reb0 = sim->rebuilds;
             r->spheres = sim->s.n;
             r->bodies = sim->b.n;
-            double w0 = now();
+            double w0 = tg_now();
             st = tg_sim_step(sim, steps, &err);
-            double w1 = now();
+            double w1 = tg_now();
             r->steps = steps;
             r->sphere_steps = steps * (long)sim->s.n;
             finish_result(r, run, p0, reb0, w1 - w0);
@@ -1092,9 +1085,9 @@ static int time_scene(const scene_def *sc, const char *path, int threads, long s
             long reb0 = sim->rebuilds, s0 = sim->step, ss0 = run->sphere_steps;
             r->spheres = sim->s.n;
             r->bodies = sim->b.n;
-            double w0 = now();
+            double w0 = tg_now();
             st = tg_run_execute(run, sim->t + steps * dt, &err);
-            double w1 = now();
+            double w1 = tg_now();
             r->steps = sim->step - s0;
             r->sphere_steps = run->sphere_steps - ss0;
             finish_result(r, run, p0, reb0, w1 - w0);
@@ -1164,10 +1157,10 @@ static int outputs_once(const char *path, int on, outputs_run *o)
     tg_status st = tg_run_execute(run, sim->t + cfg.warm * dt, &err);
     double ot0 = run->output_time, t0 = sim->t;
     int sn0 = run->snapshots;
-    double w0 = now();
+    double w0 = tg_now();
     if (st == TG_OK)
         st = tg_run_execute(run, t0 + cfg.outputs_interval, &err);
-    o->wall = now() - w0;
+    o->wall = tg_now() - w0;
     o->out_time = run->output_time - ot0;
     o->sim_time = sim->t - t0;
     o->rows = on ? floor(o->sim_time / run->c.output_interval + 0.5) : 0.0;
@@ -1175,9 +1168,9 @@ static int outputs_once(const char *path, int on, outputs_run *o)
     if (st == TG_OK && on) {
         char f[1300];
         snprintf(f, sizeof f, "%s/checkpoint-test.bin", dir);
-        double c0 = now();
+        double c0 = tg_now();
         st = tg_checkpoint_write(run, f, &err);
-        o->ckpt_write = now() - c0;
+        o->ckpt_write = tg_now() - c0;
     }
     if (st != TG_OK)
         fprintf(stderr, "tangle_bench: outputs: %s\n", err.msg);

@@ -16,6 +16,7 @@
  *    (memory bandwidth).
  */
 #include "machine.h"
+#include "sim.h" /* tg_now */
 #include <stdint.h>
 #include <stdlib.h>
 #ifdef _OPENMP
@@ -24,13 +25,6 @@
 
 #define CHASE_N (8L << 20) /* entries of 4 bytes: 32 MiB per copy */
 #define STREAM_N (4L << 20) /* doubles: 32 MiB per copy */
-
-static double wall(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 /* The empty asm keeps the chain in registers and in order: without it GCC
  * may fold or reorder the loop, and the timing would not be of this one. */
@@ -118,10 +112,10 @@ int bench_machine(int quick, bench_machine_result *m)
     double sink[2][16] = {{1.0, 1.0}, {1.0, 1.0}}; /* a line apart: no false sharing */
     for (int k = 0; k < 3 && ok; k++) {
         run_loop(&L, k, 0, sink[0]); /* pages touched and caches warm for both timings */
-        double t0 = wall();
+        double t0 = tg_now();
         run_loop(&L, k, 0, sink[0]);
-        double one = wall() - t0;
-        double t1 = wall();
+        double one = tg_now() - t0;
+        double t1 = tg_now();
 #ifdef _OPENMP
 #pragma omp parallel num_threads(2)
         run_loop(&L, k, omp_get_thread_num() & 1, sink[omp_get_thread_num() & 1]);
@@ -129,7 +123,7 @@ int bench_machine(int quick, bench_machine_result *m)
         run_loop(&L, k, 0, sink[0]);
         run_loop(&L, k, 1, sink[1]);
 #endif
-        double two = wall() - t1;
+        double two = tg_now() - t1;
         m->speedup[k] = two > 0 ? 2.0 * one / two : 0.0;
         m->one[k] = k == 0   ? one / (double)L.narith * 1e9 /* ns per step of the chain */
                     : k == 1 ? one / (double)L.nchase * 1e9 /* ns per read */

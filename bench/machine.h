@@ -3,7 +3,6 @@
 #ifndef BENCH_MACHINE_H
 #define BENCH_MACHINE_H
 
-#include <time.h>
 
 enum { BENCH_ARITH, BENCH_CHASE, BENCH_STREAM, BENCH_NLOOPS };
 
