@@ -239,13 +239,10 @@ static int permute_spheres(tg_sim *sim, int m)
     tg_spheres *S = &sim->s;
     tg_grid *G = &sim->g;
     /* one double per sphere: the fields are permuted one component at a
-     * time; two bits per sphere (the packed values, below); and room for
-     * one body field (tg_body_reorder: at most a quaternion per body) */
-    const int n = S->n;
+     * time; and room for one body field (tg_body_reorder: at most a
+     * quaternion per body) */
     size_t need = (size_t)m * sizeof(double), nb = (size_t)sim->b.n * sizeof(tg_quat);
-    size_t bits = 2 * ((size_t)n / 8 + 1);
-    need = need > nb ? need : nb;
-    need = (need > bits ? need : bits) + 64;
+    need = (need > nb ? need : nb) + 64;
     if (need > G->scratch_bytes) {
         void *np = realloc(G->scratch, need);
         if (!np)
@@ -270,39 +267,12 @@ static int permute_spheres(tg_sim *sim, int m)
     PD(rad); PD(mass);
 #undef PD
 #undef PI
-    /* The packed values whole, in place: a component at a time through the
-     * scratch took nine strided passes, half of a rebuild's serial time at
-     * 400k spheres. perm is made a permutation of all n spheres by the
-     * removed ones after the m kept (ascending; nothing reads them but
-     * this), then followed cycle by cycle, one record held aside per cycle. */
-    uint8_t *seen = G->scratch;
-#define BIT(a, k) ((a)[(k) >> 3] >> ((k) & 7) & 1)
-#define SET(a, k) ((a)[(k) >> 3] |= (uint8_t)(1u << ((k) & 7)))
-    memset(seen, 0, (size_t)n / 8 + 1);
-    for (int i = 0; i < m; i++)
-        SET(seen, perm[i]);
-    for (int o = 0, e = m; o < n; o++)
-        if (!BIT(seen, o))
-            perm[e++] = o;
-    uint8_t *done = seen + (size_t)n / 8 + 1;
-    memset(done, 0, (size_t)n / 8 + 1);
-    for (int i = 0; i < n; i++) {
-        if (BIT(done, i))
-            continue;
-        tg_sphkin held = S->kin[i];
-        for (int j = i;;) {
-            SET(done, j);
-            int k = perm[j];
-            if (k == i) {
-                S->kin[j] = held;
-                break;
-            }
-            S->kin[j] = S->kin[k];
-            j = k;
-        }
-    }
-#undef SET
-#undef BIT
+    /* The packed values are not permuted: they are a function of the bodies'
+     * state (tg_body_advance placed them from it this step), so they are
+     * placed again after the bodies' reordering, in parallel, with the same
+     * bits (tg_grid_rebuild). Following the permutation's cycles through
+     * 72-byte records was serial and took a sixth of the paper bed's rebuild
+     * at 2 threads. */
     /* the wall histories stay where they are, as the old ones; each sphere
      * takes along where its own is (near), and tg_grid_mark_near_walls moves
      * them */
@@ -471,13 +441,6 @@ int tg_grid_rebuild(tg_sim *sim)
 
     if (permute_spheres(sim, m))
         return -1;
-    /* the positions of this rebuild, which the scan below reads (three
-     * arrays: fewer bytes per candidate than the packed values) */
-    TG_FOR(m, i,
-        S->x0[i] = S->kin[i].x;
-        S->y0[i] = S->kin[i].y;
-        S->z0[i] = S->kin[i].z;
-    );
     cell_lists(sim, m);
     if (tg_body_compact(sim, sim->g.bmap))
         return -1;
@@ -486,6 +449,14 @@ int tg_grid_rebuild(tg_sim *sim)
     tg_body_reorder(sim, sim->g.bmap, sim->g.bperm, sim->g.scratch);
     if (tg_body_map_spheres(sim))
         return -1;
+    tg_body_place_spheres(sim); /* the packed values in the new order */
+    /* the positions of this rebuild, which the scan below reads (three
+     * arrays: fewer bytes per candidate than the packed values) */
+    TG_FOR(m, i,
+        S->x0[i] = S->kin[i].x;
+        S->y0[i] = S->kin[i].y;
+        S->z0[i] = S->kin[i].z;
+    );
 
     tg_pairs *P = &sim->p;
     if (pairs_reserve_spheres(P, m) || scan_all(sim, m))
