@@ -114,6 +114,59 @@ static int pass_threads(const tg_sim *sim)
     return nt;
 }
 
+/* The ranges' cuts (tg_sched): each range as many blocks as its thread gets
+ * through in the time the others get through theirs (their pace), evenly
+ * before any pass is measured (or with TG_CUTS=even), at random with
+ * TG_CUTS=jitter. Where the records are in rings, every range but the last
+ * is at least 2 span blocks long: a deferred body of range t + 1 reads up to
+ * span - 1 blocks at the end of range t, which must lie in its ring, past
+ * its head of span blocks (schedule made nblk >= 2 span nt then). The last
+ * range, which no range follows, needs one block (its records are in its
+ * head or its ring, as in any range). */
+static void set_cuts(tg_sim *sim)
+{
+    tg_sched *K = &sim->sched;
+    const int nt = K->nt, nblk = K->nblk;
+    const int one = nblk >= nt ? 1 : 0, minlen = K->ring ? 2 * K->span : one;
+    double w[TG_MAX_THREADS], all = 0.0;
+    for (int u = 0; u < nt; u++) {
+        if (sim->cuts == 2) { /* a hash of the step and the range */
+            uint64_t x = ((uint64_t)sim->step + 1) * 0x9E3779B97F4A7C15ull ^ (uint64_t)(u + 1);
+            x ^= x >> 31;
+            x *= 0xBF58476D1CE4E5B9ull;
+            w[u] = 0.25 + (double)(x >> 40 & 1023) / 256.0;
+        } else {
+            w[u] = sim->cuts == 0 && K->pace[u] > 0.0 ? 1.0 / K->pace[u] : 1.0;
+        }
+        all += w[u];
+    }
+    K->cut[0] = 0;
+    double sofar = 0.0;
+    for (int t = 1; t < nt; t++) {
+        sofar += w[t - 1];
+        int c = (int)(nblk * (sofar / all) + 0.5);
+        const int lo = K->cut[t - 1] + minlen, hi = nblk - (nt - 1 - t) * minlen - one;
+        K->cut[t] = c < lo ? lo : c > hi ? hi : c;
+    }
+    K->cut[nt] = nblk;
+}
+
+/* After a pass: each thread's pace from its seconds in its ranges (busy),
+ * a running mean over the passes (a pass of a few milliseconds is easily
+ * disturbed), then the cuts for the next pass. */
+static void balance_cuts(tg_sim *sim)
+{
+    tg_sched *K = &sim->sched;
+    for (int u = 0; u < K->nt; u++) {
+        const int len = K->cut[u + 1] - K->cut[u];
+        if (len > 0 && K->busy[u] > 0.0) {
+            const double c = K->busy[u] / len;
+            K->pace[u] = K->pace[u] > 0.0 ? 0.9 * K->pace[u] + 0.1 * c : c;
+        }
+    }
+    set_cuts(sim);
+}
+
 /* For every body, the range of pair records it reads (its spheres' own
  * pairs and those in which they are the partner) and the blocks where its
  * spheres' wall contacts are computed; bodies are bucketed by the block
@@ -218,12 +271,18 @@ static int schedule(tg_sim *sim)
     K->head = rings ? span : 0;
     K->ring = rings ? ring : 0;
     K->per = per;
+    if (K->pace_nt != nt) { /* the threads' pace is measured anew */
+        for (int u = 0; u < TG_MAX_THREADS; u++)
+            K->pace[u] = K->busy[u] = 0.0;
+        K->pace_nt = nt;
+    }
+    set_cuts(sim);
     return 0;
 }
 
 /* Range t's first block, and the start of its head (ring = 0) or of its
  * ring (ring = 1) in a record array (rec or rpt) of K. */
-static int range_first(const tg_sched *K, int t) { return (int)((long)K->nblk * t / K->nt); }
+static int range_first(const tg_sched *K, int t) { return K->cut[t]; }
 static double *range_recs(const tg_sched *K, double *a, int t, int ring)
 {
     return a + 3 * (K->per * t + (ring ? (size_t)K->head * K->bs : 0));
@@ -387,9 +446,11 @@ static void range_pass(tg_sim *sim, int t, double h, const tg_pairconst *pc1, co
 static void blocks(tg_sim *sim, int u, int nu, double h, const tg_pairconst *pc1,
                    const double *u1, pass_out *o)
 {
-    const tg_sched *K = &sim->sched;
+    tg_sched *K = &sim->sched;
+    const double t0 = tg_now();
     for (int t = u; t < K->nt; t += nu)
         range_pass(sim, t, h, pc1, u1, o);
+    K->busy[u] = tg_now() - t0; /* this thread's own slot */
 #ifdef _OPENMP
 #pragma omp barrier
 #endif
@@ -443,6 +504,7 @@ int tg_contact_forces(tg_sim *sim, double h)
         all.wall_contacts = wall_contacts;
         all.maxov = maxov;
         all.bad = bad;
+        balance_cuts(sim);
     }
     sim->contacts = all.contacts;
     sim->wall_contacts = all.wall_contacts;

@@ -58,6 +58,8 @@ tg_status tg_sim_create(const tg_sim_params *p, tg_sim **out, tg_error *err)
     const char *bp = getenv("TG_BLOCK_PAIRS");
     sim->block = bp && atoi(bp) >= 8 && atoi(bp) < TG_BLOCK ? atoi(bp) : TG_BLOCK;
     sim->mat1 = -1; /* the first step's rebuild sets it */
+    const char *cu = getenv("TG_CUTS");
+    sim->cuts = cu && !strcmp(cu, "even") ? 1 : cu && !strcmp(cu, "jitter") ? 2 : 0;
     const char *ln = getenv("TG_LANES");
     sim->lanes = !(ln && ln[0] == '0');
     *out = sim;

@@ -173,6 +173,15 @@ typedef struct tg_sched {
                           their wall contacts are computed with it */
     size_t cap_b, cap_o, cap_d, cap_k, cap_q; /* entries of the arrays */
     int ndef[TG_MAX_THREADS]; /* per thread, during the pass: bodies in defer */
+    /* Range t is the blocks [cut[t], cut[t + 1]). The cuts follow how fast
+     * each thread got through its blocks in the passes before (pace: seconds
+     * per block, a running mean; busy: the last pass's seconds), so that the
+     * threads reach the barrier together even where the cores run at
+     * different speeds or the ranges cost differently (balance_cuts in
+     * contact.c). Where a range ends changes nothing in what is computed. */
+    int32_t cut[TG_MAX_THREADS + 1];
+    double pace[TG_MAX_THREADS], busy[TG_MAX_THREADS];
+    int pace_nt;       /* threads pace was measured for (0: none yet) */
 } tg_sched;
 
 /* Where the records of a body lie (tg_sched): pair p is in the head at
@@ -270,6 +279,10 @@ struct tg_sim {
     int block;            /* pairs per block at most: TG_BLOCK, or less where the
                              environment variable TG_BLOCK_PAIRS says so (tests:
                              small blocks put a small bed's records in rings) */
+    int cuts;             /* how the force pass's ranges are cut (tg_sched): 0 by
+                             the threads' pace; 1 evenly (TG_CUTS=even); 2 at
+                             random every step (TG_CUTS=jitter; tests: the
+                             results must not depend on it) */
     /* what every sphere shares, set at each rebuild (tg_contact_prepare):
      * the pair pass takes these once instead of per pair */
     int mat1;             /* their one material, or -1 */

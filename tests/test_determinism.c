@@ -26,7 +26,13 @@
  *     the state hash at 1, 2 and 3 threads equals that of the default
  *     blocks (one array of records for a bed this small) at 1 thread, and
  *     the last schedule of the 2- and 3-thread runs (2 only, sanitized) did
- *     use rings: the test exercises what it checks.
+ *     use rings: the test exercises what it checks. The force pass's ranges
+ *     are cut by each thread's measured pace (so differently in every run);
+ *     with TG_CUTS=jitter they are cut at random at every step instead, and
+ *     the hash at 2 and 3 threads (2 only, sanitized) must again equal the
+ *     1-thread one; the cuts are sampled every 0.05 s of the run and must
+ *     have moved from the even cut at least once: where a range ends changes
+ *     nothing in what is computed.
  * (2c) The bodies' first half step in vector lanes (src/advance.h): a
  *     cluster bed (the NO_SQUISH rotation) and a sphere bed (the spherical
  *     top's) after 0.3 s of filling (0.2 s sanitized), every fourth body then
@@ -236,6 +242,41 @@ static void rings(void)
         CHECK_ABS(what, st, TG_OK, 0);
         tg_run_free(run);
     }
+    /* ranges cut at random at every step */
+    const int jit_threads[2] = {2, 3};
+    const int njit = tg_sanitized() ? 1 : 2;
+    setenv("TG_CUTS", "jitter", 1);
+    for (int k = 0; k < njit; k++) {
+        tg_run *run = start_run(&c, "TG_BLOCK_PAIRS", "16", jit_threads[k]);
+        if (!run)
+            break;
+        tg_error err = {0};
+        tg_status st = TG_OK;
+        int moved = 0, samples = 0;
+        for (double t = 0.05; t < t_stop + 1e-9 && st == TG_OK; t += 0.05) {
+            st = tg_run_execute(run, t < t_stop ? t : t_stop, &err);
+            const tg_sched *K = &tg_run_sim(run)->sched;
+            for (int r = 1; r < K->nt; r++)
+                moved |= K->cut[r] != (int)((long)K->nblk * r / K->nt);
+            samples++;
+        }
+        uint64_t hj = tg_sim_state_hash(tg_run_sim(run));
+        printf("     %d threads, blocks of <= 16 pairs, ranges cut at random: %s in %d samples, "
+               "hash %016llx\n", jit_threads[k], moved ? "cuts moved" : "cuts never moved",
+               samples, (unsigned long long)hj);
+        char what[200];
+        snprintf(what, sizeof what, "rings, random cuts, %d threads: tg_run_execute status",
+                 jit_threads[k]);
+        CHECK_ABS(what, st, TG_OK, 0);
+        snprintf(what, sizeof what, "rings: random cuts, %d threads == default blocks, 1 thread",
+                 jit_threads[k]);
+        CHECK(what, hj == h[0]);
+        snprintf(what, sizeof what, "rings: random cuts, %d threads: the cuts did move",
+                 jit_threads[k]);
+        CHECK(what, moved);
+        tg_run_free(run);
+    }
+    unsetenv("TG_CUTS");
     unsetenv("TG_BLOCK_PAIRS");
     CHECK("rings: blocks of 16 pairs, 1 thread == default blocks", h[1] == h[0]);
     CHECK("rings: blocks of 16 pairs, 2 threads == default blocks", h[2] == h[0]);
