@@ -18,6 +18,9 @@
 #include "rotation.h"
 #include <stdlib.h>
 #include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #define GROW(ptr, n)                                                                          \
     do {                                                                                      \
@@ -182,12 +185,32 @@ int tg_body_advance(tg_sim *sim, double dt)
 {
     const tg_vec3 g = v3(sim->par.gravity[0], sim->par.gravity[1], sim->par.gravity[2]);
     const double lim2 = 0.25 * sim->par.skin * sim->par.skin;
-    const int n = sim->b.n, nc = (n + TG_ADV_CHUNK - 1) / TG_ADV_CHUNK;
+    const int n = sim->b.n;
     int moved = 0, scalar = 0;
-    TG_FOR_IF(n > TG_OMP_MIN, nc, c, reduction(| : moved) reduction(+ : scalar),
-        moved |= advance_chunk(sim, c * TG_ADV_CHUNK, c + 1 < nc ? (c + 1) * TG_ADV_CHUNK : n,
-                               dt, g, lim2, &scalar);
-    );
+    const tg_sched *K = &sim->sched;
+    /* Each thread the bodies of its range of the force pass (tg_sched.bcut):
+     * it has just summed them and kicked them, so they are in its cache
+     * (the sphere bed at 2 threads: 1.05e7 sphere-steps/s with equal shares
+     * of bodies, 1.16e7 so, 8.4e6 with chunks handed out as threads came
+     * free; docs/performance.md). Bodies
+     * added since the schedule was made (past K->nb) go to the last thread.
+     * No chunk's result depends on which thread does it. */
+    TG_PRAGMA(omp parallel if (n > TG_OMP_MIN) reduction(| : moved) reduction(+ : scalar))
+    {
+        int u = 0, nu = 1;
+#ifdef _OPENMP
+        u = omp_get_thread_num();
+        nu = omp_get_num_threads();
+#endif
+        const int mine = K->nt == nu && K->nb <= n;
+        int lo = mine ? K->bcut[u] : (int)((long)n * u / nu);
+        int hi = u + 1 == nu ? n : mine ? K->bcut[u + 1] : (int)((long)n * (u + 1) / nu);
+        lo = lo < n ? lo : n;
+        hi = hi < n ? hi : n;
+        for (int c = lo; c < hi; c += TG_ADV_CHUNK)
+            moved |= advance_chunk(sim, c, c + TG_ADV_CHUNK < hi ? c + TG_ADV_CHUNK : hi, dt, g,
+                                   lim2, &scalar);
+    }
     sim->advanced_scalar += scalar;
     return moved;
 }

@@ -149,6 +149,28 @@ static void set_cuts(tg_sim *sim)
         K->cut[t] = c < lo ? lo : c > hi ? hi : c;
     }
     K->cut[nt] = nblk;
+    /* the body whose spheres' pairs begin at each cut (spheres are in body
+     * order, and their pairs in sphere order) */
+    const tg_pairs *P = &sim->p;
+    const int ns = sim->s.n;
+    const int have = P->start && P->ns == ns && K->np > 0;
+    for (int t = 0; t <= nt; t++) {
+        int s = ns;
+        if (have && t < nt) { /* the first sphere with start >= cut bs */
+            int lo = 0, hi = ns, want = K->cut[t] * K->bs;
+            while (lo < hi) {
+                int mid = lo + (hi - lo) / 2;
+                if (P->start[mid] < want)
+                    lo = mid + 1;
+                else
+                    hi = mid;
+            }
+            s = lo;
+        } else if (t < nt) {
+            s = (int)((long)ns * t / nt);
+        }
+        K->bcut[t] = t == 0 ? 0 : s < ns ? sim->s.body[s] : sim->b.n;
+    }
 }
 
 /* After a pass: each thread's pace from its seconds in its ranges (busy),

@@ -180,6 +180,9 @@ typedef struct tg_sched {
      * different speeds or the ranges cost differently (balance_cuts in
      * contact.c). Where a range ends changes nothing in what is computed. */
     int32_t cut[TG_MAX_THREADS + 1];
+    int32_t bcut[TG_MAX_THREADS + 1]; /* the first body of range t's first block:
+                          the bodies' first half step splits at these, so
+                          that a thread steps the bodies it has just summed */
     double pace[TG_MAX_THREADS], busy[TG_MAX_THREADS];
     int pace_nt;       /* threads pace was measured for (0: none yet) */
 } tg_sched;
