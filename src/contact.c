@@ -128,27 +128,7 @@ static void set_cuts(tg_sim *sim)
     tg_sched *K = &sim->sched;
     const int nt = K->nt, nblk = K->nblk;
     const int one = nblk >= nt ? 1 : 0, minlen = K->ring ? 2 * K->span : one;
-    double w[TG_MAX_THREADS], all = 0.0;
-    for (int u = 0; u < nt; u++) {
-        if (sim->cuts == 2) { /* a hash of the step and the range */
-            uint64_t x = ((uint64_t)sim->step + 1) * 0x9E3779B97F4A7C15ull ^ (uint64_t)(u + 1);
-            x ^= x >> 31;
-            x *= 0xBF58476D1CE4E5B9ull;
-            w[u] = 0.25 + (double)(x >> 40 & 1023) / 256.0;
-        } else {
-            w[u] = sim->cuts == 0 && K->pace[u] > 0.0 ? 1.0 / K->pace[u] : 1.0;
-        }
-        all += w[u];
-    }
-    K->cut[0] = 0;
-    double sofar = 0.0;
-    for (int t = 1; t < nt; t++) {
-        sofar += w[t - 1];
-        int c = (int)(nblk * (sofar / all) + 0.5);
-        const int lo = K->cut[t - 1] + minlen, hi = nblk - (nt - 1 - t) * minlen - one;
-        K->cut[t] = c < lo ? lo : c > hi ? hi : c;
-    }
-    K->cut[nt] = nblk;
+    tg_pace_cut(sim, &K->pace, nt, nblk, minlen, one, K->cut);
     /* the body whose spheres' pairs begin at each cut (spheres are in body
      * order, and their pairs in sphere order) */
     const tg_pairs *P = &sim->p;
@@ -173,19 +153,13 @@ static void set_cuts(tg_sim *sim)
     }
 }
 
-/* After a pass: each thread's pace from its seconds in its ranges (busy),
- * a running mean over the passes (a pass of a few milliseconds is easily
- * disturbed), then the cuts for the next pass. */
+/* After a pass: each thread's pace from its seconds in its range (busy),
+ * then the cuts for the next pass. */
 static void balance_cuts(tg_sim *sim)
 {
     tg_sched *K = &sim->sched;
-    for (int u = 0; u < K->nt; u++) {
-        const int len = K->cut[u + 1] - K->cut[u];
-        if (len > 0 && K->busy[u] > 0.0) {
-            const double c = K->busy[u] / len;
-            K->pace[u] = K->pace[u] > 0.0 ? 0.9 * K->pace[u] + 0.1 * c : c;
-        }
-    }
+    for (int u = 0; u < K->nt; u++)
+        tg_pace_note(&K->pace, K->nt, u, K->busy[u], K->cut[u + 1] - K->cut[u]);
     set_cuts(sim);
 }
 
@@ -293,11 +267,6 @@ static int schedule(tg_sim *sim)
     K->head = rings ? span : 0;
     K->ring = rings ? ring : 0;
     K->per = per;
-    if (K->pace_nt != nt) { /* the threads' pace is measured anew */
-        for (int u = 0; u < TG_MAX_THREADS; u++)
-            K->pace[u] = K->busy[u] = 0.0;
-        K->pace_nt = nt;
-    }
     set_cuts(sim);
     return 0;
 }

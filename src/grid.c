@@ -361,9 +361,11 @@ static int scan_neighbours(const tg_sim *sim, int i, const int *lo, const int *h
 }
 
 /* The half list's partners, in one scan: each thread takes a contiguous
- * range of spheres and writes their partners into its own buffer (kept
- * between rebuilds), with the counts in P->start[i + 1]; then, the
- * offsets known, the buffers are copied into place. -1: out of memory. */
+ * range of spheres, as many as its pace in the scans before says it gets
+ * through in the others' time (pace.c), and writes their partners into its
+ * own buffer (kept between rebuilds), with the counts in P->start[i + 1];
+ * then, the offsets known, the buffers are copied into place. -1: out of
+ * memory. */
 static int scan_all(tg_sim *sim, int m)
 {
     tg_grid *G = &sim->g;
@@ -390,6 +392,9 @@ static int scan_all(tg_sim *sim, int m)
     }
     int lo_t[TG_MAX_THREADS + 1], used = 1, fail = 0;
     size_t n_t[TG_MAX_THREADS];
+    int32_t cut[TG_MAX_THREADS + 1];
+    double busy[TG_MAX_THREADS];
+    tg_pace_cut(sim, &G->pace, nt, m, 0, 0, cut);
     TG_PRAGMA(omp parallel num_threads(nt) if (nt > 1) reduction(| : fail))
     {
         int t = 0, tn = 1;
@@ -397,7 +402,9 @@ static int scan_all(tg_sim *sim, int m)
         t = omp_get_thread_num();
         tn = omp_get_num_threads();
 #endif
-        int lo = (int)((long)m * t / tn), hi = (int)((long)m * (t + 1) / tn);
+        const double t0 = tg_now();
+        int lo = tn == nt ? cut[t] : (int)((long)m * t / tn);
+        int hi = tn == nt ? cut[t + 1] : (int)((long)m * (t + 1) / tn);
         size_t k = 0;
         for (int i = lo; i < hi && !fail; i++) {
             int rl[9], rh[9], total;
@@ -412,11 +419,15 @@ static int scan_all(tg_sim *sim, int m)
         }
         lo_t[t] = lo;
         n_t[t] = k;
+        busy[t] = tg_now() - t0;
         if (t == 0)
             used = tn;
     }
     if (fail)
         return -1;
+    if (used == nt && nt > 1)
+        for (int t = 0; t < nt; t++)
+            tg_pace_note(&G->pace, nt, t, busy[t], cut[t + 1] - cut[t]);
     P->start[0] = 0;
     for (int i = 0; i < m; i++)
         P->start[i + 1] += P->start[i];

@@ -54,6 +54,12 @@
  * version computes the same bits: only the width of the lanes differs
  * (tests/test_determinism.c checks it). */
 
+/* How fast each thread got through its share of a loop (pace.c). */
+typedef struct tg_pace {
+    double spi[TG_MAX_THREADS]; /* seconds per item, a running mean; 0: none yet */
+    int nt;                     /* the team it was measured for */
+} tg_pace;
+
 /* Constants of a material pair, computed once (SPEC §1.2). */
 typedef struct tg_pairconst {
     double Ystar; /* effective Young's modulus */
@@ -174,17 +180,17 @@ typedef struct tg_sched {
     size_t cap_b, cap_o, cap_d, cap_k, cap_q; /* entries of the arrays */
     int ndef[TG_MAX_THREADS]; /* per thread, during the pass: bodies in defer */
     /* Range t is the blocks [cut[t], cut[t + 1]). The cuts follow how fast
-     * each thread got through its blocks in the passes before (pace: seconds
-     * per block, a running mean; busy: the last pass's seconds), so that the
-     * threads reach the barrier together even where the cores run at
-     * different speeds or the ranges cost differently (balance_cuts in
-     * contact.c). Where a range ends changes nothing in what is computed. */
+     * each thread got through its blocks in the passes before (pace, per
+     * block; busy: the last pass's seconds), so that the threads reach the
+     * barrier together even where the cores run at different speeds or the
+     * ranges cost differently (set_cuts in contact.c, pace.c). Where a range
+     * ends changes nothing in what is computed. */
     int32_t cut[TG_MAX_THREADS + 1];
     int32_t bcut[TG_MAX_THREADS + 1]; /* the first body of range t's first block:
                           the bodies' first half step splits at these, so
                           that a thread steps the bodies it has just summed */
-    double pace[TG_MAX_THREADS], busy[TG_MAX_THREADS];
-    int pace_nt;       /* threads pace was measured for (0: none yet) */
+    tg_pace pace;
+    double busy[TG_MAX_THREADS];
 } tg_sched;
 
 /* Where the records of a body lie (tg_sched): pair p is in the head at
@@ -213,6 +219,7 @@ typedef struct tg_grid {
     int32_t **buf;        /* per thread: partners found by the neighbour scan */
     size_t *buf_cap;      /* entries of buf[t] */
     int nbuf;
+    tg_pace pace;         /* the neighbour scan's threads, per sphere */
 } tg_grid;
 
 typedef enum { TG_WALL_PLANE = 1, TG_WALL_PROFILE = 2 } tg_wall_type;
@@ -309,6 +316,17 @@ int tg_contact_stale(const tg_sim *sim);
  * whose state is not finite, or -1. */
 int tg_contact_forces(tg_sim *sim, double h);
 int tg_simd_level(void); /* what the processor and TG_SIMD allow */
+
+/* pace.c */
+/* thread u of a team of nt took seconds for items: its pace's running mean */
+void tg_pace_note(tg_pace *p, int nt, int u, double seconds, long items);
+/* cut (nt + 1 entries) splits [0, n) into nt contiguous shares in proportion
+ * to the threads' speeds (even before any is measured, or with
+ * sim->cuts = 1; at random with 2): each share but the last at least minlen
+ * items, the last at least lastmin (the caller makes n >= (nt - 1) minlen +
+ * lastmin) */
+void tg_pace_cut(const tg_sim *sim, const tg_pace *p, int nt, int n, int minlen, int lastmin,
+                 int32_t *cut);
 
 /* body.c */
 /* first half of a step: kick by dt/2, drift by dt, place the spheres;

@@ -27,8 +27,9 @@
  *     blocks (one array of records for a bed this small) at 1 thread, and
  *     the last schedule of the 2- and 3-thread runs (2 only, sanitized) did
  *     use rings: the test exercises what it checks. The force pass's ranges
- *     are cut by each thread's measured pace (so differently in every run);
- *     with TG_CUTS=jitter they are cut at random at every step instead, and
+ *     and the neighbour scan's shares are cut by each thread's measured pace
+ *     (src/pace.c: so differently in every run); with TG_CUTS=jitter they are
+ *     cut at random at every step instead, and
  *     the hash at 2 and 3 threads (2 only, sanitized) must again equal the
  *     1-thread one; the cuts are sampled every 0.05 s of the run and must
  *     have moved from the even cut at least once: where a range ends changes
