@@ -192,47 +192,69 @@ static int schedule(tg_sim *sim)
         tg_grow((void **)&K->qfirst, &K->cap_q, (size_t)nblk + 1, sz))
         return -1;
     int32_t *phi = K->defer; /* scratch until the buckets are made */
-    for (int b = 0; b < nb; b++) {
-        K->plo[b] = -1;
-        phi[b] = -1;
-    }
+    const tg_bodies *B = &sim->b;
     const int have = P->start && P->ns == ns; /* a list made for these spheres */
     /* sphere s goes with the block where its own pairs begin (its wall
      * contacts are computed there), so that block is also one it needs */
 #define HOME(s) (have ? (P->start[s] < np ? P->start[s] : np - 1) : 0)
-    for (int s = 0; s < ns; s++) {
-        int b = S->body[s], lo = np > 0 ? HOME(s) : -1, hi = lo;
-        if (have) {
-            if (P->start[s + 1] > P->start[s])
-                hi = P->start[s + 1] - 1;
-            if (P->rstart[s + 1] > P->rstart[s]) { /* ascending */
-                int a = P->rlist[P->rstart[s]], e = P->rlist[P->rstart[s + 1] - 1];
-                lo = a < lo ? a : lo;
-                hi = e > hi ? e : hi;
+    /* body by body, on every thread (the second waits through whatever is
+     * serial in a rebuild): the first and last record of its spheres, and
+     * the block of the last (phi < 0 only without pairs: one block) */
+    int span = 1;
+    TG_FOR_R(nb, b, reduction(max : span),
+        const int32_t *sph = B->sph_of + B->first[b];
+        const int nsph = sim->shapes[B->shape[b]]->n;
+        int blo = -1, bhi = -1;
+        for (int k = 0; k < nsph; k++) {
+            const int s = sph[k];
+            int lo = np > 0 ? HOME(s) : -1, hi = lo;
+            if (have) {
+                if (P->start[s + 1] > P->start[s])
+                    hi = P->start[s + 1] - 1;
+                if (P->rstart[s + 1] > P->rstart[s]) { /* ascending */
+                    int a = P->rlist[P->rstart[s]], e = P->rlist[P->rstart[s + 1] - 1];
+                    lo = a < lo ? a : lo;
+                    hi = e > hi ? e : hi;
+                }
+            }
+            if (lo >= 0) {
+                blo = blo < 0 || lo < blo ? lo : blo;
+                bhi = hi > bhi ? hi : bhi;
             }
         }
-        if (lo >= 0) {
-            K->plo[b] = K->plo[b] < 0 || lo < K->plo[b] ? lo : K->plo[b];
-            phi[b] = hi > phi[b] ? hi : phi[b];
-        }
-    }
+        const int kb = bhi < 0 ? 0 : bhi / bs < nblk ? bhi / bs : nblk - 1;
+        K->plo[b] = blo;
+        phi[b] = kb;
+        if (blo >= 0 && kb - blo / bs + 1 > span)
+            span = kb - blo / bs + 1;
+    );
     /* the near-wall spheres of each block: block k's spheres are those whose
-     * own pairs begin in it */
-    for (int k = 0, s = 0, q = 0; k <= nblk; k++) {
-        while (s < ns && (k == nblk || (np > 0 && HOME(s) < k * bs)))
-            s++;
-        while (q < S->nnear && S->nlist[q] < s)
-            q++;
-        K->qfirst[k] = k > 0 ? q : 0;
+     * own pairs begin in it (HOME ascends with s, nlist with q) */
+    K->qfirst[0] = 0;
+    for (int k = 1; k <= nblk; k++) {
+        int lo = 0, hi = ns;
+        if (k == nblk || np <= 0) {
+            lo = k == nblk ? ns : 0;
+        } else {
+            while (lo < hi) { /* the first sphere with HOME >= k bs */
+                int mid = lo + (hi - lo) / 2;
+                if (HOME(mid) < k * bs)
+                    lo = mid + 1;
+                else
+                    hi = mid;
+            }
+        }
+        int qlo = 0, qhi = S->nnear;
+        while (qlo < qhi) { /* the first near sphere >= that one */
+            int mid = qlo + (qhi - qlo) / 2;
+            if (S->nlist[mid] < lo)
+                qlo = mid + 1;
+            else
+                qhi = mid;
+        }
+        K->qfirst[k] = qlo;
     }
 #undef HOME
-    int span = 1;
-    for (int b = 0; b < nb; b++) { /* phi < 0 only without pairs: one block */
-        int k = phi[b] < 0 ? 0 : phi[b] / bs;
-        phi[b] = k < nblk ? k : nblk - 1;
-        if (K->plo[b] >= 0 && phi[b] - K->plo[b] / bs + 1 > span)
-            span = phi[b] - K->plo[b] / bs + 1;
-    }
     /* the records' rings (tg_sched), where each range has room for a head
      * of span blocks and a ring of as many after it (the deferred bodies of
      * the next range read its last span - 1 blocks from the ring), and
