@@ -1381,10 +1381,12 @@ static void machine_line(const char *when, bench_machine_result *m, int *ok)
         return;
     }
     printf("machine %s: two copies of a loop at once on 2 threads run %.2f (arithmetic), %.2f "
-           "(random reads, 32 MiB each), %.2f (streamed sum, 32 MiB each) times as fast as one; "
-           "one copy: %.2f ns per step, %.0f ns per read, %.1f GB/s\n",
+           "(random reads, 32 MiB each), %.2f (streamed sum, 32 MiB each), %.2f (twelve chains: "
+           "the cores' units) times as fast as one; one copy: %.2f ns per step, %.0f ns per read, "
+           "%.1f GB/s, %.2f ns per step of the twelve\n",
            when, m->speedup[BENCH_ARITH], m->speedup[BENCH_CHASE], m->speedup[BENCH_STREAM],
-           m->one[BENCH_ARITH], m->one[BENCH_CHASE], m->one[BENCH_STREAM]);
+           m->speedup[BENCH_UNITS], m->one[BENCH_ARITH], m->one[BENCH_CHASE],
+           m->one[BENCH_STREAM], m->one[BENCH_UNITS]);
     fflush(stdout);
 }
 
@@ -1402,10 +1404,11 @@ static void summary(const result *res, int nres, const long *peak, const int *ra
            sysconf(_SC_NPROCESSORS_ONLN), load0[0], load0[1], load0[2], load1[0], load1[1], load1[2]);
     if (mach_ok[0] && mach_ok[1])
         printf("  the machine's own 2-thread speed-up (machine.c; start / end): arithmetic %.2f / %.2f, "
-               "random reads %.2f / %.2f, streamed sum %.2f / %.2f\n",
+               "random reads %.2f / %.2f, streamed sum %.2f / %.2f, the cores' units %.2f / %.2f\n",
                mach[0].speedup[BENCH_ARITH], mach[1].speedup[BENCH_ARITH],
                mach[0].speedup[BENCH_CHASE], mach[1].speedup[BENCH_CHASE],
-               mach[0].speedup[BENCH_STREAM], mach[1].speedup[BENCH_STREAM]);
+               mach[0].speedup[BENCH_STREAM], mach[1].speedup[BENCH_STREAM],
+               mach[0].speedup[BENCH_UNITS], mach[1].speedup[BENCH_UNITS]);
     printf("  sphere-steps/s%s:\n", cfg.repeat > 1 ? " (median of the repeats, and their range)" : "");
     printf("  %-14s %8s %24s %24s %9s   %s\n", "scene", "spheres", "1 thread", "2 threads",
            "speed-up", "target 1.0e7 / 1.8e7 (bed scenes)");

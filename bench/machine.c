@@ -5,7 +5,7 @@
  * that moment, and a 2-thread timing of the simulation alone cannot tell
  * its own losses from the machine's (docs/performance.md: the same code's
  * speed-up moved from 1.24 to 1.8 between spells). So the benchmark times
- * three reference loops, each as one copy alone and as two copies at once
+ * four reference loops, each as one copy alone and as two copies at once
  * on two threads, at its start and its end. Two copies of one loop share
  * nothing but the machine, so 2 t(one) / t(two) is the most that any code
  * bound like that loop can gain from a second thread then:
@@ -13,7 +13,14 @@
  *  - random reads: a chase through a random cycle over 32 MiB per copy,
  *    each read a miss to memory (like the gathers of far partners);
  *  - streamed sum: a sum over 32 MiB per copy, again and again
- *    (memory bandwidth).
+ *    (memory bandwidth);
+ *  - the cores' units: twelve independent chains of multiplies and adds in
+ *    twelve registers, 24 instructions a step that keep a core's four
+ *    floating-point pipes about three quarters busy (9 cycles a step
+ *    alone here). The first two loops wait on latency, so they would run
+ *    twice as fast on one core's two hardware threads as on two cores;
+ *    this one would not: at most about 1.5 on hardware threads sharing
+ *    those pipes (48 instructions a step on four), near 2 on two cores.
  */
 #include "machine.h"
 #include "sim.h" /* tg_now */
@@ -38,6 +45,23 @@ static __attribute__((noinline)) void arith(long n, double *out)
     }
     out[0] = a;
     out[1] = b;
+}
+
+static __attribute__((noinline)) void units(long n, double *out)
+{
+    double a0 = out[0], a1 = a0 + 1e-3, a2 = a0 + 2e-3, a3 = a0 + 3e-3, a4 = a0 + 4e-3,
+           a5 = a0 + 5e-3, a6 = a0 + 6e-3, a7 = a0 + 7e-3, a8 = a0 + 8e-3, a9 = a0 + 9e-3,
+           a10 = a0 + 1e-2, a11 = a0 + 1.1e-2;
+    const double m = 0.9999999, c = 1e-9;
+    for (long i = 0; i < n; i++) {
+#define CH(x) x = x * m + c
+        CH(a0); CH(a1); CH(a2); CH(a3); CH(a4); CH(a5);
+        CH(a6); CH(a7); CH(a8); CH(a9); CH(a10); CH(a11);
+#undef CH
+        __asm__ volatile("" : "+x"(a0), "+x"(a1), "+x"(a2), "+x"(a3), "+x"(a4), "+x"(a5),
+                         "+x"(a6), "+x"(a7), "+x"(a8), "+x"(a9), "+x"(a10), "+x"(a11));
+    }
+    out[0] = a0 + a1 + a2 + a3 + a4 + a5 + a6 + a7 + a8 + a9 + a10 + a11;
 }
 
 static __attribute__((noinline)) void chase(const uint32_t *next, long n, double *out)
@@ -79,7 +103,7 @@ static void random_cycle(uint32_t *next, long n, uint64_t seed)
 typedef struct {
     uint32_t *next[2];
     double *arr[2];
-    long narith, nchase, passes;
+    long narith, nchase, passes, nunits;
 } loops;
 
 /* Loop k of copy c (0 or 1). */
@@ -89,14 +113,16 @@ static void run_loop(const loops *L, int k, int c, double *out)
         arith(L->narith, out);
     else if (k == 1)
         chase(L->next[c], L->nchase, out);
-    else
+    else if (k == 2)
         stream(L->arr[c], STREAM_N, (int)L->passes, out);
+    else
+        units(L->nunits, out);
 }
 
 int bench_machine(int quick, bench_machine_result *m)
 {
     loops L = {{NULL, NULL}, {NULL, NULL}, quick ? 20000000L : 200000000L,
-               quick ? 200000L : 2000000L, quick ? 2 : 16};
+               quick ? 200000L : 2000000L, quick ? 2 : 16, quick ? 5000000L : 50000000L};
     int ok = 1;
     for (int c = 0; c < 2; c++) {
         L.next[c] = malloc(CHASE_N * sizeof(uint32_t));
@@ -110,7 +136,7 @@ int bench_machine(int quick, bench_machine_result *m)
             L.arr[c][i] = (double)(i & 1023);
     }
     double sink[2][16] = {{1.0, 1.0}, {1.0, 1.0}}; /* a line apart: no false sharing */
-    for (int k = 0; k < 3 && ok; k++) {
+    for (int k = 0; k < BENCH_NLOOPS && ok; k++) {
         run_loop(&L, k, 0, sink[0]); /* pages touched and caches warm for both timings */
         double t0 = tg_now();
         run_loop(&L, k, 0, sink[0]);
@@ -127,7 +153,8 @@ int bench_machine(int quick, bench_machine_result *m)
         m->speedup[k] = two > 0 ? 2.0 * one / two : 0.0;
         m->one[k] = k == 0   ? one / (double)L.narith * 1e9 /* ns per step of the chain */
                     : k == 1 ? one / (double)L.nchase * 1e9 /* ns per read */
-                             : (double)L.passes * STREAM_N * sizeof(double) / one / 1e9; /* GB/s */
+                    : k == 2 ? (double)L.passes * STREAM_N * sizeof(double) / one / 1e9 /* GB/s */
+                             : one / (double)L.nunits * 1e9; /* ns per step of the twelve */
     }
     m->sink = sink[0][0] + sink[1][0];
     for (int c = 0; c < 2; c++) {

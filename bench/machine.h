@@ -4,11 +4,11 @@
 #define BENCH_MACHINE_H
 
 
-enum { BENCH_ARITH, BENCH_CHASE, BENCH_STREAM, BENCH_NLOOPS };
+enum { BENCH_ARITH, BENCH_CHASE, BENCH_STREAM, BENCH_UNITS, BENCH_NLOOPS };
 
 typedef struct {
     double speedup[BENCH_NLOOPS]; /* 2 t(one copy) / t(two copies at once) */
-    double one[BENCH_NLOOPS];     /* one copy: ns per step, ns per read, GB/s */
+    double one[BENCH_NLOOPS];     /* one copy: ns per step, ns per read, GB/s, ns per step */
     double sink;                  /* the loops' results, kept so they are computed */
 } bench_machine_result;
 
