@@ -114,6 +114,20 @@ static int pass_threads(const tg_sim *sim)
     return nt;
 }
 
+/* The first i in [0, n) with a[i] >= v, or n (a ascending). */
+static int first_at_least(const int32_t *a, int n, int32_t v)
+{
+    int lo = 0, hi = n;
+    while (lo < hi) {
+        const int mid = lo + (hi - lo) / 2;
+        if (a[mid] < v)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo;
+}
+
 /* The ranges' cuts (tg_sched): each range as many blocks as its thread gets
  * through in the time the others get through theirs (their pace), evenly
  * before any pass is measured (or with TG_CUTS=even), at random with
@@ -135,20 +149,9 @@ static void set_cuts(tg_sim *sim)
     const int ns = sim->s.n;
     const int have = P->start && P->ns == ns && K->np > 0;
     for (int t = 0; t <= nt; t++) {
-        int s = ns;
-        if (have && t < nt) { /* the first sphere with start >= cut bs */
-            int lo = 0, hi = ns, want = K->cut[t] * K->bs;
-            while (lo < hi) {
-                int mid = lo + (hi - lo) / 2;
-                if (P->start[mid] < want)
-                    lo = mid + 1;
-                else
-                    hi = mid;
-            }
-            s = lo;
-        } else if (t < nt) {
-            s = (int)((long)ns * t / nt);
-        }
+        const int s = t == nt ? ns
+                      : have  ? first_at_least(P->start, ns, K->cut[t] * K->bs)
+                              : (int)((long)ns * t / nt);
         K->bcut[t] = t == 0 ? 0 : s < ns ? sim->s.body[s] : sim->b.n;
     }
 }
@@ -228,33 +231,18 @@ static int schedule(tg_sim *sim)
         if (blo >= 0 && kb - blo / bs + 1 > span)
             span = kb - blo / bs + 1;
     );
+#undef HOME
     /* the near-wall spheres of each block: block k's spheres are those whose
-     * own pairs begin in it (HOME ascends with s, nlist with q) */
+     * own pairs begin in it, i.e. from the first sphere with HOME >= k bs
+     * (HOME is start clamped to np - 1, so past np - 1 that is none) */
     K->qfirst[0] = 0;
     for (int k = 1; k <= nblk; k++) {
-        int lo = 0, hi = ns;
-        if (k == nblk || np <= 0) {
-            lo = k == nblk ? ns : 0;
-        } else {
-            while (lo < hi) { /* the first sphere with HOME >= k bs */
-                int mid = lo + (hi - lo) / 2;
-                if (HOME(mid) < k * bs)
-                    lo = mid + 1;
-                else
-                    hi = mid;
-            }
-        }
-        int qlo = 0, qhi = S->nnear;
-        while (qlo < qhi) { /* the first near sphere >= that one */
-            int mid = qlo + (qhi - qlo) / 2;
-            if (S->nlist[mid] < lo)
-                qlo = mid + 1;
-            else
-                qhi = mid;
-        }
-        K->qfirst[k] = qlo;
+        const int v = k * bs;
+        const int s = np <= 0                 ? (k == nblk ? ns : 0)
+                      : k == nblk || !have || v >= np ? ns
+                                                      : first_at_least(P->start, ns, v);
+        K->qfirst[k] = first_at_least(S->nlist, S->nnear, s);
     }
-#undef HOME
     /* the records' rings (tg_sched), where each range has room for a head
      * of span blocks and a ring of as many after it (the deferred bodies of
      * the next range read its last span - 1 blocks from the ring), and
