@@ -31,10 +31,15 @@ typedef struct tg_adv {
     int32_t ok[TG_ADV_CHUNK];
 } tg_adv;
 
-/* Bodies lo + k, k < hi - lo <= TG_ADV_CHUNK, into out's planes at k. */
+/* Bodies lo + k, k < hi - lo <= TG_ADV_CHUNK, into out's planes at k.
+ * tops / others: whether the chunk may hold bodies of three equal moments
+ * (spheres), and others: the rotation of a kind that no lane needs is not
+ * computed (the sphere bed's lanes spent most of their time on a NO_SQUISH
+ * sequence that they then threw away). */
 static inline __attribute__((always_inline)) void tg_advance_lanes(const tg_sim *sim, int lo,
                                                                   int hi, double dt,
-                                                                  tg_adv *out)
+                                                                  tg_adv *out, int tops,
+                                                                  int others)
 {
     const tg_bodies *B = &sim->b;
     /* as doubles: the vectoriser gathers array elements, not struct fields */
@@ -60,9 +65,9 @@ static inline __attribute__((always_inline)) void tg_advance_lanes(const tg_sim 
         const tg_vec3 iI = v3(II[b3], II[b3 + 1], II[b3 + 2]);
         /* both rotations, the body's kind selected (no branch in the lanes) */
         int ok_top = 1, ok_ns = 1;
-        const tg_quat qt = tg_rotate_top(q0, l, iI.x, dt, 1, &ok_top);
-        const tg_quat qn = tg_rotate_nosquish(q0, l, iI, dt, 1, &ok_ns);
-        const int top = (I[b3] == I[b3 + 1]) & (I[b3 + 1] == I[b3 + 2]);
+        const tg_quat qt = tops ? tg_rotate_top(q0, l, iI.x, dt, 1, &ok_top) : q0;
+        const tg_quat qn = others ? tg_rotate_nosquish(q0, l, iI, dt, 1, &ok_ns) : q0;
+        const int top = !others ? 1 : !tops ? 0 : (I[b3] == I[b3 + 1]) & (I[b3 + 1] == I[b3 + 2]);
         const int still = (l.x == 0.0) & (l.y == 0.0) & (l.z == 0.0); /* q as it was */
         o->q[0][k] = still ? q0.w : top ? qt.w : qn.w;
         o->q[1][k] = still ? q0.x : top ? qt.x : qn.x;
@@ -78,11 +83,29 @@ static inline __attribute__((always_inline)) void tg_advance_lanes(const tg_sim 
     }
 }
 
-/* One level's entry point (advance_*.c). */
+/* 1 if every body of [lo, hi) has three equal moments, 0 if none has, -1
+ * if some have. */
+static inline int tg_advance_kind(const tg_sim *sim, int lo, int hi)
+{
+    const tg_vec3 *I = sim->b.inertia;
+    int tops = 0;
+    for (int b = lo; b < hi; b++)
+        tops += I[b].x == I[b].y && I[b].y == I[b].z;
+    return tops == hi - lo ? 1 : tops == 0 ? 0 : -1;
+}
+
+/* One level's entry point (advance_*.c): the lanes for the kinds of body
+ * that the chunk holds. */
 #define TG_ADVANCE_LEVEL(name)                                                                \
     void name(const tg_sim *sim, int lo, int hi, double dt, tg_adv *out)                      \
     {                                                                                         \
-        tg_advance_lanes(sim, lo, hi, dt, out);                                               \
+        const int kind = tg_advance_kind(sim, lo, hi);                                        \
+        if (kind == 1)                                                                        \
+            tg_advance_lanes(sim, lo, hi, dt, out, 1, 0);                                     \
+        else if (kind == 0)                                                                   \
+            tg_advance_lanes(sim, lo, hi, dt, out, 0, 1);                                     \
+        else                                                                                  \
+            tg_advance_lanes(sim, lo, hi, dt, out, 1, 1);                                     \
     }
 
 void tg_advance_base(const tg_sim *sim, int lo, int hi, double dt, tg_adv *out);

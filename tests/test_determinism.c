@@ -35,8 +35,9 @@
  *     have moved from the even cut at least once: where a range ends changes
  *     nothing in what is computed.
  * (2c) The bodies' first half step in vector lanes (src/advance.h): a
- *     cluster bed (the NO_SQUISH rotation) and a sphere bed (the spherical
- *     top's) after 0.3 s of filling (0.2 s sanitized), every fourth body then
+ *     cluster bed (the NO_SQUISH rotation), a sphere bed (the spherical
+ *     top's) and a bed of both (lanes of either kind in one chunk: the lanes
+ *     compute only the kinds a chunk holds) after 0.3 s of filling (0.2 s sanitized), every fourth body then
  *     spun up to 1,500 rad/s, beyond the sin/cos series that the lanes use,
  *     so that those bodies are left to the scalar way; 200 steps on. The
  *     state hash with the lanes equals that with every body the scalar way
@@ -484,6 +485,7 @@ int main(int argc, char **argv)
     rings();
     lanes_case("u(2:6,90)", 100);
     lanes_case("sphere", 400);
+    lanes_case("sphere 0.5, u(2:6,90) 0.5", 200);
     nan_injection(0);
     nan_injection(1);
     blowup();
