@@ -518,25 +518,33 @@ int tg_contact_forces(tg_sim *sim, double h)
     return all.bad < sim->b.n ? all.bad : -1;
 }
 
-/* Wall contacts of sphere s = nlist[q], with history carried in its slots.
- * Adds the force and torque to *f and *t. */
-static int sphere_walls(tg_sim *sim, int s, int q, tg_vec3 *f, tg_vec3 *t, double *maxov)
+/* The wall contacts of sphere s = nlist[q] into the lanes from lane k0,
+ * each with the spring it carries on from the sphere's slots; the slots'
+ * keys become the new contacts' (their springs are stored back after the
+ * lanes, walls_range). Returns the number of contacts. */
+static int sphere_walls(const tg_sim *sim, int s, int q, tg_wlanes *L, int k0)
 {
-    tg_spheres *S = &sim->s;
+    const tg_spheres *S = &sim->s;
     tg_wallhit hits[TG_WALL_SLOTS];
     int nh = 0;
     const tg_sphkin *kin = &S->kin[s];
     tg_vec3 c = v3(kin->x, kin->y, kin->z);
-    double r = S->rad[s];
+    /* where every sphere has one radius, mass and material (tg_contact_prepare)
+     * the sphere's own are not read: the pair pass has not read them either,
+     * and near-wall spheres lie apart, so each was a miss (the paper's
+     * flowing bed: a third of the wall pass) */
+    const double r = sim->same_rm ? sim->u1[0] : S->rad[s];
+    const double mass = sim->same_rm ? sim->u1[1] : S->mass[s];
+    const int mat = sim->mat1 >= 0 ? sim->mat1 : S->mat[s];
     for (int w = 0; w < sim->nwalls && nh < TG_WALL_SLOTS; w++)
         if (sim->walls[w].enabled)
             nh += tg_wall_hits(&sim->walls[w], w, c, r, hits + nh, TG_WALL_SLOTS - nh);
 
     int32_t *okey = S->wkey + (size_t)q * TG_WALL_SLOTS;
-    double *oxi = S->wxi + (size_t)q * 3 * TG_WALL_SLOTS;
-    int32_t nkey[TG_WALL_SLOTS];
-    double nxi[3 * TG_WALL_SLOTS];
+    const double *oxi = S->wxi + (size_t)q * 3 * TG_WALL_SLOTS;
     int used[TG_WALL_SLOTS] = {0};
+    tg_vec3 v = v3(kin->vx, kin->vy, kin->vz);
+    tg_vec3 om = v3(kin->wx, kin->wy, kin->wz);
     /* Same feature first, then a neighbouring feature of the same wall, so
      * a sphere rolling from a face over an edge keeps its spring. */
     for (int h = 0; h < nh; h++) {
@@ -554,60 +562,92 @@ static int sphere_walls(tg_sim *sim, int s, int q, tg_vec3 *f, tg_vec3 *t, doubl
                     if (hits[g].key == ok) still = 1;
                 if ((df == 1 || df == -1) && !still) { from = k; break; }
             }
-        nkey[h] = hits[h].key;
+        const int k = k0 + h;
+        double *xi = L->xi + 3 * k;
         if (from >= 0) {
             used[from] = 1;
-            memcpy(nxi + 3 * h, oxi + 3 * from, 3 * sizeof(double));
+            memcpy(xi, oxi + 3 * from, 3 * sizeof(double));
         } else {
-            nxi[3 * h] = nxi[3 * h + 1] = nxi[3 * h + 2] = 0.0;
+            xi[0] = xi[1] = xi[2] = 0.0;
         }
-    }
-
-    tg_vec3 v = v3(kin->vx, kin->vy, kin->vz);
-    tg_vec3 om = v3(kin->wx, kin->wy, kin->wz);
-    for (int h = 0; h < nh; h++) {
         tg_vec3 n = v3_scale(hits[h].normal, -1.0); /* sphere -> wall */
         double delta = hits[h].overlap;
         double a = r - 0.5 * delta;
         tg_vec3 vrel = v3_add(v, v3_cross(om, v3_scale(n, a)));
-        const tg_pairconst *pc = &sim->pc[S->mat[s]][sim->walls[hits[h].key / 256].mat];
-        double fn;
-        tg_vec3 fw = tg_hertz_mindlin(n, delta, vrel, r, S->mass[s], pc, nxi + 3 * h,
-                                      sim->par.dt, sim->par.no_pull, &fn);
-        *f = v3_add(*f, fw);
-        *t = v3_add(*t, v3_scale(v3_cross(n, fw), a));
-        if (S->wf) {
-            double *o = S->wf + ((size_t)q * TG_WALL_SLOTS + h) * 3;
-            o[0] = fw.x; o[1] = fw.y; o[2] = fw.z;
-        }
-        if (delta / r > *maxov)
-            *maxov = delta / r;
+        L->n[0][k] = n.x; L->n[1][k] = n.y; L->n[2][k] = n.z;
+        L->v[0][k] = vrel.x; L->v[1][k] = vrel.y; L->v[2][k] = vrel.z;
+        L->delta[k] = delta;
+        L->a[k] = a;
+        L->R[k] = r;
+        L->m[k] = mass;
+        L->pc[k] = mat * TG_MAX_MAT + sim->walls[hits[h].key / 256].mat;
     }
-    if (S->wf)
-        for (int k = nh; k < TG_WALL_SLOTS; k++)
-            memset(S->wf + ((size_t)q * TG_WALL_SLOTS + k) * 3, 0, 3 * sizeof(double));
-    for (int k = 0; k < TG_WALL_SLOTS; k++) {
-        okey[k] = k < nh ? nkey[k] : -1;
-        for (int d = 0; d < 3; d++)
-            oxi[3 * k + d] = k < nh ? nxi[3 * k + d] : 0.0;
-    }
+    for (int k = 0; k < TG_WALL_SLOTS; k++)
+        okey[k] = k < nh ? hits[k].key : -1;
     return nh;
 }
 
+static void wall_lanes(const tg_sim *sim, tg_wlanes *L, int n)
+{
+#ifdef TG_SIMD_LEVELS
+    if (sim->simd >= 4) {
+        tg_walls_x86v4(sim, L, n);
+        return;
+    }
+    if (sim->simd >= 3) {
+        tg_walls_x86v3(sim, L, n);
+        return;
+    }
+#endif
+    tg_walls_base(sim, L, n);
+}
+
 /* The wall contacts of the near-wall spheres nlist[q0 .. q1): each writes
- * its one wall record. Returns the number of contacts. */
+ * its one wall record, the force and torque of its contacts summed in slot
+ * order. A chunk of spheres at a time: their contacts gathered, their force
+ * law in lanes, then the sums. Returns the number of contacts. */
 static int walls_range(tg_sim *sim, int q0, int q1, double *maxov)
 {
+    enum { CHUNK = TG_WLANES / TG_WALL_SLOTS };
     tg_spheres *S = &sim->s;
-    int n = 0;
-    for (int k = q0; k < q1; k++) {
-        tg_vec3 f = v3(0, 0, 0), t = v3(0, 0, 0);
-        n += sphere_walls(sim, S->nlist[k], k, &f, &t, maxov);
-        double *w = S->wrec + 6 * (size_t)k;
-        w[0] = f.x; w[1] = f.y; w[2] = f.z;
-        w[3] = t.x; w[4] = t.y; w[5] = t.z;
+    tg_wlanes L; /* 20 KiB of the stack */
+    int first[CHUNK + 1], total = 0;
+    for (int c0 = q0; c0 < q1; c0 += CHUNK) {
+        const int c1 = c0 + CHUNK < q1 ? c0 + CHUNK : q1;
+        int n = 0;
+        for (int q = c0; q < c1; q++) {
+            first[q - c0] = n;
+            n += sphere_walls(sim, S->nlist[q], q, &L, n);
+        }
+        first[c1 - c0] = n;
+        wall_lanes(sim, &L, n);
+        for (int q = c0; q < c1; q++) {
+            const int k0 = first[q - c0], nh = first[q - c0 + 1] - k0;
+            tg_vec3 f = v3(0, 0, 0), t = v3(0, 0, 0);
+            double *oxi = S->wxi + (size_t)q * 3 * TG_WALL_SLOTS;
+            double *wf = S->wf ? S->wf + (size_t)q * 3 * TG_WALL_SLOTS : NULL;
+            for (int h = 0; h < TG_WALL_SLOTS; h++) {
+                const int k = k0 + h;
+                tg_vec3 fw = h < nh ? v3(L.f[0][k], L.f[1][k], L.f[2][k]) : v3(0, 0, 0);
+                for (int d = 0; d < 3; d++)
+                    oxi[3 * h + d] = h < nh ? L.xi[3 * k + d] : 0.0;
+                if (wf) {
+                    wf[3 * h] = fw.x; wf[3 * h + 1] = fw.y; wf[3 * h + 2] = fw.z;
+                }
+                if (h >= nh)
+                    continue;
+                f = v3_add(f, fw);
+                t = v3_add(t, v3(L.t[0][k], L.t[1][k], L.t[2][k]));
+                if (L.delta[k] / L.R[k] > *maxov)
+                    *maxov = L.delta[k] / L.R[k];
+            }
+            double *w = S->wrec + 6 * (size_t)q;
+            w[0] = f.x; w[1] = f.y; w[2] = f.z;
+            w[3] = t.x; w[4] = t.y; w[5] = t.z;
+        }
+        total += n;
     }
-    return n;
+    return total;
 }
 
 void tg_sim_wall_forces(const tg_sim *sim, double *out)

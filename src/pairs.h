@@ -1,5 +1,6 @@
 /* pairs.h: the pair pass, the hot loop of a step (SPEC §1.2 for every pair of
- * the Verlet list). It is written once here and compiled by pairs_base.c,
+ * the Verlet list), and the force law of the wall contacts in the same
+ * lanes. Both are written once here and compiled by pairs_base.c,
  * pairs_x86v3.c and pairs_x86v4.c at three instruction-set levels;
  * contact.c picks the widest the processor has (sim->simd).
  */
@@ -115,6 +116,50 @@ static inline __attribute__((always_inline)) void tg_pair_range(tg_sim *sim, int
         else                                                                                  \
             tg_pair_range(sim, lo, hi, rec, rpt, off, NULL, NULL, contacts, maxov);           \
     }
+
+/* Wall contacts, gathered by contact.c (walls_range: the geometry and the
+ * history's matching stay scalar, one sphere at a time), then their force
+ * law in lanes: one contact at a time, its chain of square roots and
+ * divides kept the scalar wall pass at 80-180 ns per near-wall sphere, a
+ * tenth of the cluster bed's step. In: the unit normal n from the sphere
+ * to the wall, the overlap, the contact point's velocity v, the sphere's
+ * radius R and (cluster) mass m, a = R - delta/2 (the lever arm), the
+ * material pair (index into sim->pc), the spring xi (3 per contact,
+ * updated). Out: the force f on the sphere and its torque about the
+ * sphere's centre, (n x f) a. The same operations as the scalar way. */
+#define TG_WLANES 128
+typedef struct tg_wlanes {
+    double n[3][TG_WLANES], delta[TG_WLANES], v[3][TG_WLANES], R[TG_WLANES], m[TG_WLANES],
+        a[TG_WLANES], xi[3 * TG_WLANES], f[3][TG_WLANES], t[3][TG_WLANES];
+    int32_t pc[TG_WLANES];
+} tg_wlanes;
+
+static inline __attribute__((always_inline)) void tg_wall_lanes(const tg_sim *sim, tg_wlanes *w,
+                                                                int n)
+{
+    const tg_pairconst *restrict pcs = &sim->pc[0][0];
+    const double dt = sim->par.dt;
+    const int no_pull = sim->par.no_pull;
+    tg_wlanes *restrict o = w;
+    TG_PRAGMA(omp simd)
+    for (int k = 0; k < n; k++) {
+        const tg_vec3 nn = v3(o->n[0][k], o->n[1][k], o->n[2][k]);
+        double fn;
+        const tg_vec3 f = tg_hertz_mindlin(nn, o->delta[k], v3(o->v[0][k], o->v[1][k], o->v[2][k]),
+                                           o->R[k], o->m[k], &pcs[o->pc[k]], o->xi + 3 * k, dt,
+                                           no_pull, &fn);
+        const tg_vec3 t = v3_scale(v3_cross(nn, f), o->a[k]);
+        o->f[0][k] = f.x; o->f[1][k] = f.y; o->f[2][k] = f.z;
+        o->t[0][k] = t.x; o->t[1][k] = t.y; o->t[2][k] = t.z;
+    }
+}
+
+#define TG_WALL_LEVEL(name)                                                                   \
+    void name(const tg_sim *sim, tg_wlanes *w, int n) { tg_wall_lanes(sim, w, n); }
+
+void tg_walls_base(const tg_sim *sim, tg_wlanes *w, int n);
+void tg_walls_x86v3(const tg_sim *sim, tg_wlanes *w, int n);
+void tg_walls_x86v4(const tg_sim *sim, tg_wlanes *w, int n);
 
 void tg_pairs_base(tg_sim *sim, int lo, int hi, double *rec, double *rpt, int off,
                    const tg_pairconst *pc1, const double *u1, int *contacts, double *maxov);
