@@ -626,21 +626,23 @@ static int walls_range(tg_sim *sim, int q0, int q1, double *maxov)
             tg_vec3 f = v3(0, 0, 0), t = v3(0, 0, 0);
             double *oxi = S->wxi + (size_t)q * 3 * TG_WALL_SLOTS;
             double *wf = S->wf ? S->wf + (size_t)q * 3 * TG_WALL_SLOTS : NULL;
-            for (int h = 0; h < TG_WALL_SLOTS; h++) {
+            for (int h = 0; h < nh; h++) {
                 const int k = k0 + h;
-                tg_vec3 fw = h < nh ? v3(L.f[0][k], L.f[1][k], L.f[2][k]) : v3(0, 0, 0);
-                for (int d = 0; d < 3; d++)
-                    oxi[3 * h + d] = h < nh ? L.xi[3 * k + d] : 0.0;
+                const tg_vec3 fw = v3(L.f[0][k], L.f[1][k], L.f[2][k]);
+                memcpy(oxi + 3 * h, L.xi + 3 * k, 3 * sizeof(double));
                 if (wf) {
                     wf[3 * h] = fw.x; wf[3 * h + 1] = fw.y; wf[3 * h + 2] = fw.z;
                 }
-                if (h >= nh)
-                    continue;
                 f = v3_add(f, fw);
                 t = v3_add(t, v3(L.t[0][k], L.t[1][k], L.t[2][k]));
                 if (L.delta[k] / L.R[k] > *maxov)
                     *maxov = L.delta[k] / L.R[k];
             }
+            /* the slots left empty */
+            const size_t rest = 3 * (size_t)(TG_WALL_SLOTS - nh) * sizeof(double);
+            memset(oxi + 3 * nh, 0, rest);
+            if (wf)
+                memset(wf + 3 * nh, 0, rest);
             double *w = S->wrec + 6 * (size_t)q;
             w[0] = f.x; w[1] = f.y; w[2] = f.z;
             w[3] = t.x; w[4] = t.y; w[5] = t.z;
