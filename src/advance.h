@@ -32,10 +32,10 @@ typedef struct tg_adv {
 } tg_adv;
 
 /* Bodies lo + k, k < hi - lo <= TG_ADV_CHUNK, into out's planes at k.
- * tops / others: whether the chunk may hold bodies of three equal moments
- * (spheres), and others: the rotation of a kind that no lane needs is not
- * computed (the sphere bed's lanes spent most of their time on a NO_SQUISH
- * sequence that they then threw away). */
+ * tops, others: whether the chunk may hold bodies of three equal moments
+ * (spheres), and bodies of other moments. The rotation of a kind that no
+ * lane needs is not computed (the sphere bed's lanes spent most of their
+ * time on a NO_SQUISH sequence that they then threw away). */
 static inline __attribute__((always_inline)) void tg_advance_lanes(const tg_sim *sim, int lo,
                                                                   int hi, double dt,
                                                                   tg_adv *out, int tops,
