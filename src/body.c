@@ -154,14 +154,8 @@ static int advance_chunk(tg_sim *sim, int lo, int hi, double dt, tg_vec3 g, doub
     tg_adv a;
     if (!sim->lanes)
         memset(a.ok, 0, sizeof a.ok);
-#ifdef TG_SIMD_LEVELS
-    else if (sim->simd >= 4)
-        tg_advance_x86v4(sim, lo, hi, dt, &a);
-    else if (sim->simd >= 3)
-        tg_advance_x86v3(sim, lo, hi, dt, &a);
-#endif
     else
-        tg_advance_base(sim, lo, hi, dt, &a);
+        TG_SIMD_CALL(sim, tg_advance, sim, lo, hi, dt, &a);
     int moved = 0;
     for (int b = lo; b < hi; b++) {
         const int k = b - lo;

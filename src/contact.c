@@ -55,23 +55,7 @@ const char *tg_sim_simd_name(const tg_sim *sim)
     return sim->simd >= 4 ? "x86-64-v4" : sim->simd >= 3 ? "x86-64-v3" : "baseline";
 }
 
-static void pair_chunk(tg_sim *sim, int lo, int hi, double *rec, double *rpt, int off,
-                       const tg_pairconst *pc1, const double *u1, int *contacts, double *maxov)
-{
-#ifdef TG_SIMD_LEVELS
-    if (sim->simd >= 4) {
-        tg_pairs_x86v4(sim, lo, hi, rec, rpt, off, pc1, u1, contacts, maxov);
-        return;
-    }
-    if (sim->simd >= 3) {
-        tg_pairs_x86v3(sim, lo, hi, rec, rpt, off, pc1, u1, contacts, maxov);
-        return;
-    }
-#endif
-    tg_pairs_base(sim, lo, hi, rec, rpt, off, pc1, u1, contacts, maxov);
-}
-
-/* pair_chunk in pieces of PF_CHUNK pairs, each after a prefetch of the
+/* The pair pass (pairs.h) in pieces of PF_CHUNK pairs, each after a prefetch of the
  * packed values of the spheres K->ahead past its owners. A pair's partner
  * can lie that far ahead of its owner in the rebuild's order (the spheres
  * of about a cell layer), and the owners' stream reaches those lines only
@@ -95,7 +79,7 @@ static void pair_chunk_pf(tg_sim *sim, int lo, int hi, double *rec, double *rpt,
             __builtin_prefetch(K + q);
         int c;
         double m;
-        pair_chunk(sim, a, b, rec, rpt, off, pc1, u1, &c, &m);
+        TG_SIMD_CALL(sim, tg_pairs, sim, a, b, rec, rpt, off, pc1, u1, &c, &m);
         *contacts += c;
         *maxov = m > *maxov ? m : *maxov;
     }
@@ -587,21 +571,6 @@ static int sphere_walls(const tg_sim *sim, int s, int q, tg_wlanes *L, int k0)
     return nh;
 }
 
-static void wall_lanes(const tg_sim *sim, tg_wlanes *L, int n)
-{
-#ifdef TG_SIMD_LEVELS
-    if (sim->simd >= 4) {
-        tg_walls_x86v4(sim, L, n);
-        return;
-    }
-    if (sim->simd >= 3) {
-        tg_walls_x86v3(sim, L, n);
-        return;
-    }
-#endif
-    tg_walls_base(sim, L, n);
-}
-
 /* The wall contacts of the near-wall spheres nlist[q0 .. q1): each writes
  * its one wall record, the force and torque of its contacts summed in slot
  * order. A chunk of spheres at a time: their contacts gathered, their force
@@ -620,7 +589,7 @@ static int walls_range(tg_sim *sim, int q0, int q1, double *maxov)
             n += sphere_walls(sim, S->nlist[q], q, &L, n);
         }
         first[c1 - c0] = n;
-        wall_lanes(sim, &L, n);
+        TG_SIMD_CALL(sim, tg_walls, sim, &L, n);
         for (int q = c0; q < c1; q++) {
             const int k0 = first[q - c0], nh = first[q - c0 + 1] - k0;
             tg_vec3 f = v3(0, 0, 0), t = v3(0, 0, 0);

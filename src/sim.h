@@ -54,6 +54,17 @@
  * version computes the same bits: only the width of the lanes differs
  * (tests/test_determinism.c checks it). */
 
+/* Calls name_x86v4, name_x86v3 or name_base with the arguments, the widest
+ * that sim->simd allows (each a void function of one level's file). */
+#ifdef TG_SIMD_LEVELS
+#define TG_SIMD_CALL(sim, name, ...)                                                          \
+    ((sim)->simd >= 4 ? name##_x86v4(__VA_ARGS__)                                             \
+     : (sim)->simd >= 3 ? name##_x86v3(__VA_ARGS__)                                           \
+                        : name##_base(__VA_ARGS__))
+#else
+#define TG_SIMD_CALL(sim, name, ...) name##_base(__VA_ARGS__)
+#endif
+
 /* How fast each thread got through its share of a loop (pace.c). */
 typedef struct tg_pace {
     double spi[TG_MAX_THREADS]; /* seconds per item, a running mean; 0: none yet */
