@@ -22,7 +22,7 @@
  *     (fill.mode = follow, 20 mm drop, 0.15 m region) into a 0.3 m vessel
  *     with a flat floor (outlet 0.28 m, cone 10 deg: z_cone = 1.8 mm) and
  *     settled by tg_sim_step (kinetic energy < 2e-6 M g R, every cluster
- *     slower than settle.rest_speed). The probe region of bed.c (radius
+ *     slower than settle.rest_speed, at four checks 100 steps apart). The probe region of bed.c (radius
  *     R_cyl - 6R, z from z_cone + 6R to bed height - 6R) must be at least 4
  *     diameters wide and tall. Its packing fraction must lie in [0.57, 0.64]
  *     (random packing of frictional spheres, mu = 0.3) from the library's
@@ -444,6 +444,12 @@ static double max_cluster_speed(const tg_sim *sim)
     return vmax;
 }
 
+/* The bed is taken to be at rest when it has been calm (kinetic energy and
+ * speeds below the bounds) at this many checks in a row, 100 steps apart:
+ * one calm check can fall just before a small collapse (a state calm at
+ * one check then moved a cluster by 0.07 R in the 400 steps after). */
+#define REST_CHECKS 4
+
 static void bed_test(void)
 {
     printf("-- (3) packing fraction, (4) a bed at rest on the shutter --\n");
@@ -478,13 +484,15 @@ static void bed_test(void)
         M += sim->b.mass[b];
     double W = M * grav, r = c.radius;
     double vmax = 1e9, ke = 1e9;
+    int calm = 0;
     while (st == TG_OK && tg_sim_time(sim) < t_fill + c.settle_max_time) {
         st = tg_sim_step(sim, 100, &err);
         tg_sim_stats ss;
         tg_sim_get_stats(sim, &ss);
         ke = ss.kinetic_energy;
         vmax = max_cluster_speed(sim);
-        if (vmax < c.rest_speed && ke < 2e-6 * W * r)
+        calm = vmax < c.rest_speed && ke < 2e-6 * W * r ? calm + 1 : 0;
+        if (calm == REST_CHECKS)
             break;
     }
     if (st != TG_OK)
