@@ -115,9 +115,7 @@ static inline __attribute__((always_inline)) int place(tg_sim *sim, int b, doubl
     tg_vec3 X = B->pos[b], V = B->vel[b];
     const int32_t *sph = B->sph_of + B->first[b];
     int moved = 0;
-    if (sh->n == 1 && sh->pos[0] == 0.0 && sh->pos[1] == 0.0 && sh->pos[2] == 0.0) {
-        /* a single sphere at the centre of mass (then I1 = I2 = I3): the
-         * same values as below, without the rotation matrix */
+    if (tg_shape_centred(sh)) { /* the same values as below, without the rotation matrix */
         int s = sph[0];
         tg_vec3 w = v3_scale(B->angmom[b], B->inv_inertia[b].x);
         S->kin[s] = (tg_sphkin){X.x, X.y, X.z, V.x, V.y, V.z, w.x, w.y, w.z};
@@ -210,9 +208,10 @@ int tg_body_advance(tg_sim *sim, double dt)
 }
 
 /* Sums the sphere forces onto body b, then (h > 0) kicks it by h. Returns 1
- * if its state is not finite after the kick. */
+ * if its state is not finite after the kick. tau: sim->tau, a constant in
+ * each of the callers' loops. */
 static inline __attribute__((always_inline)) int finish(tg_sim *sim, int b, tg_vec3 g, double h,
-                                                        const tg_recmap *m)
+                                                        const tg_recmap *m, const int tau)
 {
     tg_bodies *B = &sim->b;
     int n = sim->shapes[B->shape[b]]->n;
@@ -223,7 +222,7 @@ static inline __attribute__((always_inline)) int finish(tg_sim *sim, int b, tg_v
         int e = k + 1;
         while (e < n && sph[e] == sph[e - 1] + 1)
             e++;
-        tg_spheres_force(sim, sph[k], sph[k] + (e - k), X, m, &F, &T);
+        tg_spheres_force(sim, sph[k], sph[k] + (e - k), X, tau, m, &F, &T);
         k = e;
     }
     B->force[b] = F;
@@ -240,10 +239,14 @@ int tg_body_finish_list(tg_sim *sim, const int32_t *list, int n, double h, const
 {
     const tg_vec3 g = v3(sim->par.gravity[0], sim->par.gravity[1], sim->par.gravity[2]);
     int bad = sim->b.n;
-    for (int k = 0; k < n; k++) {
-        int b = list[k];
-        if (finish(sim, b, g, h, m) && b < bad)
-            bad = b;
+    if (sim->tau) {
+        for (int k = 0; k < n; k++)
+            if (finish(sim, list[k], g, h, m, 1) && list[k] < bad)
+                bad = list[k];
+    } else {
+        for (int k = 0; k < n; k++)
+            if (finish(sim, list[k], g, h, m, 0) && list[k] < bad)
+                bad = list[k];
     }
     return bad;
 }

@@ -79,7 +79,7 @@ static void pair_chunk_pf(tg_sim *sim, int lo, int hi, double *rec, double *rpt,
             __builtin_prefetch(K + q);
         int c;
         double m;
-        TG_SIMD_CALL(sim, tg_pairs, sim, a, b, rec, rpt, off, pc1, u1, &c, &m);
+        TG_SIMD_CALL(sim, tg_pairs, sim, a, b, rec, rpt, off, pc1, u1, sim->tau, &c, &m);
         *contacts += c;
         *maxov = m > *maxov ? m : *maxov;
     }
@@ -329,6 +329,10 @@ int tg_contact_prepare(tg_sim *sim)
     }
     sim->mat1 = mat1;
     sim->same_rm = same;
+    int centred = same;
+    TG_FOR_R(sim->b.n, b, reduction(& : centred),
+        centred &= tg_shape_centred(sim->shapes[sim->b.shape[b]]););
+    sim->tau = centred;
     double r = same ? S->rad[0] : 0.0, m = same ? S->mass[0] : 0.0;
     sim->u1[0] = r;
     sim->u1[1] = m;

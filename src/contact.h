@@ -67,8 +67,9 @@ static inline __attribute__((always_inline)) tg_vec3 tg_hertz_mindlin(tg_vec3 n,
     return v3_axpy(ft, -fn, n);
 }
 
-/* Pair p's force and contact point, where m says they are (tg_recmap):
- * a select, not a branch, since both places are common. */
+/* Pair p's force and contact point (or torque: tg_spheres_force), where m
+ * says they are (tg_recmap): a select, not a branch, since both places are
+ * common. */
 static inline __attribute__((always_inline)) void tg_rec_at(const tg_recmap *m, int p,
                                                            const double **rec,
                                                            const double **rpt)
@@ -85,9 +86,13 @@ static inline __attribute__((always_inline)) void tg_rec_at(const tg_recmap *m, 
  * in which they are the partner (each in list order), then their wall
  * records (m: where the pair records are). Records of pairs apart hold exact zeros, so they are added like
  * the others, without a branch. A body's spheres are consecutive after
- * every rebuild, so a body is one such run. */
+ * every rebuild, so a body is one such run. With tau (sim->tau: every body
+ * one sphere at its centre, all of one radius and mass) the records hold
+ * the contact's torque about either sphere's centre instead of the contact
+ * point (pairs.h), and it is added as it is: no cross product per record
+ * (the sphere bed's sums 35-36 -> 32-33 ns per body in the cache). */
 static inline __attribute__((always_inline)) void tg_spheres_force(const tg_sim *sim, int s0,
-                                                                  int s1, tg_vec3 X,
+                                                                  int s1, tg_vec3 X, int tau,
                                                                   const tg_recmap *m,
                                                                   tg_vec3 *F, tg_vec3 *T)
 {
@@ -100,7 +105,7 @@ static inline __attribute__((always_inline)) void tg_spheres_force(const tg_sim 
         tg_vec3 fp = v3(rec[0], rec[1], rec[2]);
         tg_vec3 r = v3(pt[0] - X.x, pt[1] - X.y, pt[2] - X.z);
         f = v3_add(f, fp);
-        t = v3_add(t, v3_cross(r, fp));
+        t = v3_add(t, tau ? v3(pt[0], pt[1], pt[2]) : v3_cross(r, fp));
     }
     /* the partner records lie where their owners' are, out of order (in
      * the cache: written a few blocks ago at most) */
@@ -111,7 +116,7 @@ static inline __attribute__((always_inline)) void tg_spheres_force(const tg_sim 
         tg_vec3 fp = v3(-rec[0], -rec[1], -rec[2]);
         tg_vec3 r = v3(pt[0] - X.x, pt[1] - X.y, pt[2] - X.z);
         f = v3_add(f, fp);
-        t = v3_add(t, v3_cross(r, fp));
+        t = v3_add(t, tau ? v3(pt[0], pt[1], pt[2]) : v3_cross(r, fp));
     }
     for (int s = s0; s < s1; s++) {
         int k = S->near[s];
@@ -120,7 +125,8 @@ static inline __attribute__((always_inline)) void tg_spheres_force(const tg_sim 
             tg_vec3 fw = v3(w[0], w[1], w[2]);
             tg_vec3 r = v3(S->kin[s].x - X.x, S->kin[s].y - X.y, S->kin[s].z - X.z);
             f = v3_add(f, fw);
-            t = v3_add(t, v3_add(v3_cross(r, fw), v3(w[3], w[4], w[5])));
+            const tg_vec3 tw = v3(w[3], w[4], w[5]);
+            t = v3_add(t, tau ? tw : v3_add(v3_cross(r, fw), tw));
         }
     }
     *F = f;

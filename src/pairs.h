@@ -20,7 +20,7 @@ static inline __attribute__((always_inline)) void tg_pair_range(tg_sim *sim, int
                                                                 double *rec_out, double *rpt_out,
                                                                 int off,
                                                                 const tg_pairconst *pc1,
-                                                                const double *u1,
+                                                                const double *u1, const int tau,
                                                                 int *contacts_out,
                                                                 double *maxov_out)
 {
@@ -83,6 +83,11 @@ static inline __attribute__((always_inline)) void tg_pair_range(tg_sim *sim, int
         tg_vec3 c = v3(ki(0) + ai * n.x, ki(1) + ai * n.y, ki(2) + ai * n.z);
 #undef ki
 #undef kj
+        /* tau (sim->tau: every body one sphere at its centre, all of one
+         * radius): instead of c, the torque about either sphere's centre,
+         * (a_i n) x f = (-a_j n) x (-f) with a_i = a_j */
+        if (tau)
+            c = v3_scale(v3_cross(n, f), ai);
         c = v3(touch ? c.x : 0.0, touch ? c.y : 0.0, touch ? c.z : 0.0);
         double *rec = REC + 3 * (size_t)(p - off), *rpt = RPT + 3 * (size_t)(p - off);
         rec[0] = f.x; rec[1] = f.y; rec[2] = f.z;
@@ -102,19 +107,25 @@ static inline __attribute__((always_inline)) void tg_pair_range(tg_sim *sim, int
  * u1 != NULL when every sphere has one radius and one (cluster) mass: these
  * common cases are compiled apart, so that their constants are taken once
  * instead of gathered per pair. They compute the same bits as the general
- * case (the same operations on the same values). */
+ * case (the same operations on the same values). tau (with u1 only): the
+ * records' second group is the torque (tg_pair_range). */
 #define TG_PAIR_LEVEL(name)                                                                   \
     void name(tg_sim *sim, int lo, int hi, double *rec, double *rpt, int off,                 \
-              const tg_pairconst *pc1, const double *u1, int *contacts, double *maxov)        \
+              const tg_pairconst *pc1, const double *u1, int tau, int *contacts,              \
+              double *maxov)                                                                  \
     {                                                                                         \
-        if (pc1 && u1)                                                                        \
-            tg_pair_range(sim, lo, hi, rec, rpt, off, pc1, u1, contacts, maxov);              \
+        if (pc1 && u1 && tau)                                                                 \
+            tg_pair_range(sim, lo, hi, rec, rpt, off, pc1, u1, 1, contacts, maxov);           \
+        else if (u1 && tau)                                                                   \
+            tg_pair_range(sim, lo, hi, rec, rpt, off, NULL, u1, 1, contacts, maxov);          \
+        else if (pc1 && u1)                                                                   \
+            tg_pair_range(sim, lo, hi, rec, rpt, off, pc1, u1, 0, contacts, maxov);           \
         else if (pc1)                                                                         \
-            tg_pair_range(sim, lo, hi, rec, rpt, off, pc1, NULL, contacts, maxov);            \
+            tg_pair_range(sim, lo, hi, rec, rpt, off, pc1, NULL, 0, contacts, maxov);         \
         else if (u1)                                                                          \
-            tg_pair_range(sim, lo, hi, rec, rpt, off, NULL, u1, contacts, maxov);             \
+            tg_pair_range(sim, lo, hi, rec, rpt, off, NULL, u1, 0, contacts, maxov);          \
         else                                                                                  \
-            tg_pair_range(sim, lo, hi, rec, rpt, off, NULL, NULL, contacts, maxov);           \
+            tg_pair_range(sim, lo, hi, rec, rpt, off, NULL, NULL, 0, contacts, maxov);        \
     }
 
 /* Wall contacts, gathered by contact.c (walls_range: the geometry and the
@@ -162,10 +173,13 @@ void tg_walls_x86v3(const tg_sim *sim, tg_wlanes *w, int n);
 void tg_walls_x86v4(const tg_sim *sim, tg_wlanes *w, int n);
 
 void tg_pairs_base(tg_sim *sim, int lo, int hi, double *rec, double *rpt, int off,
-                   const tg_pairconst *pc1, const double *u1, int *contacts, double *maxov);
+                   const tg_pairconst *pc1, const double *u1, int tau, int *contacts,
+                   double *maxov);
 void tg_pairs_x86v3(tg_sim *sim, int lo, int hi, double *rec, double *rpt, int off,
-                    const tg_pairconst *pc1, const double *u1, int *contacts, double *maxov);
+                    const tg_pairconst *pc1, const double *u1, int tau, int *contacts,
+                    double *maxov);
 void tg_pairs_x86v4(tg_sim *sim, int lo, int hi, double *rec, double *rpt, int off,
-                    const tg_pairconst *pc1, const double *u1, int *contacts, double *maxov);
+                    const tg_pairconst *pc1, const double *u1, int tau, int *contacts,
+                    double *maxov);
 
 #endif

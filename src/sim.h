@@ -20,7 +20,8 @@
 #define TG_MAX_MAT 8
 #define TG_WALL_SLOTS 4 /* wall contacts remembered per sphere */
 /* A pair's force record is two groups of three doubles, in two arrays: the
- * force on i (rec) and the contact point (rpt). GCC vectorises groups of 3
+ * force on i (rec) and the contact point (rpt; in a bed of spheres,
+ * sim->tau, the torque about either sphere's centre). GCC vectorises groups of 3
  * or 8 stores, not of 6 or 7 ('make bench' shows it, in ns per pair).
  * Records live only from the block of the pair pass that writes them to the
  * bodies that read them, a few blocks later: they are kept in per-thread
@@ -179,7 +180,7 @@ typedef struct tg_sched {
     int head;          /* blocks of each range kept in its head (0: one array) */
     int ring;          /* pairs in each range's ring, a power of two (0: none) */
     size_t per;        /* pairs' worth of records per range: head, then ring */
-    double *rec, *rpt; /* 3 doubles per pair each */
+    double *rec, *rpt; /* 3 doubles per pair each (rpt: point, or torque) */
     size_t cap_rec, cap_rpt; /* doubles */
     int32_t *plo;      /* per body: the first pair record it reads, or -1 */
     int32_t *bstart;   /* nblk + 1 offsets into order */
@@ -309,7 +310,16 @@ struct tg_sim {
     int mat1;             /* their one material, or -1 */
     int same_rm;          /* 1 if they all have one radius and one mass: */
     double u1[4];         /* R, M, R* = R/2, m* = M/2 (computed as per pair) */
+    int tau;              /* 1 if, besides, every body is one sphere at its
+                             centre: the pair records hold torques (pairs.h) */
 };
+
+/* 1 if a body of shape sh is one sphere at its centre of mass (then I1 =
+ * I2 = I3, and the sphere's centre is the body's). */
+static inline int tg_shape_centred(const tg_shape *sh)
+{
+    return sh->n == 1 && sh->pos[0] == 0.0 && sh->pos[1] == 0.0 && sh->pos[2] == 0.0;
+}
 
 /* error.c: sets err (if not NULL) and returns code */
 tg_status tg_error_set(tg_error *err, tg_status code, const char *fmt, ...)

@@ -15,7 +15,10 @@
  *      breaks L by (a_i - a_j) |n x f| each step of contact;
  *  (2) two u(2:6,90) clusters, oblique, spinning: the sums of a cluster's
  *      sphere forces and torques about its centre of mass;
- *  (3) a cluster and a sphere of another radius.
+ *  (3) a cluster and a sphere of another radius;
+ *  (4) two equal spheres: a bed of single spheres of one radius keeps the
+ *      torque a (n x f) in the pair record instead of the contact point
+ *      (sim->tau), which this case takes.
  * Each case must touch (contacts seen), and trade angular momentum between
  * the bodies (the bodies' own L_b change by more than 1% of the scale), so
  * that the check is not met by bodies that never interact.
@@ -168,6 +171,15 @@ int main(void)
         const double w[NB][3] = {{0.0, 0.0, 5.0}, {0.0, 10.0, 0.0}};
         const double q[NB][4] = {{q1[0], q1[1], q1[2], q1[3]}, {q0[0], q0[1], q0[2], q0[3]}};
         collide("(3) a cluster and a sphere of another radius", spec, rad, x, v, w, q);
+    }
+    {
+        const char *spec[NB] = {"sphere", "sphere"};
+        const double rad[NB] = {0.01, 0.01};
+        const double x[NB][3] = {{0.0, 0.0, 0.0}, {0.03, 0.6 * 0.02, -0.003}};
+        const double v[NB][3] = {{0.2, 0.0, 0.0}, {-0.4, 0.05, 0.0}};
+        const double w[NB][3] = {{0.0, 30.0, 120.0}, {-60.0, 0.0, 45.0}};
+        const double q[NB][4] = {{1, 0, 0, 0}, {1, 0, 0, 0}};
+        collide("(4) two equal spheres", spec, rad, x, v, w, q);
     }
     return check_done();
 }
