@@ -90,7 +90,7 @@ static inline __attribute__((always_inline)) void tg_rec_at(const tg_recmap *m, 
  * one sphere at its centre, all of one radius and mass) the records hold
  * the contact's torque about either sphere's centre instead of the contact
  * point (pairs.h), and it is added as it is: no cross product per record
- * (the sphere bed's sums 35-36 -> 32-33 ns per body in the cache). */
+ * (bed-spheres +10% at 1 thread, +17% at 2: docs/performance.md). */
 static inline __attribute__((always_inline)) void tg_spheres_force(const tg_sim *sim, int s0,
                                                                   int s1, tg_vec3 X, int tau,
                                                                   const tg_recmap *m,
