@@ -54,6 +54,7 @@
  * of the Rayleigh time (the config allows 0.3) and halves the cost.
  */
 #include "check.h"
+#include "rng.h"
 #include "run.h"
 #include <stdint.h>
 #include <stdlib.h>
@@ -419,15 +420,7 @@ static void quadrature_test(void)
 }
 
 static uint64_t mc_state = 0x2545f4914f6cdd1dULL;
-static double mc_uniform(void)
-{
-    /* splitmix64 */
-    uint64_t z = (mc_state += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    z ^= z >> 31;
-    return (double)(z >> 11) * 0x1.0p-53;
-}
+static double mc_uniform(void) { return rng_uniform(&mc_state); }
 
 static double max_cluster_speed(const tg_sim *sim)
 {

@@ -40,6 +40,7 @@
  * the largest |F_A| of that body (likewise torques).
  */
 #include "check.h"
+#include "rng.h"
 #include "contact.h"
 #include "tangle.h"
 #include <stdint.h>
@@ -47,17 +48,7 @@
 #include <string.h>
 
 static uint64_t rng_state = 0x243f6a8885a308d3ULL;
-static uint64_t splitmix64(void)
-{
-    uint64_t z = (rng_state += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-}
-static double urand(double lo, double hi)
-{
-    return lo + (hi - lo) * ((double)(splitmix64() >> 11) * 0x1.0p-53);
-}
+static double urand(double lo, double hi) { return lo + (hi - lo) * rng_uniform(&rng_state); }
 
 static const double R = 0.015;
 

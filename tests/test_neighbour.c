@@ -26,25 +26,16 @@
  * exactly, with no boundary tolerance.
  */
 #include "check.h"
+#include "rng.h"
 #include "sim.h"
 #include "tangle.h"
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
-/* ---- deterministic random numbers (splitmix64) ------------------------- */
+/* ---- deterministic random numbers (rng.h) -------------------------------- */
 static uint64_t rng_state = 0x9e3779b97f4a7c15ULL;
-static uint64_t splitmix64(void)
-{
-    uint64_t z = (rng_state += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-}
-static double urand(double lo, double hi)
-{
-    return lo + (hi - lo) * ((double)(splitmix64() >> 11) * 0x1.0p-53);
-}
+static double urand(double lo, double hi) { return lo + (hi - lo) * rng_uniform(&rng_state); }
 
 /* ---- the reference, indexed by pid ------------------------------------- */
 #define N_SINGLE 9400
@@ -365,7 +356,7 @@ int main(void)
     int placed = 0, nbody = 0;
     for (int b = 0; b < N_ROD + N_SINGLE; b++) {
         int is_rod = b < N_ROD;
-        int shape = is_rod ? sh_rod[b % 2] : sh_sphere[splitmix64() % N_RADII];
+        int shape = is_rod ? sh_rod[b % 2] : sh_sphere[splitmix64(&rng_state) % N_RADII];
         const tg_shape *sh = sim->shapes[shape];
         for (int attempt = 0;; attempt++) {
             if (attempt > 100000) {
