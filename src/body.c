@@ -82,7 +82,7 @@ static inline __attribute__((always_inline)) void rotate(tg_bodies *B, int b, do
         return;
     const tg_vec3 I = B->inertia[b];
     int ok = 1;
-    B->q[b] = I.x == I.y && I.y == I.z
+    B->q[b] = v3_equal3(I)
                   ? tg_rotate_top(B->q[b], L, B->inv_inertia[b].x, h, 0, &ok)
                   : tg_rotate_nosquish(B->q[b], L, B->inv_inertia[b], h, 0, &ok);
 }
@@ -91,7 +91,7 @@ static inline __attribute__((always_inline)) void rotate(tg_bodies *B, int b, do
 static inline tg_vec3 omega(const tg_bodies *B, int b, const double m[9])
 {
     tg_vec3 L = B->angmom[b], I = B->inertia[b], iI = B->inv_inertia[b];
-    if (I.x == I.y && I.y == I.z)
+    if (v3_equal3(I))
         return v3_scale(L, iI.x);
     tg_vec3 Lb = mat_tmul(m, L);
     return mat_mul(m, v3(Lb.x * iI.x, Lb.y * iI.y, Lb.z * iI.z));
@@ -235,20 +235,24 @@ static inline __attribute__((always_inline)) int finish(tg_sim *sim, int b, tg_v
     return !isfinite(s);
 }
 
-int tg_body_finish_list(tg_sim *sim, const int32_t *list, int n, double h, const tg_recmap *m)
+/* finish for the bodies of list; returns the lowest whose state is not
+ * finite, or sim->b.n */
+static inline __attribute__((always_inline)) int finish_all(tg_sim *sim, const int32_t *list,
+                                                            int n, double h, const tg_recmap *m,
+                                                            const int tau)
 {
     const tg_vec3 g = v3(sim->par.gravity[0], sim->par.gravity[1], sim->par.gravity[2]);
     int bad = sim->b.n;
-    if (sim->tau) {
-        for (int k = 0; k < n; k++)
-            if (finish(sim, list[k], g, h, m, 1) && list[k] < bad)
-                bad = list[k];
-    } else {
-        for (int k = 0; k < n; k++)
-            if (finish(sim, list[k], g, h, m, 0) && list[k] < bad)
-                bad = list[k];
-    }
+    for (int k = 0; k < n; k++)
+        if (finish(sim, list[k], g, h, m, tau) && list[k] < bad)
+            bad = list[k];
     return bad;
+}
+
+int tg_body_finish_list(tg_sim *sim, const int32_t *list, int n, double h, const tg_recmap *m)
+{
+    /* tau a constant in each, so that the sums are compiled for it */
+    return sim->tau ? finish_all(sim, list, n, h, m, 1) : finish_all(sim, list, n, h, m, 0);
 }
 
 /* Puts the bodies in the order in which their spheres first appear in the

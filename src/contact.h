@@ -81,6 +81,18 @@ static inline __attribute__((always_inline)) void tg_rec_at(const tg_recmap *m, 
     *rpt = (in ? m->hrpt : m->rrpt) + k;
 }
 
+/* Adds one pair record's force fp (the record's, or minus it for the
+ * partner) to *f, and its torque about X to *t: with tau the record's
+ * second group as it is, else (c - X) x fp about its contact point c. */
+static inline __attribute__((always_inline)) void tg_add_record(tg_vec3 fp, const double *pt,
+                                                               tg_vec3 X, int tau, tg_vec3 *f,
+                                                               tg_vec3 *t)
+{
+    *f = v3_add(*f, fp);
+    *t = v3_add(*t, tau ? v3(pt[0], pt[1], pt[2])
+                        : v3_cross(v3(pt[0] - X.x, pt[1] - X.y, pt[2] - X.z), fp));
+}
+
 /* Adds to (*F, *T) the contact forces on the spheres [s0, s1) and their
  * torques about X: the pair records in which they are the owner, then those
  * in which they are the partner (each in list order), then their wall
@@ -102,10 +114,7 @@ static inline __attribute__((always_inline)) void tg_spheres_force(const tg_sim 
     for (int p = P->start[s0]; p < P->start[s1]; p++) {
         const double *rec, *pt;
         tg_rec_at(m, p, &rec, &pt);
-        tg_vec3 fp = v3(rec[0], rec[1], rec[2]);
-        tg_vec3 r = v3(pt[0] - X.x, pt[1] - X.y, pt[2] - X.z);
-        f = v3_add(f, fp);
-        t = v3_add(t, tau ? v3(pt[0], pt[1], pt[2]) : v3_cross(r, fp));
+        tg_add_record(v3(rec[0], rec[1], rec[2]), pt, X, tau, &f, &t);
     }
     /* the partner records lie where their owners' are, out of order (in
      * the cache: written a few blocks ago at most) */
@@ -113,20 +122,20 @@ static inline __attribute__((always_inline)) void tg_spheres_force(const tg_sim 
     for (int k = P->rstart[s0]; k < rend; k++) {
         const double *rec, *pt;
         tg_rec_at(m, P->rlist[k], &rec, &pt);
-        tg_vec3 fp = v3(-rec[0], -rec[1], -rec[2]);
-        tg_vec3 r = v3(pt[0] - X.x, pt[1] - X.y, pt[2] - X.z);
-        f = v3_add(f, fp);
-        t = v3_add(t, tau ? v3(pt[0], pt[1], pt[2]) : v3_cross(r, fp));
+        tg_add_record(v3(-rec[0], -rec[1], -rec[2]), pt, X, tau, &f, &t);
     }
     for (int s = s0; s < s1; s++) {
         int k = S->near[s];
         if (k >= 0) {
             const double *w = S->wrec + 6 * (size_t)k;
-            tg_vec3 fw = v3(w[0], w[1], w[2]);
-            tg_vec3 r = v3(S->kin[s].x - X.x, S->kin[s].y - X.y, S->kin[s].z - X.z);
+            const tg_vec3 fw = v3(w[0], w[1], w[2]), tw = v3(w[3], w[4], w[5]);
             f = v3_add(f, fw);
-            const tg_vec3 tw = v3(w[3], w[4], w[5]);
-            t = v3_add(t, tau ? tw : v3_add(v3_cross(r, fw), tw));
+            /* tw is about the sphere's centre, which with tau is X */
+            t = v3_add(t, tau ? tw
+                              : v3_add(v3_cross(v3(S->kin[s].x - X.x, S->kin[s].y - X.y,
+                                                   S->kin[s].z - X.z),
+                                                fw),
+                                       tw));
         }
     }
     *F = f;

@@ -80,14 +80,13 @@ static inline __attribute__((always_inline)) void tg_pair_range(tg_sim *sim, int
          * is (c - X) x (its force). Masked too: n is not finite when a
          * position is not, and a non-finite sphere must not spread into its
          * neighbours before the health check names it. */
-        tg_vec3 c = v3(ki(0) + ai * n.x, ki(1) + ai * n.y, ki(2) + ai * n.z);
-#undef ki
-#undef kj
         /* tau (sim->tau: every body one sphere at its centre, all of one
          * radius): instead of c, the torque about either sphere's centre,
          * (a_i n) x f = (-a_j n) x (-f) with a_i = a_j */
-        if (tau)
-            c = v3_scale(v3_cross(n, f), ai);
+        tg_vec3 c = tau ? v3_scale(v3_cross(n, f), ai)
+                        : v3(ki(0) + ai * n.x, ki(1) + ai * n.y, ki(2) + ai * n.z);
+#undef ki
+#undef kj
         c = v3(touch ? c.x : 0.0, touch ? c.y : 0.0, touch ? c.z : 0.0);
         double *rec = REC + 3 * (size_t)(p - off), *rpt = RPT + 3 * (size_t)(p - off);
         rec[0] = f.x; rec[1] = f.y; rec[2] = f.z;
