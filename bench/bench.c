@@ -376,8 +376,9 @@ static void alloc_bytes(const tg_run *run, double out[6])
                       sizeof(tg_quat);
     out[1] = per_body * B->cap + sizeof(int32_t) * (double)B->sph_cap;
     const tg_pairs *P[2] = {&sim->p, &sim->pold};
-    for (int k = 0; k < 2; k++) { /* history for both lists, work arrays for the current */
-        double per_hist = sizeof(uint32_t) + 3 * sizeof(double) + 1;
+    for (int k = 0; k < 2; k++) { /* history for both lists (the previous: of its contacts
+                                   * only, no touch), work arrays for the current */
+        double per_hist = sizeof(uint32_t) + 3 * sizeof(double) + (P[k]->touch ? 1 : 0);
         double per_work = 3 * sizeof(int32_t);
         out[2 + k] = per_hist * P[k]->cap + sizeof(int32_t) * (double)P[k]->cap_s +
                      per_work * P[k]->wcap + sizeof(int32_t) * (double)P[k]->wcap_s;

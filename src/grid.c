@@ -108,19 +108,55 @@ static int pairs_reserve(tg_pairs *P, int np)
     return 0;
 }
 
-/* The current list's history becomes the old one (indexed by the spheres'
- * pre-sort indices), and the old one's storage is reused for the new
- * history. The work arrays stay with the current list. */
-static void pairs_swap_history(tg_pairs *P, tg_pairs *O)
+/* The current list's history of the pairs in contact, into O (indexed, like
+ * P, by the spheres' pre-sort indices), for the merge of the rebuild: a
+ * pair apart holds a zero spring (pairs.h), so only the pairs in contact
+ * have one to carry over. Before, O was the whole list's history (its
+ * arrays swapped with P's): 29 bytes per pair against 28 per contact here,
+ * and a bed at rest has 2.9 of its 4.1 pairs per sphere in contact
+ * (spheres), 0.75 of 1.23 (clusters). O has no touch array. */
+static int pairs_keep_touching(const tg_pairs *P, tg_pairs *O)
 {
-#define SW(f)                                                                                 \
-    do {                                                                                      \
-        __typeof__(P->f) t_ = P->f;                                                           \
-        P->f = O->f;                                                                          \
-        O->f = t_;                                                                            \
-    } while (0)
-    SW(n); SW(ns); SW(cap); SW(cap_s); SW(start); SW(jpid); SW(xi); SW(touch);
-#undef SW
+    const int ns = P->start ? P->ns : 0;
+    size_t cap_s = (size_t)O->cap_s;
+    if (tg_grow((void **)&O->start, &cap_s, (size_t)ns + 1, sizeof *O->start))
+        return -1;
+    O->cap_s = (int)cap_s;
+    TG_FOR(ns, i,
+        int c = 0;
+        for (int p = P->start[i]; p < P->start[i + 1]; p++)
+            c += P->touch[p];
+        O->start[i + 1] = c;
+    );
+    O->start[0] = 0;
+    for (int i = 0; i < ns; i++)
+        O->start[i + 1] += O->start[i];
+    const int nt = O->start[ns];
+    if (nt > O->cap) {
+        size_t c = O->cap ? (size_t)O->cap : 4096;
+        while (c < (size_t)nt)
+            c *= 2;
+        void *jp = realloc(O->jpid, c * sizeof *O->jpid);
+        if (jp)
+            O->jpid = jp;
+        void *xi = jp ? realloc(O->xi, 3 * c * sizeof *O->xi) : NULL;
+        if (!xi)
+            return -1;
+        O->xi = xi;
+        O->cap = (int)c;
+    }
+    TG_FOR(ns, i,
+        int k = O->start[i];
+        for (int p = P->start[i]; p < P->start[i + 1]; p++)
+            if (P->touch[p]) {
+                O->jpid[k] = P->jpid[p];
+                memcpy(O->xi + 3 * (size_t)k, P->xi + 3 * (size_t)p, 3 * sizeof *O->xi);
+                k++;
+            }
+    );
+    O->n = nt;
+    O->ns = ns;
+    return 0;
 }
 
 /* The cell of point p (clamped into the grid). */
@@ -446,9 +482,9 @@ int tg_grid_rebuild(tg_sim *sim)
     int m = sort_spheres(sim);
     if (m < 0)
         return -1;
-    pairs_swap_history(&sim->p, &sim->pold);
+    if (pairs_keep_touching(&sim->p, &sim->pold))
+        return -1;
     const tg_pairs *O = &sim->pold;
-    int old_valid = O->start != NULL;
 
     if (permute_spheres(sim, m))
         return -1;
@@ -503,14 +539,14 @@ int tg_grid_rebuild(tg_sim *sim)
         /* carry the springs over from the old list of the same sphere */
         int o = perm[i];
         int oa = 0, oe = 0;
-        if (old_valid && o < O->ns) { /* spheres added since have no old list */
+        if (o < O->ns) { /* spheres added since have no old list */
             oa = O->start[o];
             oe = O->start[o + 1];
         }
         for (int p = a; p < e; p++) {
             while (oa < oe && O->jpid[oa] < P->jpid[p])
                 oa++;
-            if (oa < oe && O->jpid[oa] == P->jpid[p] && O->touch[oa]) {
+            if (oa < oe && O->jpid[oa] == P->jpid[p]) {
                 memcpy(P->xi + 3 * (size_t)p, O->xi + 3 * (size_t)oa, 3 * sizeof(double));
                 P->touch[p] = 1;
             } else {
