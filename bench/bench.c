@@ -19,12 +19,15 @@
  *                 the outlet opens and N steps of discharge are timed
  *                 through tg_run_execute (protocol included).
  *   scaling-25k, scaling-100k, scaling-400k
- *                 the clusters bed at ~25k, ~100k and ~400k spheres. The
- *                 larger beds are made by stacking copies of a slab of the
- *                 settled bed-clusters bed in a taller vessel of the same
- *                 diameter (make_stack below says exactly how), then
- *                 relaxed; the 25k bed is the same construction with no
- *                 copy, so all three are made alike.
+ *                 the clusters bed at ~25k, ~100k and ~400k spheres: the
+ *                 bed-clusters bed itself, and the same bed in a vessel 2
+ *                 and 4 times as wide with 4 and 16 times the clusters,
+ *                 each filled and settled alike, so that the three hold
+ *                 the same depth of clusters at rest.
+ *   scaling-copies
+ *                 16 copies of the 25k bed stepped in turn, one step each:
+ *                 the 25k bed's work with the 400k bed's working set
+ *                 (SCALING_COPIES below).
  *   paper-fill, paper-flow
  *                 the paper's case (cases/paper/u90-2-6-out0.8.ini: 1.8 m
  *                 bed, 0.8 m outlet, u(2:6,90) clusters of 15 mm spheres)
@@ -56,7 +59,6 @@
  * Internal headers: the benchmark reads the profile timers and the sizes of
  * the arrays, and uses tg_checkpoint_read/write (run.h).
  */
-#include "hgrid.h"
 #include "machine.h"
 #include "run.h"
 #include <dirent.h>
@@ -130,28 +132,36 @@ static void cpu_name(char *out, size_t n)
 #define MAX_OV 40
 
 /* A settled state: the case (embedded quick.ini plus overrides) it is made
- * from by fill and settle, or a stack of another state's slabs. */
+ * from by fill and settle, or another state (base) discharged for a while. */
 typedef struct state_def {
     const char *name;
     const char *ov[MAX_OV];
     int nov;
-    const struct state_def *base; /* stack: made from this state */
-    int target;                   /* stack: spheres wanted */
+    const struct state_def *base; /* made from this state (flow_t) */
     double make_dt;               /* > 0: fill and settle with this step, then
                                      go on at the case's dt (see make_settled) */
     double stop_t;                /* > 0: stop making it at this simulated time
                                      (a bed still filling), not when settled */
-    double flow_t;                /* > 0: made from base (not a stack): its fill
+    double flow_t;                /* > 0: made from base: its fill
                                      stopped where it is, the outlet opened at
                                      once, then this long of discharge */
 } state_def;
 
-/* SC_BED: tg_sim_step, walls closed; SC_DISCHARGE: tg_run_execute, the
+/* SC_BED: tg_sim_step, walls closed (SC_COPIES: SCALING_COPIES copies of
+ * the state stepped in turn, one step each); SC_DISCHARGE: tg_run_execute, the
  * protocol included, from a settled state (the outlet opens at the first
  * warm-up step), or from one already discharging (flow_t), which goes on;
  * SC_FILL: tg_run_execute from a state still filling, which goes on
  * filling. */
-typedef enum { SC_BED, SC_DISCHARGE, SC_FILL, SC_OUTPUTS } scene_kind;
+typedef enum { SC_BED, SC_COPIES, SC_DISCHARGE, SC_FILL, SC_OUTPUTS } scene_kind;
+
+/* The 25k bed's work with the 400k bed's working set: as many copies of the
+ * 25k bed as the 400k bed has spheres (16 x 24,000 = 384,000), stepped in
+ * turn, so that each copy's state has left the caches by the time it is
+ * stepped again. Against scaling-25k it measures what leaving the caches
+ * costs the same work; against scaling-400k, what is left for the size of
+ * one bed itself (its grid, lists and schedule). */
+#define SCALING_COPIES 16
 
 typedef struct {
     const char *name;
@@ -164,8 +174,6 @@ typedef struct {
     int quick;
     long steps_bed, steps_discharge, steps_scaling, steps_paper, steps_override;
     int warm;
-    int relax;              /* steps to relax a stacked bed, after */
-    int relax_damped;       /* steps with velocity damping */
     int resettle;           /* steps at the case's dt after a make_dt settle */
     double outputs_interval;/* s of simulated discharge, outputs scene */
     int outputs_reps;
@@ -217,19 +225,33 @@ static state_def st_spheres = {
     "bed-spheres",
     {BED_KEYS, "particles.shapes=sphere", "particles.count=24000", "vessel.diameter=0.6",
      "vessel.height=3.5", "settle.max_time=2"},
-    BED_NKEYS + 5, NULL, 0, 2e-4, 0, 0};
+    BED_NKEYS + 5, NULL, 2e-4, 0, 0};
 static state_def st_clusters = {
     "bed-clusters",
     {BED_KEYS, "particles.shapes=u(2:6,90)", "particles.count=3000", "vessel.diameter=0.6",
      "vessel.height=3.5", "settle.max_time=2"},
-    BED_NKEYS + 5, NULL, 0, 2e-4, 0, 0};
+    BED_NKEYS + 5, NULL, 2e-4, 0, 0};
 /* The quick case as it is (cases/quick.ini, embedded), made at dt = 1.5e-4 s
  * (0.2 of its Rayleigh time with 10 mm elements), then re-settled at its
  * own dt. */
-static state_def st_quick = {"quick", {"run.name=quick"}, 1, NULL, 0, 1.5e-4, 0, 0};
-static state_def st_s25 = {"scaling-25k", {""}, 0, &st_clusters, 25000, 0, 0, 0};
-static state_def st_s100 = {"scaling-100k", {""}, 0, &st_clusters, 100000, 0, 0, 0};
-static state_def st_s400 = {"scaling-400k", {""}, 0, &st_clusters, 400000, 0, 0, 0};
+static state_def st_quick = {"quick", {"run.name=quick"}, 1, NULL, 1.5e-4, 0, 0};
+/* The clusters bed at 4 and 16 times the clusters in a vessel 2 and 4 times
+ * as wide, filled and settled like bed-clusters (which is the 25k bed):
+ * the same material, spheres, fill and depth, so that a sphere-step should
+ * cost the same in all three. The cylinder is taller (4.5 m) because a
+ * wider 30-degree cone holds less (the 2.4 m bed is some 3.7 m deep).
+ * Before, the larger beds were stacks of copies of a slab of the 25k bed
+ * in a 0.6 m column 14.7 and 54.5 m tall; such a column was not at rest
+ * (its upper part fell at up to 1 m/s, closing the seams), so it rebuilt
+ * every ~30 steps while the 25k bed did not rebuild at all
+ * (docs/performance.md). */
+#define SCALED_BED(name, count, diameter)                                                     \
+    {name,                                                                                    \
+     {BED_KEYS, "particles.shapes=u(2:6,90)", "particles.count=" count,                       \
+      "vessel.diameter=" diameter, "vessel.height=4.5", "settle.max_time=2"},                 \
+     BED_NKEYS + 5, NULL, 2e-4, 0, 0}
+static state_def st_s100 = SCALED_BED("scaling-100k", "12000", "1.2");
+static state_def st_s400 = SCALED_BED("scaling-400k", "48000", "2.4");
 /* The paper's case as cases/paper/u90-2-6-out0.8.ini sets it (1.8 m bed, 4 m
  * cylinder, 30-degree cone, 0.8 m outlet, 27,000 u(2:6,90) clusters of 15 mm
  * spheres, its fill), made at dt = 2e-4 s like the beds and stopped at t =
@@ -244,13 +266,13 @@ static state_def st_paper = {
      "fill.mode=follow", "fill.drop_height=0.3", "fill.region_height=0.5", "fill.interval=0.6",
      "vessel.remove_depth=0.2", "settle.rest_speed=0.01", "settle.hold_time=0.2",
      "settle.max_time=10", "discharge.arch_time=5", "discharge.layers=8"},
-    TABLE1_NKEYS + 22, NULL, 0, 2e-4, 6.4, 0};
+    TABLE1_NKEYS + 22, NULL, 2e-4, 6.4, 0};
 /* The same bed discharging: the fill stopped at 6.4 s, the outlet opened at
  * once, then 0.3 s of flow, by when the stream below the outlet is all there
  * (a cluster takes 0.2 s to fall the 0.2 m to removal from rest), which sets
  * the rebuilds' pace: the first 1,000 steps after opening rebuilt 92 times,
  * the steady flow 128-148 times with clusters removed at 0.5 m. */
-static state_def st_paper_flow = {"paper-flowing", {""}, 0, &st_paper, 0, 0, 0, 0.3};
+static state_def st_paper_flow = {"paper-flowing", {""}, 0, &st_paper, 0, 0, 0.3};
 
 /* --quick: small versions of the same scenes, for a smoke run. */
 static void make_quick(void)
@@ -259,31 +281,33 @@ static void make_quick(void)
         "bed-spheres",
         {BED_KEYS, "particles.shapes=sphere", "particles.count=1500", "vessel.diameter=0.3",
          "vessel.outlet_diameter=0.18", "vessel.height=1.0", "settle.max_time=0.3"},
-        BED_NKEYS + 6, NULL, 0, 2e-4, 0, 0};
+        BED_NKEYS + 6, NULL, 2e-4, 0, 0};
     static state_def qc = {
         "bed-clusters",
         {BED_KEYS, "particles.shapes=u(2:6,90)", "particles.count=120", "vessel.diameter=0.3",
          "vessel.outlet_diameter=0.18", "vessel.height=1.0", "settle.max_time=0.3"},
-        BED_NKEYS + 6, NULL, 0, 2e-4, 0, 0};
-    static state_def qq = {"quick", {"run.name=quick", "particles.count=120", "settle.max_time=0.3"}, 3, NULL, 0, 1.5e-4, 0, 0};
-    static state_def qp = {"paper-half", {"run.name=quick", "particles.count=120"}, 2, NULL, 0, 1.5e-4, 0.3, 0};
+        BED_NKEYS + 6, NULL, 2e-4, 0, 0};
+    static state_def qq = {"quick", {"run.name=quick", "particles.count=120", "settle.max_time=0.3"}, 3, NULL, 1.5e-4, 0, 0};
+    static state_def qp = {"paper-half", {"run.name=quick", "particles.count=120"}, 2, NULL, 1.5e-4, 0.3, 0};
     st_spheres = qs;
     st_clusters = qc;
     st_quick = qq;
     st_paper = qp;
     st_paper_flow.flow_t = 0.02;
-    st_s25.target = 1500;
-    st_s100.target = 3000;
-    st_s400.target = 6000;
+    static state_def q100 = SCALED_BED("scaling-100k", "240", "0.424");
+    static state_def q400 = SCALED_BED("scaling-400k", "480", "0.6");
+    st_s100 = q100;
+    st_s400 = q400;
 }
 
 static const scene_def scenes[] = {
     {"bed-spheres", SC_BED, &st_spheres, ""},
     {"bed-clusters", SC_BED, &st_clusters, ""},
     {"discharge", SC_DISCHARGE, &st_quick, ""},
-    {"scaling-25k", SC_BED, &st_s25, "scaling"},
+    {"scaling-25k", SC_BED, &st_clusters, "scaling"},
     {"scaling-100k", SC_BED, &st_s100, "scaling"},
     {"scaling-400k", SC_BED, &st_s400, "scaling"},
+    {"scaling-copies", SC_COPIES, &st_clusters, "scaling"},
     {"paper-fill", SC_FILL, &st_paper, "paper"},
     {"paper-flow", SC_DISCHARGE, &st_paper_flow, "paper"},
     {"outputs", SC_OUTPUTS, &st_quick, ""},
@@ -299,8 +323,10 @@ static void state_path(const state_def *s, char *out, size_t n)
     h = fnv(h, cfg.quick ? " quick" : " full");
     for (const state_def *d = s; d; d = d->base) {
         char t[160];
-        snprintf(t, sizeof t, " %s target %d relax %d damped %d", d->name, d->target,
-                 d->base ? cfg.relax : 0, d->base ? cfg.relax_damped : 0);
+        /* the words of the stacked beds' definition (gone), kept so that
+         * the states cached before stay valid */
+        snprintf(t, sizeof t, " %s target 0 relax %d damped %d", d->name, d->base ? 1000 : 0,
+                 d->base ? 2000 : 0);
         h = fnv(h, t);
         if (d->stop_t > 0) {
             snprintf(t, sizeof t, " stop_t %g", d->stop_t);
@@ -576,343 +602,6 @@ static int make_settled(const state_def *d, const char *path)
     return rc;
 }
 
-/* Places the clusters of src whose centre of mass lies in [zlo, zhi),
- * turned by phi about the vessel's axis and raised by shift, into dst,
- * dropping any cluster with a sphere that overlaps a placed one by more
- * than tol. With dry set, only counts the conflicts of the clusters in the
- * bottom band [zlo, zlo + band) and places nothing. Returns the number
- * dropped (or counted), -1 on failure. */
-/* Where each placed body came from: its body in the base bed and its group
- * (bodies of one group were moved alike, so their relative state is the
- * base's). */
-typedef struct {
-    int *base_body, *group;
-    double phi[1024];
-    int ngroups;
-} stack_map;
-
-static tg_vec3 turn(tg_vec3 v, double cp, double sp) { return v3(cp * v.x - sp * v.y, sp * v.x + cp * v.y, v.z); }
-
-static int place(tg_run *dst, tg_hgrid *g, const tg_run *src, double zlo, double zhi, double shift,
-                 double phi, double tol, int dry, double band, int *placed, double *maxov,
-                 stack_map *map, int group)
-{
-    const tg_sim *ss = src->sim;
-    const tg_bodies *B = &ss->b;
-    const tg_spheres *S = &ss->s;
-    double cp = cos(phi), sp = sin(phi);
-    tg_quat qz = {cos(0.5 * phi), 0.0, 0.0, sin(0.5 * phi)};
-    int dropped = 0;
-    for (int b = 0; b < B->n; b++) {
-        double z = B->pos[b].z;
-        if (z < zlo || z >= zhi)
-            continue;
-        if (dry && z >= zlo + band)
-            continue;
-        const tg_shape *sh = ss->shapes[B->shape[b]];
-        double pos[64][3], worst = -1e300;
-        int ok = sh->n <= 64;
-        for (int k = 0; ok && k < sh->n; k++) {
-            int s = B->sph_of[B->first[b] + k];
-            pos[k][0] = cp * S->kin[s].x - sp * S->kin[s].y;
-            pos[k][1] = sp * S->kin[s].x + cp * S->kin[s].y;
-            pos[k][2] = S->kin[s].z + shift;
-            double ov = tg_hgrid_max_overlap(g, pos[k], S->rad[s]);
-            if (ov > worst)
-                worst = ov;
-            if (ov > tol)
-                ok = 0;
-        }
-        if (!ok) {
-            dropped++;
-            continue;
-        }
-        if (dry)
-            continue;
-        if (worst > *maxov)
-            *maxov = worst;
-        tg_vec3 X = B->pos[b];
-        double com[3] = {cp * X.x - sp * X.y, sp * X.x + cp * X.y, X.z + shift};
-        tg_quat q = quat_mul(qz, B->q[b]);
-        double qq[4] = {q.w, q.x, q.y, q.z};
-        /* the base's velocities, turned with the copy */
-        tg_vec3 v = turn(B->vel[b], cp, sp), w = turn(tg_body_omega(ss, b), cp, sp);
-        double vv[3] = {v.x, v.y, v.z}, ww[3] = {w.x, w.y, w.z};
-        /* shapes are registered in the same order in both runs */
-        int64_t id = tg_sim_add_body(dst->sim, B->shape[b], dst->mat_p, com, qq, vv, ww);
-        if (id < 0 || id >= dst->c.count)
-            return -1;
-        int nb = dst->sim->b.n - 1;
-        map->base_body[nb] = b;
-        map->group[nb] = group;
-        for (int k = 0; k < sh->n; k++)
-            if (tg_hgrid_add(g, pos[k], sh->rad[k]))
-                return -1;
-        tg_cluster_rec *cr = &dst->cl[id];
-        *cr = src->cl[B->id[b]];
-        cr->layer = -1;
-        cr->exit_time = -1.0;
-        dst->inserted++;
-        dst->inserted_mass += cr->mass;
-        (*placed)++;
-    }
-    return dropped;
-}
-
-/* The contact springs (pair and wall) of the base bed, turned with each
- * copy, for every pair of spheres whose clusters belong to one group. */
-static void copy_histories(tg_run *run, const tg_run *base, const stack_map *map, int *copied,
-                           int *fresh)
-{
-    tg_sim *sim = run->sim;
-    tg_spheres *S = &sim->s;
-    tg_pairs *P = &sim->p;
-    const tg_sim *bs = base->sim;
-    const tg_spheres *BS = &bs->s;
-    const tg_pairs *BP = &bs->p;
-    const tg_bodies *BB = &bs->b;
-    int *bsph = malloc((size_t)(S->n > 0 ? S->n : 1) * sizeof *bsph);
-    if (!bsph)
-        return;
-    for (int i = 0; i < S->n; i++) {
-        int b = map->base_body[S->body[i]];
-        bsph[i] = BB->sph_of[BB->first[b] + S->local[i]];
-    }
-    for (int i = 0; i < S->n; i++) {
-        int gi = map->group[S->body[i]];
-        double cp = cos(map->phi[gi]), sp = sin(map->phi[gi]);
-        for (int p = P->start[i]; p < P->start[i + 1]; p++) {
-            int j = P->j[p];
-            if (map->group[S->body[j]] != gi) {
-                double dx = S->kin[j].x - S->kin[i].x, dy = S->kin[j].y - S->kin[i].y, dz = S->kin[j].z - S->kin[i].z;
-                if (dx * dx + dy * dy + dz * dz < (S->rad[i] + S->rad[j]) * (S->rad[i] + S->rad[j]))
-                    (*fresh)++;
-                continue;
-            }
-            int bi = bsph[i], bj = bsph[j], q = -1;
-            double sign = 1.0;
-            for (int r = BP->start[bi]; r < BP->start[bi + 1] && q < 0; r++)
-                if (BP->j[r] == bj) q = r;
-            if (q < 0) { /* kept under the other sphere: the spring of j relative to i */
-                sign = -1.0;
-                for (int r = BP->start[bj]; r < BP->start[bj + 1] && q < 0; r++)
-                    if (BP->j[r] == bi) q = r;
-            }
-            if (q < 0 || !BP->touch[q])
-                continue;
-            tg_vec3 x = turn(v3(BP->xi[3 * (size_t)q], BP->xi[3 * (size_t)q + 1], BP->xi[3 * (size_t)q + 2]), cp, sp);
-            P->xi[3 * (size_t)p] = sign * x.x;
-            P->xi[3 * (size_t)p + 1] = sign * x.y;
-            P->xi[3 * (size_t)p + 2] = sign * x.z;
-            P->touch[p] = 1;
-            (*copied)++;
-        }
-        /* wall springs: the vessel's features are numbered alike in both
-         * (a sphere near a wall in one and not the other has none to take) */
-        int32_t *ka = tg_sphere_wkey(S, i);
-        const int32_t *ke = tg_sphere_wkey(BS, bsph[i]);
-        for (int k = 0; ka && ke && k < TG_WALL_SLOTS; k++) {
-            double *xa = tg_sphere_wxi(S, i) + 3 * k;
-            const double *xe = tg_sphere_wxi(BS, bsph[i]) + 3 * k;
-            ka[k] = ke[k];
-            tg_vec3 x = turn(v3(xe[0], xe[1], xe[2]), cp, sp);
-            xa[0] = x.x;
-            xa[1] = x.y;
-            xa[2] = x.z;
-        }
-    }
-    free(bsph);
-}
-
-/* A larger clusters bed made from the settled one (base):
- *  - the base's clusters are split by the height of their centre of mass:
- *    bottom B = [0, zb), slab M = [za, zb), top T = [zb, inf), with
- *    za = z_cone + 2 r_bound (the slab lies wholly in the cylinder) and
- *    zb = bed height - 3 r_bound (below the rough surface); L = zb - za;
- *  - the new vessel is the base's, with the cylinder taller by k L;
- *  - placed in order: B as it is; k copies of M raised by L, 2L, .. kL,
- *    copy j turned about the axis by the angle phi_j (of 72 tried) that
- *    least conflicts with what lies below it; T raised by kL and turned by
- *    phi_k, so that T sits on copy k exactly as it sat on M (no seam);
- *  - a cluster whose spheres would overlap a placed one by more than the
- *    largest sphere-sphere overlap found in the settled base bed is left
- *    out, so no overlap exceeds the contact overlaps of a settled bed;
- *  - each copy keeps the base's velocities and contact springs (pair and
- *    wall), turned with it, wherever both clusters of a contact were moved
- *    alike; contacts across a seam start with no spring. The bed is then
- *    relaxed (shutter closed): cfg.relax_damped steps with every body's
- *    velocity and angular momentum damped by 0.995 a step, then cfg.relax
- *    steps of plain dynamics, and saved.
- * k is chosen to come closest to the target sphere count; k = 0 gives the
- * base bed itself, made the same way. */
-static int make_stack(const state_def *d, const char *base_path, const char *path)
-{
-    tg_run *base = load_state(base_path, NULL, 0);
-    if (!base)
-        return -1;
-    const tg_sim *bs = base->sim;
-    const tg_bodies *B = &bs->b;
-    const tg_spheres *S = &bs->s;
-    double w0 = tg_now();
-    double hb = tg_bed_height(base); /* rebuilds the grid of base: harmless */
-    double za = base->z_cone + 2.0 * base->bound, zb = hb - 3.0 * base->bound, L = zb - za;
-    int nM = 0, sM = 0;
-    for (int b = 0; b < B->n; b++)
-        if (B->pos[b].z >= za && B->pos[b].z < zb) {
-            nM++;
-            sM += bs->shapes[B->shape[b]]->n;
-        }
-    if (!(L > 0.0) || sM == 0) {
-        fprintf(stderr, "tangle_bench: base bed too shallow to stack\n");
-        tg_run_free(base);
-        return -1;
-    }
-    int k = d->target > S->n ? (int)lround((double)(d->target - S->n) / sM) : 0;
-    /* the largest sphere-sphere overlap of the settled bed */
-    double tol = 0.0;
-    const tg_pairs *P = &bs->p;
-    for (int i = 0; i < S->n; i++)
-        for (int p = P->start[i]; p < P->start[i + 1]; p++) {
-            int j = P->j[p];
-            double dx = S->kin[j].x - S->kin[i].x, dy = S->kin[j].y - S->kin[i].y, dz = S->kin[j].z - S->kin[i].z;
-            double ov = S->rad[i] + S->rad[j] - sqrt(dx * dx + dy * dy + dz * dz);
-            if (ov > tol)
-                tol = ov;
-        }
-    tol = tol * (1.0 + 1e-6) + 1e-15; /* rounding of the turned copies */
-    tg_case c = base->c;
-    c.bed_height = base->c.bed_height + k * L;
-    c.count = B->n + k * nM;
-    c.threads = make_threads();
-    tg_run *run;
-    tg_error err = {0};
-    if (tg_run_create(&c, NULL, &run, &err) != TG_OK) {
-        fprintf(stderr, "tangle_bench: %s\n", err.msg);
-        tg_run_free(base);
-        return -1;
-    }
-    fprintf(stderr,
-            "bench: making %s: base %d clusters (%d spheres), bed height %.3f m; slab z = %.3f .. "
-            "%.3f m (%d clusters, %d spheres), %d copies; overlap limit %.3g R\n",
-            d->name, B->n, S->n, hb, za, zb, nM, sM, k, tol / bs->rmax);
-    tg_hgrid g;
-    double lo[3] = {-run->R, -run->R, 0.0}, hi[3] = {run->R, run->R, run->z_top + 2 * run->bound};
-    if (tg_hgrid_init(&g, 2.0 * bs->rmax, lo, hi)) {
-        tg_run_free(run);
-        tg_run_free(base);
-        return -1;
-    }
-    int placed = 0, rc = 0, dropped_all = 0;
-    double maxov = 0.0, phi = 0.0;
-    double band = 2.5 * base->bound;
-    stack_map map;
-    memset(&map, 0, sizeof map);
-    map.base_body = malloc((size_t)c.count * sizeof *map.base_body);
-    map.group = malloc((size_t)c.count * sizeof *map.group);
-    if (!map.base_body || !map.group || k + 1 > 1024)
-        rc = -1;
-    map.phi[0] = 0.0;
-    map.ngroups = k + 1;
-    if (rc == 0 && place(run, &g, base, -1e300, zb, 0.0, 0.0, tol, 0, 0, &placed, &maxov, &map, 0) < 0)
-        rc = -1;
-    for (int j = 1; rc == 0 && j <= k; j++) {
-        int best = -1;
-        double best_phi = 0.0;
-        for (int a = 0; a < 72; a++) {
-            double ph = a * (2.0 * M_PI / 72.0);
-            int n = place(run, &g, base, za, zb, j * L, ph, tol, 1, band, &placed, &maxov, &map, j);
-            if (best < 0 || n < best) {
-                best = n;
-                best_phi = ph;
-            }
-        }
-        phi = best_phi;
-        map.phi[j] = phi;
-        int n = place(run, &g, base, za, zb, j * L, phi, tol, 0, 0, &placed, &maxov, &map, j);
-        if (n < 0)
-            rc = -1;
-        else
-            dropped_all += n;
-        fprintf(stderr, "bench:   copy %d at +%.3f m, turned %.0f deg: %d clusters left out at its seam\n",
-                j, j * L, phi * 180.0 / M_PI, n);
-    }
-    if (rc == 0) {
-        /* T sits on copy k as it sat on M: one group with it */
-        int n = place(run, &g, base, zb, 1e300, k * L, phi, tol, 0, 0, &placed, &maxov, &map, k);
-        if (n < 0)
-            rc = -1;
-        else
-            dropped_all += n;
-    }
-    tg_hgrid_free(&g);
-    tg_sim *sim = run->sim;
-    tg_sim_stats st0, st;
-    int copied = 0, fresh = 0;
-    /* build the pair list (forces with zero springs), then give every
-     * contact whose two clusters were moved alike the base's spring */
-    if (rc == 0 && tg_sim_step(sim, 0, &err) != TG_OK) {
-        fprintf(stderr, "tangle_bench: %s\n", err.msg);
-        rc = -1;
-    }
-    if (rc == 0)
-        copy_histories(run, base, &map, &copied, &fresh);
-    free(map.base_body);
-    free(map.group);
-    tg_run_free(base);
-    if (rc != 0) {
-        fprintf(stderr, "tangle_bench: making %s failed (out of memory?)\n", d->name);
-        tg_run_free(run);
-        return -1;
-    }
-    sim->forces_valid = 0; /* forces again, with the springs */
-    run->phase = TG_PHASE_SETTLE;
-    run->t_fill_end = 0.0;
-    run->next_batch = 1e300;
-    if (tg_sim_step(sim, 1, &err) != TG_OK) {
-        fprintf(stderr, "tangle_bench: %s\n", err.msg);
-        tg_run_free(run);
-        return -1;
-    }
-    tg_sim_get_stats(sim, &st0);
-    fprintf(stderr, "bench:   %s: %d contact springs copied from the base bed, %d contacts new at seams\n",
-            d->name, copied, fresh);
-    /* The seams are not in equilibrium: with few contacts across them, the
-     * compressed bottom of each copy springs loose and rings (restitution
-     * 0.97 damps little). Settle them with a velocity damping applied
-     * between steps (every body's velocity and angular momentum times
-     * 0.995 a step: a 10 ms time constant), then go on without it. */
-    for (int n = 0; n < cfg.relax_damped; n++) {
-        if (tg_sim_step(sim, 1, &err) != TG_OK)
-            break;
-        tg_bodies *SB = &sim->b;
-        for (int b = 0; b < SB->n; b++) {
-            SB->vel[b] = v3_scale(SB->vel[b], 0.995);
-            SB->angmom[b] = v3_scale(SB->angmom[b], 0.995);
-        }
-    }
-    double ms_damped = max_speed(run);
-    if (err.code == TG_OK && tg_sim_step(sim, cfg.relax, &err) != TG_OK)
-        err.code = TG_EHEALTH;
-    if (err.code != TG_OK) {
-        fprintf(stderr, "tangle_bench: relaxing %s: %s\n", d->name, err.msg);
-        tg_run_free(run);
-        return -1;
-    }
-    tg_sim_get_stats(sim, &st);
-    double h = tg_bed_height(run);
-    fprintf(stderr,
-            "bench: made %s: %d clusters, %d spheres (%d left out at seams), bed height %.3f m, "
-            "largest overlap at placing %.3g R, after one step %.3g R; max speed %.3g m/s after %d "
-            "damped steps; after %d more steps: max overlap %.3g R, max speed %.3g m/s, kinetic "
-            "energy %.3g J; %.0f s wall\n",
-            d->name, sim->b.n, sim->s.n, dropped_all, h, maxov / sim->rmax, st0.max_overlap,
-            ms_damped, cfg.relax_damped, cfg.relax, st.max_overlap, max_speed(run), st.kinetic_energy,
-            tg_now() - w0);
-    rc = save_state(run, path);
-    tg_run_free(run);
-    return rc;
-}
-
 /* d from its base, a bed still filling: no more clusters, so the settle
  * ends at once and the outlet opens at the next step; then d->flow_t of
  * discharge through the protocol. */
@@ -967,7 +656,7 @@ static int ensure_state(const state_def *d)
             return -1;
         char bp[2048];
         state_path(d->base, bp, sizeof bp);
-        return d->flow_t > 0 ? make_flowing(d, bp, path) : make_stack(d, bp, path);
+        return make_flowing(d, bp, path);
     }
     return make_settled(d, path);
 }
@@ -997,17 +686,36 @@ static void print_bench(const result *r)
     fflush(stdout);
 }
 
-static void finish_result(result *r, tg_run *run, const double *p0, long reb0, double wall)
+/* The profile timers of runs[0 .. nrun), summed into out, and their rebuilds. */
+static long sum_profile(tg_run *const *runs, int nrun, double *out)
 {
+    long reb = 0;
+    for (int k = 0; k < TG_PROF_N; k++)
+        out[k] = 0.0;
+    for (int c = 0; c < nrun; c++) {
+        const char *names[TG_PROF_N];
+        double p[TG_PROF_N];
+        tg_sim_get_profile(runs[c]->sim, p, names, TG_PROF_N);
+        for (int k = 0; k < TG_PROF_N; k++)
+            out[k] += p[k];
+        reb += runs[c]->sim->rebuilds;
+    }
+    return reb;
+}
+
+/* r from nrun runs of one state (the stats and arrays of the first, which
+ * are every copy's) timed for wall seconds since p0 and reb0 (sum_profile). */
+static void finish_result(result *r, tg_run *const *runs, int nrun, const double *p0, long reb0,
+                          double wall)
+{
+    tg_run *run = runs[0];
     tg_sim *sim = run->sim;
-    const char *names[TG_PROF_N];
     double p1[TG_PROF_N];
-    tg_sim_get_profile(sim, p1, names, TG_PROF_N);
+    r->rebuilds = sum_profile(runs, nrun, p1) - reb0;
     for (int k = 0; k < TG_PROF_N; k++)
         r->prof[k] = p1[k] - p0[k];
     r->wall = wall;
     r->rate = wall > 0 ? (double)r->sphere_steps / wall : 0.0;
-    r->rebuilds = sim->rebuilds - reb0;
     tg_sim_stats st;
     tg_sim_get_stats(sim, &st);
     int n = sim->s.n > 0 ? sim->s.n : 1;
@@ -1016,6 +724,8 @@ static void finish_result(result *r, tg_run *run, const double *p0, long reb0, d
     r->pairs = (double)sim->p.n / n;
     r->rss_kib = rss_kib();
     alloc_bytes(run, r->alloc);
+    for (int k = 0; k < 6; k++)
+        r->alloc[k] *= nrun;
 }
 
 /* One timing of a scene at a thread count, from its cached state. */
@@ -1050,40 +760,51 @@ static int time_scene(const scene_def *sc, const char *path, int threads, long s
     r->threads = threads;
     r->base_kib = child_base_kib;
     struct stat fst;
+    tg_run *runs[SCALING_COPIES];
+    const int nrun = sc->kind == SC_COPIES ? SCALING_COPIES : 1;
     if (stat(path, &fst) == 0)
-        r->state_bytes = (long)fst.st_size;
-    tg_run *run = load_state(path, NULL, 0);
-    if (!run)
-        return -1;
-    tg_sim *sim = run->sim;
+        r->state_bytes = nrun * (long)fst.st_size;
+    int loaded = 0;
     tg_error err = {0};
-    tg_run_set_threads(run, threads);
-    /* a rebuild in the warm-up allocates both pair lists before the timing */
-    tg_sim_request_rebuild(sim);
-    const char *names[TG_PROF_N];
-    double p0[TG_PROF_N];
     tg_status st = TG_OK;
-    if (sc->kind == SC_BED) {
-        if ((st = tg_sim_step(sim, cfg.warm, &err)) == TG_OK) {
-            tg_sim_get_profile(sim, p0, names, TG_PROF_N);
-            long reb0 = sim->rebuilds;
-            r->spheres = sim->s.n;
-            r->bodies = sim->b.n;
+    for (; loaded < nrun; loaded++) {
+        if (!(runs[loaded] = load_state(path, NULL, 0))) {
+            st = TG_ENOMEM;
+            break;
+        }
+        tg_run_set_threads(runs[loaded], threads);
+        /* a rebuild in the warm-up allocates both pair lists before the timing */
+        tg_sim_request_rebuild(runs[loaded]->sim);
+    }
+    tg_run *run = runs[0];
+    tg_sim *sim = loaded ? run->sim : NULL;
+    double p0[TG_PROF_N];
+    if (st == TG_OK && (sc->kind == SC_BED || sc->kind == SC_COPIES)) {
+        for (int c = 0; c < nrun && st == TG_OK; c++)
+            st = tg_sim_step(runs[c]->sim, cfg.warm, &err);
+        if (st == TG_OK) {
+            long reb0 = sum_profile(runs, nrun, p0);
+            r->spheres = nrun * sim->s.n;
+            r->bodies = nrun * sim->b.n;
             double w0 = tg_now();
-            st = tg_sim_step(sim, steps, &err);
+            if (nrun == 1)
+                st = tg_sim_step(sim, steps, &err);
+            else
+                for (long k = 0; k < steps && st == TG_OK; k++)
+                    for (int c = 0; c < nrun && st == TG_OK; c++)
+                        st = tg_sim_step(runs[c]->sim, 1, &err);
             double w1 = tg_now();
             r->steps = steps;
-            r->sphere_steps = steps * (long)sim->s.n;
-            finish_result(r, run, p0, reb0, w1 - w0);
-            if (threads == 1)
+            r->sphere_steps = steps * (long)r->spheres;
+            finish_result(r, runs, nrun, p0, reb0, w1 - w0);
+            if (threads == 1 && sc->kind == SC_BED)
                 pair_levels(sc->name, sim);
         }
-    } else { /* through the protocol: SC_DISCHARGE's outlet opens at the first
+    } else if (st == TG_OK) { /* through the protocol: SC_DISCHARGE's outlet opens at the first
               * warm-up step (or has opened), SC_FILL fills on */
         double dt = run->c.dt;
         if ((st = tg_run_execute(run, sim->t + cfg.warm * dt, &err)) == TG_OK) {
-            tg_sim_get_profile(sim, p0, names, TG_PROF_N);
-            long reb0 = sim->rebuilds, s0 = sim->step, ss0 = run->sphere_steps;
+            long reb0 = sum_profile(runs, 1, p0), s0 = sim->step, ss0 = run->sphere_steps;
             r->spheres = sim->s.n;
             r->bodies = sim->b.n;
             double w0 = tg_now();
@@ -1091,12 +812,13 @@ static int time_scene(const scene_def *sc, const char *path, int threads, long s
             double w1 = tg_now();
             r->steps = sim->step - s0;
             r->sphere_steps = run->sphere_steps - ss0;
-            finish_result(r, run, p0, reb0, w1 - w0);
+            finish_result(r, runs, 1, p0, reb0, w1 - w0);
         }
     }
-    if (st != TG_OK)
+    if (st != TG_OK && loaded == nrun)
         fprintf(stderr, "tangle_bench: %s: %s\n", sc->name, err.msg);
-    tg_run_free(run);
+    for (int c = 0; c < loaded; c++)
+        tg_run_free(runs[c]);
     return st == TG_OK ? 0 : -1;
 }
 
@@ -1250,7 +972,7 @@ static long steps_of(const scene_def *sc)
         return cfg.steps_paper;
     if (sc->kind == SC_DISCHARGE)
         return cfg.steps_discharge;
-    if (sc->state->base)
+    if (!strcmp(sc->group, "scaling"))
         return cfg.steps_scaling;
     return cfg.steps_bed;
 }
@@ -1460,6 +1182,18 @@ static void summary(const result *res, int nres, const long *peak, const int *ra
          * 100k bed's does not): how the cost grows from there on */
         if (ref100 > 0 && ns400 > 0)
             printf("; 400k vs 100k %+.1f%%", 100 * (ns400 / ref100 - 1));
+        /* the 400k bed's excess, split: the caches (the copies against 25k),
+         * and the rest (400k against the copies) */
+        double mc, lo, hi;
+        if (median_rate(res, nres, "scaling-copies", t, &mc, &lo, &hi) && mc > 0) {
+            double nc = 1e9 / mc;
+            if (!any) printf("  scaling, %d thread%s: time per sphere-step", t, t > 1 ? "s" : "");
+            any = 1;
+            printf("; %d copies of the 25k bed in turn %.1f ns", SCALING_COPIES, nc);
+            if (ref > 0) printf(" (%+.1f%% vs 25k", 100 * (nc / ref - 1));
+            if (ref > 0 && ns400 > 0) printf(", the 400k bed %+.1f%% vs them", 100 * (ns400 / nc - 1));
+            if (ref > 0) printf(")");
+        }
         if (any) printf("  [target: 400k within 15%% of 25k]\n");
     }
     /* the paper's case: 216,000 spheres for 90 s at dt = 5e-5 s is at most
@@ -1510,7 +1244,7 @@ static int usage(void)
     fprintf(stderr, "usage: tangle_bench [--quick] [--scene NAME] [--steps N] [--threads LIST] "
                     "[--repeat N] [--cache DIR] [--prepare] [--list]\n"
                     "  --quick        small versions of the scenes, few steps: a smoke run\n"
-                    "  --scene NAME   one scene (or 'scaling' for the three sizes, 'paper' for the\n"
+                    "  --scene NAME   one scene (or 'scaling' for the scaling-* scenes, 'paper' for the\n"
                     "                 two paper-size ones); --list names them\n"
                     "  --steps N      timed steps of every scene (default 2000 beds, 4000 discharge,\n"
                     "                 500 scaling, 1000 paper)\n"
@@ -1533,8 +1267,6 @@ int main(int argc, char **argv)
     cfg.steps_scaling = 500;
     cfg.steps_paper = 1000;
     cfg.warm = 20;
-    cfg.relax = 1000;
-    cfg.relax_damped = 2000;
     cfg.resettle = 1000;
     cfg.outputs_interval = 0.5;
     cfg.outputs_reps = 2;
@@ -1580,8 +1312,6 @@ int main(int argc, char **argv)
         cfg.steps_discharge = 100;
         cfg.steps_paper = 100;
         cfg.warm = 5;
-        cfg.relax = 100;
-        cfg.relax_damped = 100;
         cfg.resettle = 50;
         cfg.outputs_interval = 0.02;
     }
@@ -1605,7 +1335,7 @@ int main(int argc, char **argv)
             state_path(scenes[s].state, path, sizeof path);
             printf("%-14s state %s (%s)\n", scenes[s].name, path, file_exists(path) ? "cached" : "not made yet");
         }
-        printf("%-14s the three scaling-* scenes\n", "scaling");
+        printf("%-14s the four scaling-* scenes\n", "scaling");
         return 0;
     }
     int ran[NSCENES] = {0}, any = 0;
