@@ -158,9 +158,11 @@ typedef enum { SC_BED, SC_COPIES, SC_DISCHARGE, SC_FILL, SC_OUTPUTS } scene_kind
 /* The 25k bed's work with the 400k bed's working set: as many copies of the
  * 25k bed as the 400k bed has spheres (16 x 24,000 = 384,000), stepped in
  * turn, so that each copy's state has left the caches by the time it is
- * stepped again. Against scaling-25k it measures what leaving the caches
- * costs the same work; against scaling-400k, what is left for the size of
- * one bed itself (its grid, lists and schedule). */
+ * stepped again, but stays in the last-level cache through its own step
+ * (12 MiB): its later passes reuse what the first one brought in. Against
+ * scaling-25k it measures one sweep from memory per step; scaling-400k
+ * against it, what the step's several passes over a state that fits no
+ * cache cost beyond that. */
 #define SCALING_COPIES 16
 
 typedef struct {
@@ -239,7 +241,7 @@ static state_def st_quick = {"quick", {"run.name=quick"}, 1, NULL, 1.5e-4, 0, 0}
  * as wide, filled and settled like bed-clusters (which is the 25k bed):
  * the same material, spheres, fill and depth, so that a sphere-step should
  * cost the same in all three. The cylinder is taller (4.5 m) because a
- * wider 30-degree cone holds less (the 2.4 m bed is some 3.7 m deep).
+ * wider 30-degree cone holds less (the 2.4 m bed is 3.45 m deep).
  * Before, the larger beds were stacks of copies of a slab of the 25k bed
  * in a 0.6 m column 14.7 and 54.5 m tall; such a column was not at rest
  * (its upper part fell at up to 1 m/s, closing the seams), so it rebuilt
