@@ -155,8 +155,8 @@ typedef struct state_def {
  * filling. */
 typedef enum { SC_BED, SC_COPIES, SC_DISCHARGE, SC_FILL, SC_OUTPUTS } scene_kind;
 
-/* The 25k bed's work with the 400k bed's working set: as many copies of the
- * 25k bed as the 400k bed has spheres (16 x 24,000 = 384,000), stepped in
+/* The 25k bed's work with the 400k bed's working set: enough copies of the
+ * 25k bed to hold as many spheres as the 400k bed (16 x 24,000 = 384,000), stepped in
  * turn, so that each copy's state has left the caches by the time it is
  * stepped again, but stays in the last-level cache through its own step
  * (12 MiB): its later passes reuse what the first one brought in. Against
@@ -169,7 +169,7 @@ typedef struct {
     const char *name;
     scene_kind kind;
     const state_def *state;
-    const char *group; /* "scaling" selects all three sizes */
+    const char *group; /* "scaling" selects the four scaling-* scenes */
 } scene_def;
 
 typedef struct {
@@ -247,13 +247,14 @@ static state_def st_quick = {"quick", {"run.name=quick"}, 1, NULL, 1.5e-4, 0, 0}
  * (its upper part fell at up to 1 m/s, closing the seams), so it rebuilt
  * every ~30 steps while the 25k bed did not rebuild at all
  * (docs/performance.md). */
-#define SCALED_BED(name, count, diameter)                                                     \
+#define SCALED_BED(name, count, diameter, height, settle, outlet)                              \
     {name,                                                                                    \
      {BED_KEYS, "particles.shapes=u(2:6,90)", "particles.count=" count,                       \
-      "vessel.diameter=" diameter, "vessel.height=4.5", "settle.max_time=2"},                 \
-     BED_NKEYS + 5, NULL, 2e-4, 0, 0}
-static state_def st_s100 = SCALED_BED("scaling-100k", "12000", "1.2");
-static state_def st_s400 = SCALED_BED("scaling-400k", "48000", "2.4");
+      "vessel.diameter=" diameter, "vessel.height=" height, "settle.max_time=" settle,        \
+      "vessel.outlet_diameter=" outlet},                                                      \
+     BED_NKEYS + 6, NULL, 2e-4, 0, 0}
+static state_def st_s100 = SCALED_BED("scaling-100k", "12000", "1.2", "4.5", "2", "0.36");
+static state_def st_s400 = SCALED_BED("scaling-400k", "48000", "2.4", "4.5", "2", "0.36");
 /* The paper's case as cases/paper/u90-2-6-out0.8.ini sets it (1.8 m bed, 4 m
  * cylinder, 30-degree cone, 0.8 m outlet, 27,000 u(2:6,90) clusters of 15 mm
  * spheres, its fill), made at dt = 2e-4 s like the beds and stopped at t =
@@ -296,8 +297,9 @@ static void make_quick(void)
     st_quick = qq;
     st_paper = qp;
     st_paper_flow.flow_t = 0.02;
-    static state_def q100 = SCALED_BED("scaling-100k", "240", "0.424");
-    static state_def q400 = SCALED_BED("scaling-400k", "480", "0.6");
+    /* as the quick bed-clusters, 2 and 4 times the area */
+    static state_def q100 = SCALED_BED("scaling-100k", "240", "0.424", "1.0", "0.3", "0.18");
+    static state_def q400 = SCALED_BED("scaling-400k", "480", "0.6", "1.0", "0.3", "0.18");
     st_s100 = q100;
     st_s400 = q400;
 }
@@ -326,9 +328,9 @@ static void state_path(const state_def *s, char *out, size_t n)
     for (const state_def *d = s; d; d = d->base) {
         char t[160];
         /* the words of the stacked beds' definition (gone), kept so that
-         * the states cached before stay valid */
-        snprintf(t, sizeof t, " %s target 0 relax %d damped %d", d->name, d->base ? 1000 : 0,
-                 d->base ? 2000 : 0);
+         * the states cached before stay valid (--quick: 100 and 100) */
+        snprintf(t, sizeof t, " %s target 0 relax %d damped %d", d->name,
+                 d->base ? (cfg.quick ? 100 : 1000) : 0, d->base ? (cfg.quick ? 100 : 2000) : 0);
         h = fnv(h, t);
         if (d->stop_t > 0) {
             snprintf(t, sizeof t, " stop_t %g", d->stop_t);
@@ -762,7 +764,7 @@ static int time_scene(const scene_def *sc, const char *path, int threads, long s
     r->threads = threads;
     r->base_kib = child_base_kib;
     struct stat fst;
-    tg_run *runs[SCALING_COPIES];
+    tg_run *runs[SCALING_COPIES] = {0};
     const int nrun = sc->kind == SC_COPIES ? SCALING_COPIES : 1;
     if (stat(path, &fst) == 0)
         r->state_bytes = nrun * (long)fst.st_size;
@@ -1180,7 +1182,7 @@ static void summary(const result *res, int nres, const long *peak, const int *ra
             else
                 printf("; %d spheres %.1f ns", nsph, ns);
         }
-        /* beyond the last-level cache (a 25k bed's ~10 MiB fits in it, a
+        /* beyond the last-level cache (a 25k bed's ~12 MiB fits in it, a
          * 100k bed's does not): how the cost grows from there on */
         if (ref100 > 0 && ns400 > 0)
             printf("; 400k vs 100k %+.1f%%", 100 * (ns400 / ref100 - 1));
@@ -1192,9 +1194,8 @@ static void summary(const result *res, int nres, const long *peak, const int *ra
             if (!any) printf("  scaling, %d thread%s: time per sphere-step", t, t > 1 ? "s" : "");
             any = 1;
             printf("; %d copies of the 25k bed in turn %.1f ns", SCALING_COPIES, nc);
-            if (ref > 0) printf(" (%+.1f%% vs 25k", 100 * (nc / ref - 1));
-            if (ref > 0 && ns400 > 0) printf(", the 400k bed %+.1f%% vs them", 100 * (ns400 / nc - 1));
-            if (ref > 0) printf(")");
+            if (ref > 0) printf(" (%+.1f%% vs 25k)", 100 * (nc / ref - 1));
+            if (ns400 > 0) printf(" (the 400k bed %+.1f%% vs them)", 100 * (ns400 / nc - 1));
         }
         if (any) printf("  [target: 400k within 15%% of 25k]\n");
     }

@@ -7,9 +7,9 @@
  * permuted, cell lists are made over the new order, and the half list is
  * built from the 27 neighbouring cells: a pair is kept under
  * the sphere of lower persistent id, sorted by the partner's persistent id.
- * The previous list is kept in the same canonical form, so the tangential
- * springs are carried over by one merge per sphere, whatever the reordering
- * did. Spheres of removed bodies are dropped here and the bodies compacted.
+ * The previous list's pairs in contact are kept in the same canonical form,
+ * so the tangential springs are carried over by one merge per sphere,
+ * whatever the reordering did. Spheres of removed bodies are dropped here and the bodies compacted.
  * Cost: linear in the number of spheres (the cell count is capped at a
  * multiple of it).
  */
@@ -125,7 +125,7 @@ static int pairs_keep_touching(const tg_pairs *P, tg_pairs *O)
     TG_FOR(ns, i,
         int c = 0;
         for (int p = P->start[i]; p < P->start[i + 1]; p++)
-            c += P->touch[p];
+            c += P->touch[p] != 0;
         O->start[i + 1] = c;
     );
     O->start[0] = 0;
@@ -482,8 +482,10 @@ int tg_grid_rebuild(tg_sim *sim)
     int m = sort_spheres(sim);
     if (m < 0)
         return -1;
+    double t_keep = tg_now();
     if (pairs_keep_touching(&sim->p, &sim->pold))
         return -1;
+    sim->prof[TG_PROF_HISTORY] += tg_now() - t_keep;
     const tg_pairs *O = &sim->pold;
 
     if (permute_spheres(sim, m))
