@@ -186,15 +186,47 @@ typedef struct {
 
 static config cfg;
 
+/* The CPUs' busy time and total time so far, in clock ticks, from the first
+ * line of /proc/stat; 0 if it cannot be read. */
+static int cpu_ticks(double *busy, double *total)
+{
+    FILE *f = fopen("/proc/stat", "r");
+    unsigned long long v[8] = {0};
+    int n = f ? fscanf(f, "cpu %llu %llu %llu %llu %llu %llu %llu %llu", &v[0], &v[1], &v[2],
+                       &v[3], &v[4], &v[5], &v[6], &v[7])
+              : 0;
+    if (f)
+        fclose(f);
+    if (n < 5)
+        return 0;
+    *total = 0.0;
+    for (int k = 0; k < 8; k++)
+        *total += (double)v[k];
+    *busy = *total - (double)v[3] - (double)v[4]; /* less idle and iowait */
+    return 1;
+}
+
 /* Threads for making states (not timed): with the machine busy, one thread
  * is much faster than two that keep waiting for each other at barriers.
  * The state does not depend on it (results are bitwise the same at any
- * thread count). */
+ * thread count). Busy is judged from the CPUs' use over the last half
+ * second, not from the load average: that one decays over minutes, so the
+ * benchmark's own last child (a state made, a timing) kept it above 1, and
+ * a fresh clone made its 400k bed at 1 thread on an idle machine (1,563 s;
+ * docs/performance.md). */
 static int make_threads(void)
 {
-    double l[3];
     long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
-    if (getloadavg(l, 3) < 1 || ncpu < 2)
+    if (ncpu < 2)
+        return 1;
+    double b0, t0, b1, t1;
+    if (cpu_ticks(&b0, &t0)) {
+        usleep(500000);
+        if (cpu_ticks(&b1, &t1) && t1 > t0) /* others' use, in CPUs */
+            return (b1 - b0) / (t1 - t0) * (double)ncpu < 0.5 ? (int)ncpu : 1;
+    }
+    double l[3];
+    if (getloadavg(l, 3) < 1)
         return 1;
     return l[0] < 0.5 * (double)ncpu ? (int)ncpu : 1;
 }
