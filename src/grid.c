@@ -81,8 +81,6 @@ static int pairs_reserve_spheres(tg_pairs *P, int n)
     return 0;
 }
 
-static int pairs_reserve(tg_pairs *P, int np)
-{
 #define RE(f, k)                                                                              \
     do {                                                                                      \
         void *q_ = realloc(P->f, c * (k) * sizeof *P->f);                                     \
@@ -90,13 +88,27 @@ static int pairs_reserve(tg_pairs *P, int np)
             return -1;                                                                        \
         P->f = q_;                                                                            \
     } while (0)
+
+/* Room for np pairs of history (partner pid, spring, and with touch the
+ * contact flags: the previous list has none, pairs_keep_touching). */
+static int history_reserve(tg_pairs *P, int np, int touch)
+{
     if (np > P->cap) {
         size_t c = P->cap ? (size_t)P->cap : 4096;
         while (c < (size_t)np)
             c *= 2;
-        RE(jpid, 1); RE(xi, 3); RE(touch, 1);
+        RE(jpid, 1); RE(xi, 3);
+        if (touch)
+            RE(touch, 1);
         P->cap = (int)c;
     }
+    return 0;
+}
+
+static int pairs_reserve(tg_pairs *P, int np)
+{
+    if (history_reserve(P, np, 1))
+        return -1;
     if (np > P->wcap) {
         size_t c = P->wcap ? (size_t)P->wcap : 4096;
         while (c < (size_t)np)
@@ -104,9 +116,9 @@ static int pairs_reserve(tg_pairs *P, int np)
         RE(i, 1); RE(j, 1); RE(rlist, 1);
         P->wcap = (int)c;
     }
-#undef RE
     return 0;
 }
+#undef RE
 
 /* The current list's history of the pairs in contact, into O (indexed, like
  * P, by the spheres' pre-sort indices), for the merge of the rebuild: a
@@ -132,19 +144,8 @@ static int pairs_keep_touching(const tg_pairs *P, tg_pairs *O)
     for (int i = 0; i < ns; i++)
         O->start[i + 1] += O->start[i];
     const int nt = O->start[ns];
-    if (nt > O->cap) {
-        size_t c = O->cap ? (size_t)O->cap : 4096;
-        while (c < (size_t)nt)
-            c *= 2;
-        void *jp = realloc(O->jpid, c * sizeof *O->jpid);
-        if (jp)
-            O->jpid = jp;
-        void *xi = jp ? realloc(O->xi, 3 * c * sizeof *O->xi) : NULL;
-        if (!xi)
-            return -1;
-        O->xi = xi;
-        O->cap = (int)c;
-    }
+    if (history_reserve(O, nt, 0))
+        return -1;
     TG_FOR(ns, i,
         int k = O->start[i];
         for (int p = P->start[i]; p < P->start[i + 1]; p++)
