@@ -89,17 +89,17 @@ static inline int tg_advance_kind(const tg_sim *sim, int lo, int hi)
 {
     const tg_vec3 *I = sim->b.inertia;
     int tops = 0;
-    for (int b = lo; b < hi; b++)
-        tops += v3_equal3(I[b]);
+    for (int b = lo; b < hi; b++) /* & rather than &&: a loop without branches */
+        tops += (I[b].x == I[b].y) & (I[b].y == I[b].z);
     return tops == hi - lo ? 1 : tops == 0 ? 0 : -1;
 }
 
 /* One level's entry point (advance_*.c): the lanes for the kinds of body
- * that the chunk holds. */
+ * that the chunk holds (in a bed of spheres, sim->tau, known). */
 #define TG_ADVANCE_LEVEL(name)                                                                \
     void name(const tg_sim *sim, int lo, int hi, double dt, tg_adv *out)                      \
     {                                                                                         \
-        const int kind = tg_advance_kind(sim, lo, hi);                                        \
+        const int kind = sim->tau ? 1 : tg_advance_kind(sim, lo, hi); /* tau: all spheres */  \
         if (kind == 1)                                                                        \
             tg_advance_lanes(sim, lo, hi, dt, out, 1, 0);                                     \
         else if (kind == 0)                                                                   \

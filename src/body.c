@@ -144,9 +144,15 @@ void tg_body_place_spheres(tg_sim *sim)
 
 /* Bodies [lo, hi) (at most TG_ADV_CHUNK) through the first half of a step:
  * kick, drift and rotation in vector lanes (advance.h), stored here; the
- * bodies the lanes left (ok = 0) the scalar way; then their spheres placed. */
-static int advance_chunk(tg_sim *sim, int lo, int hi, double dt, tg_vec3 g, double lim2,
-                         int *scalar)
+ * bodies the lanes left (ok = 0) the scalar way; then their spheres placed.
+ * tau (sim->tau: every body one sphere at its centre, a constant in each
+ * caller): a lane's sphere is placed from the lanes' values with no shape
+ * to look up, the same values as place's (the look-up and the pointers
+ * reloaded past each store of a sphere were half of the sphere bed's
+ * advance: docs/performance.md). */
+static inline __attribute__((always_inline)) int advance_chunk(tg_sim *sim, int lo, int hi,
+                                                               double dt, tg_vec3 g, double lim2,
+                                                               int *scalar, const int tau)
 {
     tg_bodies *B = &sim->b;
     tg_adv a;
@@ -154,6 +160,10 @@ static int advance_chunk(tg_sim *sim, int lo, int hi, double dt, tg_vec3 g, doub
         memset(a.ok, 0, sizeof a.ok);
     else
         TG_SIMD_CALL(sim, tg_advance, sim, lo, hi, dt, &a);
+    tg_sphkin *restrict K = sim->s.kin;
+    const double *restrict X0 = sim->s.x0, *restrict Y0 = sim->s.y0, *restrict Z0 = sim->s.z0;
+    const int32_t *restrict first = B->first, *restrict sph_of = B->sph_of;
+    const tg_vec3 *restrict iI = B->inv_inertia;
     int moved = 0;
     for (int b = lo; b < hi; b++) {
         const int k = b - lo;
@@ -162,6 +172,15 @@ static int advance_chunk(tg_sim *sim, int lo, int hi, double dt, tg_vec3 g, doub
             B->angmom[b] = v3(a.l[0][k], a.l[1][k], a.l[2][k]);
             B->pos[b] = v3(a.x[0][k], a.x[1][k], a.x[2][k]);
             B->q[b] = (tg_quat){a.q[0][k], a.q[1][k], a.q[2][k], a.q[3][k]};
+            if (tau) {
+                const int s = sph_of[first[b]];
+                const double ii = iI[b].x, x = a.x[0][k], y = a.x[1][k], z = a.x[2][k];
+                K[s] = (tg_sphkin){x, y, z, a.v[0][k], a.v[1][k], a.v[2][k],
+                                   a.l[0][k] * ii, a.l[1][k] * ii, a.l[2][k] * ii};
+                const double dx = x - X0[s], dy = y - Y0[s], dz = z - Z0[s];
+                moved |= dx * dx + dy * dy + dz * dz > lim2;
+                continue;
+            }
         } else if (B->mass[b] > 0.0) { /* else removed: dropped at the coming rebuild */
             ++*scalar;
             kick(B, b, g, 0.5 * dt);
@@ -199,9 +218,11 @@ int tg_body_advance(tg_sim *sim, double dt)
         int hi = u + 1 == nu ? n : mine ? K->bcut[u + 1] : (int)((long)n * (u + 1) / nu);
         lo = lo < n ? lo : n;
         hi = hi < n ? hi : n;
-        for (int c = lo; c < hi; c += TG_ADV_CHUNK)
-            moved |= advance_chunk(sim, c, c + TG_ADV_CHUNK < hi ? c + TG_ADV_CHUNK : hi, dt, g,
-                                   lim2, &scalar);
+        for (int c = lo; c < hi; c += TG_ADV_CHUNK) {
+            const int e = c + TG_ADV_CHUNK < hi ? c + TG_ADV_CHUNK : hi;
+            moved |= sim->tau ? advance_chunk(sim, c, e, dt, g, lim2, &scalar, 1)
+                              : advance_chunk(sim, c, e, dt, g, lim2, &scalar, 0);
+        }
     }
     sim->advanced_scalar += scalar;
     return moved;

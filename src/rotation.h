@@ -13,8 +13,8 @@
  *
  * `lanes` = 1 (a constant after inlining) is the vector form: sin and cos by
  * their series only, which holds for the step's angles (|x| <= 1/32), with
- * *ok cleared where an angle is larger, and the renormalisation's two arms
- * both computed and selected. Where *ok stays set it computes the same
+ * *ok cleared where an angle is larger or the renormalisation needs its
+ * rare arm (tg_renorm). Where *ok stays set it computes the same
  * operations on the same values as lanes = 0, so the same bits.
  */
 #ifndef TG_ROTATION_H
@@ -31,16 +31,19 @@ static inline tg_quat tg_times_axis(int k, tg_quat a)
     return r;
 }
 
-/* quat_renorm (vec.h), with its arms selected (lanes) or branched */
-static inline __attribute__((always_inline)) tg_quat tg_renorm(tg_quat q, int lanes)
+/* quat_renorm (vec.h). In lanes only its common arm, q (3 - |q|^2) / 2: a
+ * lane that needs the other (|q|^2 off 1 by more than 1e-6, which the
+ * step's rotations never cause) clears *ok and is redone the scalar way
+ * (four divides and a square root in every lane were a fifth of the sphere
+ * bed's lanes). */
+static inline __attribute__((always_inline)) tg_quat tg_renorm(tg_quat q, int lanes, int *ok)
 {
     if (!lanes)
         return quat_renorm(q);
     double n2 = q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z;
-    double n = sqrt(n2), s = 1.5 - 0.5 * n2;
-    int far = fabs(n2 - 1.0) > 1e-6;
-    tg_quat r = {far ? q.w / n : q.w * s, far ? q.x / n : q.x * s, far ? q.y / n : q.y * s,
-                 far ? q.z / n : q.z * s};
+    double s = 1.5 - 0.5 * n2;
+    *ok &= !(fabs(n2 - 1.0) > 1e-6);
+    tg_quat r = {q.w * s, q.x * s, q.y * s, q.z * s};
     return r;
 }
 
@@ -82,7 +85,7 @@ static inline __attribute__((always_inline)) tg_quat tg_rotate_nosquish(tg_quat 
     tg_rotate_k(1, a1, &q, &p, lanes, ok);
     tg_rotate_k(2, a2, &q, &p, lanes, ok);
     tg_rotate_k(3, a3, &q, &p, lanes, ok);
-    return tg_renorm(q, lanes);
+    return tg_renorm(q, lanes, ok);
 }
 
 /* The exact rotation of a spherical top (1/I = iI for every axis). */
@@ -99,7 +102,7 @@ static inline __attribute__((always_inline)) tg_quat tg_rotate_top(tg_quat q, tg
         tg_cos_sinc2(x2, &c, &sx);
     }
     tg_quat r = {c, hh * sx * w.x, hh * sx * w.y, hh * sx * w.z};
-    return tg_renorm(quat_mul(r, q), lanes);
+    return tg_renorm(quat_mul(r, q), lanes, ok);
 }
 
 #endif
