@@ -1,0 +1,30 @@
+#!/bin/sh
+# bench/abstep.sh: compare two builds of the library in one process, each
+# stepping its own copy of a settled state in turn (bench/abstep.c), and
+# print the median ratio of their times (docs/performance.md, "Measuring a
+# change").
+#
+#   bench/abstep.sh OLD_LIB NEW_LIB STATE THREADS [SEG [NSEG]]
+#
+# OLD_LIB, NEW_LIB: libtangle.a of the two builds (e.g. one from a
+# `git worktree` of the older commit, built with cmake -DCMAKE_BUILD_TYPE=Release);
+# STATE: a checkpoint, e.g. build/bench-cache/bed-spheres-*.ckpt
+# (tangle_bench --list); SEG: steps per segment (default 50); NSEG:
+# segments of each (default 60). A ratio below 1 means the new build is
+# faster; the states' hashes say whether both computed the same bits.
+set -eu
+[ $# -ge 4 ] || { sed -n '2,15p' "$0"; exit 2; }
+old=$1 new=$2 state=$3 threads=$4 seg=${5:-50} nseg=${6:-60}
+here=$(cd "$(dirname "$0")" && pwd)
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+# Rename each library's own symbols (every one is tg_*) so that both link
+# into one program: A_tg_* for the old, B_tg_* for the new.
+nm --defined-only -g "$old" "$new" | awk 'NF == 3 && $3 ~ /^tg_/ { print $3 }' | sort -u > "$tmp/syms"
+awk '{ print $1 " A_" $1 }' "$tmp/syms" > "$tmp/a.map"
+awk '{ print $1 " B_" $1 }' "$tmp/syms" > "$tmp/b.map"
+objcopy --redefine-syms="$tmp/a.map" "$old" "$tmp/liba.a"
+objcopy --redefine-syms="$tmp/b.map" "$new" "$tmp/libb.a"
+gcc -std=c11 -O2 -Wall -Wextra -Werror -fopenmp -I"$here/../include" "$here/abstep.c" \
+    "$tmp/liba.a" "$tmp/libb.a" $(pkg-config --libs inih cairo) -lm -o "$tmp/abstep"
+"$tmp/abstep" "$state" "$threads" "$seg" "$nseg"
