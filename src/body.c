@@ -147,9 +147,9 @@ void tg_body_place_spheres(tg_sim *sim)
  * bodies the lanes left (ok = 0) the scalar way; then their spheres placed.
  * tau (sim->tau: every body one sphere at its centre, a constant in each
  * caller): a lane's sphere is placed from the lanes' values with no shape
- * to look up, the same values as place's (the look-up and the pointers
- * reloaded past each store of a sphere were half of the sphere bed's
- * advance: docs/performance.md). */
+ * to look up, the same values as place's (the storing and placing loop was
+ * half of the sphere bed's first pass, most of it the look-up and the
+ * pointers reloaded past each store of a sphere: docs/performance.md). */
 static inline __attribute__((always_inline)) int advance_chunk(tg_sim *sim, int lo, int hi,
                                                                double dt, tg_vec3 g, double lim2,
                                                                int *scalar, const int tau)

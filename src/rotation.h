@@ -34,8 +34,8 @@ static inline tg_quat tg_times_axis(int k, tg_quat a)
 /* quat_renorm (vec.h). In lanes only its common arm, q (3 - |q|^2) / 2: a
  * lane that needs the other (|q|^2 off 1 by more than 1e-6, which the
  * step's rotations never cause) clears *ok and is redone the scalar way
- * (four divides and a square root in every lane were a fifth of the sphere
- * bed's lanes). */
+ * (four divides and a square root in every lane were an eighth of the
+ * sphere bed's lanes' time). */
 static inline __attribute__((always_inline)) tg_quat tg_renorm(tg_quat q, int lanes, int *ok)
 {
     if (!lanes)

@@ -39,7 +39,9 @@
  *     top's) and a bed of both (lanes of either kind in one chunk: the lanes
  *     compute only the kinds a chunk holds) after 0.3 s of filling (0.2 s sanitized), every fourth body then
  *     spun up to 1,500 rad/s, beyond the sin/cos series that the lanes use,
- *     so that those bodies are left to the scalar way; 200 steps on. The
+ *     and every fourth from the third given a quaternion off unit length
+ *     (|q|^2 = 1.002, the renormalisation's rare arm), so that those bodies
+ *     are left to the scalar way; 200 steps on. The
  *     state hash with the lanes equals that with every body the scalar way
  *     (TG_LANES=0), at 1 and 2 threads and with the lanes at the baseline
  *     instruction set; and the lanes did leave some bodies, not all, to the
@@ -318,6 +320,13 @@ static void lanes_case(const char *shape, int count)
             tg_sim_body_get(sim, b, &s);
             double w[3] = {1500.0 * (b % 3 == 0), 1500.0 * (b % 3 == 1), 1500.0 * (b % 3 == 2)};
             tg_sim_body_set_velocity(sim, b, s.vel, w);
+        }
+        /* and every fourth body from the third off unit length by 2e-3 in
+         * |q|^2, so that its renormalisation takes the rare arm, which the
+         * lanes also leave to the scalar way (src/rotation.h) */
+        for (int b = 2; b < nb; b += 4) {
+            tg_quat *q = &sim->b.q[b];
+            *q = (tg_quat){1.001 * q->w, 1.001 * q->x, 1.001 * q->y, 1.001 * q->z};
         }
         const long before = sim->advanced_scalar;
         if (st == TG_OK)
