@@ -768,7 +768,8 @@ static void finish_result(result *r, tg_run *const *runs, int nrun, const double
 /* The pair pass alone at each instruction-set level, on the state the timing
  * left (best of 10 calls each): a level that is no faster than the baseline
  * means the compiler has stopped vectorising it (a change to the loop can do
- * that silently). It changes the springs; the scene is done with. */
+ * that silently). It changes the springs; the scene is done with. Then the
+ * first body pass the same way. */
 static void pair_levels(const char *scene, tg_sim *sim)
 {
     const int levels[3] = {0, 3, 4};
@@ -784,6 +785,23 @@ static void pair_levels(const char *scene, tg_sim *sim)
             best = t < best ? t : best;
         }
         printf(" %s %.2f ns/pair", tg_sim_simd_name(sim), 1e9 * best / (sim->p.n > 0 ? sim->p.n : 1));
+    }
+    printf(" (1 thread, best of 10)\n");
+    /* The bodies' first half step alone likewise, with dt = 0 so that it
+     * leaves the state as it is: its lanes (advance.h) can stop being
+     * vectorised as silently (a local array in the loop once did that, and
+     * the cluster bed's step took 27% longer). */
+    printf("advance pass %s:", scene);
+    for (int k = 0; k < 3 && levels[k] <= have; k++) {
+        sim->simd = levels[k];
+        double best = 1e300;
+        for (int rep = 0; rep < 10; rep++) {
+            double t0 = tg_now();
+            tg_body_advance(sim, 0.0);
+            double t = tg_now() - t0;
+            best = t < best ? t : best;
+        }
+        printf(" %s %.2f ns/body", tg_sim_simd_name(sim), 1e9 * best / (sim->b.n > 0 ? sim->b.n : 1));
     }
     printf(" (1 thread, best of 10)\n");
     sim->simd = have;
