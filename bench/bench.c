@@ -764,49 +764,47 @@ static void finish_result(result *r, tg_run *const *runs, int nrun, const double
         r->alloc[k] *= nrun;
 }
 
-/* One timing of a scene at a thread count, from its cached state. */
-/* The pair pass alone at each instruction-set level, on the state the timing
- * left (best of 10 calls each): a level that is no faster than the baseline
- * means the compiler has stopped vectorising it (a change to the loop can do
- * that silently). It changes the springs; the scene is done with. Then the
- * first body pass the same way. */
-static void pair_levels(const char *scene, tg_sim *sim)
+static void pass_pairs(tg_sim *sim) { tg_contact_pairs(sim); }
+/* dt = 0: the pass does all its work and leaves the state as it is */
+static void pass_advance(tg_sim *sim) { tg_body_advance(sim, 0.0); }
+
+/* One pass alone at each instruction-set level the processor has, on the
+ * state the timing left (best of 10 calls each), per item (n of them): a
+ * level that is no faster than the baseline means the compiler has stopped
+ * vectorising that pass's loop, which a change to it can do silently. */
+static void pass_levels(const char *what, const char *scene, const char *unit, tg_sim *sim,
+                        void (*pass)(tg_sim *), int n)
 {
     const int levels[3] = {0, 3, 4};
-    int have = sim->simd;
-    printf("pair pass %s:", scene);
+    const int have = sim->simd;
+    printf("%s %s:", what, scene);
     for (int k = 0; k < 3 && levels[k] <= have; k++) {
         sim->simd = levels[k];
         double best = 1e300;
         for (int rep = 0; rep < 10; rep++) {
             double t0 = tg_now();
-            tg_contact_pairs(sim);
+            pass(sim);
             double t = tg_now() - t0;
             best = t < best ? t : best;
         }
-        printf(" %s %.2f ns/pair", tg_sim_simd_name(sim), 1e9 * best / (sim->p.n > 0 ? sim->p.n : 1));
-    }
-    printf(" (1 thread, best of 10)\n");
-    /* The bodies' first half step alone likewise, with dt = 0 so that it
-     * leaves the state as it is: its lanes (advance.h) can stop being
-     * vectorised as silently (a local array in the loop once did that, and
-     * the cluster bed's step took 27% longer). */
-    printf("advance pass %s:", scene);
-    for (int k = 0; k < 3 && levels[k] <= have; k++) {
-        sim->simd = levels[k];
-        double best = 1e300;
-        for (int rep = 0; rep < 10; rep++) {
-            double t0 = tg_now();
-            tg_body_advance(sim, 0.0);
-            double t = tg_now() - t0;
-            best = t < best ? t : best;
-        }
-        printf(" %s %.2f ns/body", tg_sim_simd_name(sim), 1e9 * best / (sim->b.n > 0 ? sim->b.n : 1));
+        printf(" %s %.2f ns/%s", tg_sim_simd_name(sim), 1e9 * best / (n > 0 ? n : 1), unit);
     }
     printf(" (1 thread, best of 10)\n");
     sim->simd = have;
 }
 
+/* The pair pass (GCC once stopped vectorising it over a group of 7 stores
+ * per pair) and the bodies' first half step (its lanes stopped being
+ * vectorised for clusters over a local array in the loop, and the cluster
+ * bed's step took 27% longer) alone. The pair pass changes the springs; the
+ * scene is done with. */
+static void pair_levels(const char *scene, tg_sim *sim)
+{
+    pass_levels("pair pass", scene, "pair", sim, pass_pairs, sim->p.n);
+    pass_levels("advance pass", scene, "body", sim, pass_advance, sim->b.n);
+}
+
+/* One timing of a scene at a thread count, from its cached state. */
 static int time_scene(const scene_def *sc, const char *path, int threads, long steps, result *r)
 {
     memset(r, 0, sizeof *r);
