@@ -798,7 +798,7 @@ static void pass_levels(const char *what, const char *scene, const char *unit, t
  * vectorised for clusters over a local array in the loop, and the cluster
  * bed's step took 27% longer) alone. The pair pass changes the springs; the
  * scene is done with. */
-static void pair_levels(const char *scene, tg_sim *sim)
+static void lane_passes(const char *scene, tg_sim *sim)
 {
     pass_levels("pair pass", scene, "pair", sim, pass_pairs, sim->p.n);
     pass_levels("advance pass", scene, "body", sim, pass_advance, sim->b.n);
@@ -850,7 +850,7 @@ static int time_scene(const scene_def *sc, const char *path, int threads, long s
             r->sphere_steps = steps * (long)r->spheres;
             finish_result(r, runs, nrun, p0, reb0, w1 - w0);
             if (threads == 1 && sc->kind == SC_BED)
-                pair_levels(sc->name, sim);
+                lane_passes(sc->name, sim);
         }
     } else if (st == TG_OK) { /* through the protocol: SC_DISCHARGE's outlet opens at the first
               * warm-up step (or has opened), SC_FILL fills on */
