@@ -438,8 +438,9 @@ static void alloc_bytes(const tg_run *run, double out[6])
                       sizeof(tg_quat);
     out[1] = per_body * B->cap + sizeof(int32_t) * (double)B->sph_cap;
     const tg_pairs *P[2] = {&sim->p, &sim->pold};
-    for (int k = 0; k < 2; k++) { /* history for both lists (the previous: of its contacts
-                                   * only, no touch), work arrays for the current */
+    for (int k = 0; k < 2; k++) { /* history and work arrays of the current list; the
+                                   * previous has only its offsets (its contacts' history
+                                   * lies in the records' block: tg_sched_borrow) */
         double per_hist = sizeof(uint32_t) + 3 * sizeof(double) + (P[k]->touch ? 1 : 0);
         double per_work = 3 * sizeof(int32_t);
         out[2 + k] = per_hist * P[k]->cap + sizeof(int32_t) * (double)P[k]->cap_s +
@@ -447,7 +448,7 @@ static void alloc_bytes(const tg_run *run, double out[6])
     }
     const tg_grid *G = &sim->g;
     const tg_sched *K = &sim->sched; /* with the grid: made at each rebuild */
-    out[2] += sizeof(double) * (double)(K->cap_rec + K->cap_rpt); /* the pair records' rings */
+    out[2] += sizeof(double) * (double)K->cap_rec; /* the pair records' rings */
     out[4] = sizeof(int32_t) * ((double)G->head_cap + 3.0 * G->sph_cap + G->body_cap + G->bperm_cap +
                                 (double)(K->cap_b + K->cap_o + K->cap_d + K->cap_k + K->cap_q)) +
              (double)G->scratch_bytes;

@@ -239,9 +239,10 @@ static int schedule(tg_sim *sim)
                       (size_t)span * bs + ring < (size_t)per_range * bs;
     const size_t per = rings ? (size_t)span * bs + ring : (size_t)np + 1;
     const size_t need = 3 * per * (rings ? (size_t)nt : 1);
-    if (tg_grow((void **)&K->rec, &K->cap_rec, need, sizeof(double)) ||
-        tg_grow((void **)&K->rpt, &K->cap_rpt, need, sizeof(double)))
+    /* rec and rpt in one block, which a rebuild borrows (tg_sched_borrow) */
+    if (tg_grow((void **)&K->rec, &K->cap_rec, 2 * need, sizeof(double)))
         return -1;
+    K->rpt = K->rec + need;
     tg_bucket(phi, nb, nblk, K->bstart, K->order); /* body order within a block */
     K->nb = nb;
     K->np = np;
@@ -263,6 +264,19 @@ static int schedule(tg_sim *sim)
     K->per = per;
     set_cuts(sim);
     return 0;
+}
+
+void *tg_sched_borrow(tg_sim *sim, size_t bytes)
+{
+    tg_sched *K = &sim->sched;
+    const size_t n = bytes / sizeof(double) + 1;
+    if (tg_grow((void **)&K->rec, &K->cap_rec, n, sizeof(double)))
+        return NULL;
+    /* the records' layout is gone: tg_contact_forces aborts until
+     * tg_contact_prepare makes it again */
+    K->rpt = NULL;
+    K->np = -1;
+    return K->rec;
 }
 
 /* Range t's first block, and the start of its head (ring = 0) or of its

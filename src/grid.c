@@ -89,26 +89,15 @@ static int pairs_reserve_spheres(tg_pairs *P, int n)
         P->f = q_;                                                                            \
     } while (0)
 
-/* Room for np pairs of history (partner pid, spring, and with touch the
- * contact flags: the previous list has none, pairs_keep_touching). */
-static int history_reserve(tg_pairs *P, int np, int touch)
+static int pairs_reserve(tg_pairs *P, int np)
 {
-    if (np > P->cap) {
+    if (np > P->cap) { /* the history: partner pid, spring, contact flag */
         size_t c = P->cap ? (size_t)P->cap : 4096;
         while (c < (size_t)np)
             c *= 2;
-        RE(jpid, 1); RE(xi, 3);
-        if (touch)
-            RE(touch, 1);
+        RE(jpid, 1); RE(xi, 3); RE(touch, 1);
         P->cap = (int)c;
     }
-    return 0;
-}
-
-static int pairs_reserve(tg_pairs *P, int np)
-{
-    if (history_reserve(P, np, 1))
-        return -1;
     if (np > P->wcap) {
         size_t c = P->wcap ? (size_t)P->wcap : 4096;
         while (c < (size_t)np)
@@ -120,15 +109,21 @@ static int pairs_reserve(tg_pairs *P, int np)
 }
 #undef RE
 
-/* The current list's history of the pairs in contact, into O (indexed, like
- * P, by the spheres' pre-sort indices), for the merge of the rebuild: a
- * pair apart holds a zero spring (pairs.h), so only the pairs in contact
- * have one to carry over. Before, O was the whole list's history (its
- * arrays swapped with P's): 29 bytes per pair against 28 per contact here,
- * and a bed at rest has 2.9 of its 4.1 pairs per sphere in contact
- * (spheres), 0.75 of 1.23 (clusters). O has no touch array. */
-static int pairs_keep_touching(const tg_pairs *P, tg_pairs *O)
+/* The current list's history of the pairs in contact, into sim->pold
+ * (indexed, like the list, by the spheres' pre-sort indices), for the
+ * merge of the rebuild: a pair apart holds a zero spring (pairs.h), so only
+ * the pairs in contact have one to carry over. Before, it was the whole
+ * list's history (its arrays swapped with the list's): 29 bytes per pair
+ * against 28 per contact here, and a bed at rest has 2.9 of its 4.1 pairs
+ * per sphere in contact (spheres), 0.75 of 1.23 (clusters). Its springs
+ * and partner pids lie in the pair records' memory, free until the
+ * rebuild's tg_contact_prepare (tg_sched_borrow): the sphere bed's records
+ * and this took some 170 bytes per sphere apart, as large as each other.
+ * No touch array. */
+static int pairs_keep_touching(tg_sim *sim)
 {
+    const tg_pairs *P = &sim->p;
+    tg_pairs *O = &sim->pold;
     const int ns = P->start ? P->ns : 0;
     size_t cap_s = (size_t)O->cap_s;
     if (tg_grow((void **)&O->start, &cap_s, (size_t)ns + 1, sizeof *O->start))
@@ -144,8 +139,11 @@ static int pairs_keep_touching(const tg_pairs *P, tg_pairs *O)
     for (int i = 0; i < ns; i++)
         O->start[i + 1] += O->start[i];
     const int nt = O->start[ns];
-    if (history_reserve(O, nt, 0))
+    double *a = tg_sched_borrow(sim, (size_t)nt * (3 * sizeof(double) + sizeof(uint32_t)));
+    if (!a)
         return -1;
+    O->xi = a;
+    O->jpid = (uint32_t *)(a + 3 * (size_t)nt);
     TG_FOR(ns, i,
         int k = O->start[i];
         for (int p = P->start[i]; p < P->start[i + 1]; p++)
@@ -484,7 +482,7 @@ int tg_grid_rebuild(tg_sim *sim)
     if (m < 0)
         return -1;
     double t_keep = tg_now();
-    if (pairs_keep_touching(&sim->p, &sim->pold))
+    if (pairs_keep_touching(sim))
         return -1;
     sim->prof[TG_PROF_HISTORY] += tg_now() - t_keep;
     const tg_pairs *O = &sim->pold;
@@ -559,6 +557,8 @@ int tg_grid_rebuild(tg_sim *sim)
         }
     );
     sim->prof[TG_PROF_HISTORY] += tg_now() - t_hist;
+    sim->pold.xi = NULL; /* the records' memory again from here */
+    sim->pold.jpid = NULL;
     /* reverse index: for each sphere the pairs in which it is the partner,
      * in ascending pair order */
     tg_bucket(P->j, np, m, P->rstart, P->rlist);

@@ -87,9 +87,11 @@ void tg_sim_free(tg_sim *sim)
     free(S->wkey); free(S->wxi); free(S->wf); free(S->near);
     free(S->okey); free(S->oxi);
     free_pairs(&sim->p);
+    sim->pold.jpid = NULL; /* borrowed from sched.rec (tg_sched_borrow) */
+    sim->pold.xi = NULL;
     free_pairs(&sim->pold);
     free(sim->sched.plo); free(sim->sched.bstart); free(sim->sched.order); free(sim->sched.defer);
-    free(sim->sched.rec); free(sim->sched.rpt);
+    free(sim->sched.rec);
     free(sim->sched.qfirst);
     free(sim->g.head); free(sim->g.csph); free(sim->g.cellof); free(sim->g.perm); free(sim->g.bmap); free(sim->g.bperm);
     free(sim->g.scratch);

@@ -180,8 +180,9 @@ typedef struct tg_sched {
     int head;          /* blocks of each range kept in its head (0: one array) */
     int ring;          /* pairs in each range's ring, a power of two (0: none) */
     size_t per;        /* pairs' worth of records per range: head, then ring */
-    double *rec, *rpt; /* 3 doubles per pair each (rpt: point, or torque) */
-    size_t cap_rec, cap_rpt; /* doubles */
+    double *rec, *rpt; /* 3 doubles per pair each (rpt: point, or torque);
+                          one block, rpt inside rec's */
+    size_t cap_rec;    /* doubles of that block */
     int32_t *plo;      /* per body: the first pair record it reads, or -1 */
     int32_t *bstart;   /* nblk + 1 offsets into order */
     int32_t *order;    /* bodies by the block after which they are complete */
@@ -328,6 +329,11 @@ tg_status tg_error_set(tg_error *err, tg_status code, const char *fmt, ...)
 /* contact.c */
 void tg_pairconst_set(tg_pairconst *pc, const tg_material *a, const tg_material *b);
 int tg_contact_prepare(tg_sim *sim); /* after a rebuild or a checkpoint load; -1: out of memory */
+/* The records' memory (sched.rec), at least bytes of it, for a rebuild's
+ * own use until its tg_contact_prepare: the records are written and read
+ * within one force pass, so it is free between passes (grid.c keeps the
+ * previous list's springs in it). NULL: out of memory. */
+void *tg_sched_borrow(tg_sim *sim, size_t bytes);
 void tg_contact_pairs(tg_sim *sim);   /* the pair pass alone (the benchmark times it) */
 /* 1 if the schedule was made for another thread count than the force pass
  * would use now: tg_contact_prepare again before tg_contact_forces */
