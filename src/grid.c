@@ -117,9 +117,8 @@ static int pairs_reserve(tg_pairs *P, int np)
  * against 28 per contact here, and a bed at rest has 2.9 of its 4.1 pairs
  * per sphere in contact (spheres), 0.75 of 1.23 (clusters). Its springs
  * and partner pids lie in the pair records' memory, free until the
- * rebuild's tg_contact_prepare (tg_sched_borrow): the sphere bed's records
- * and this took some 170 bytes per sphere apart, as large as each other.
- * No touch array. */
+ * rebuild's tg_contact_prepare (tg_sched_borrow): apart, the records and
+ * these took 87 and 86 bytes per sphere in the sphere bed. No touch array. */
 static int pairs_keep_touching(tg_sim *sim)
 {
     const tg_pairs *P = &sim->p;
