@@ -89,8 +89,8 @@ static inline int tg_advance_kind(const tg_sim *sim, int lo, int hi)
 {
     const tg_vec3 *I = sim->b.inertia;
     int tops = 0;
-    for (int b = lo; b < hi; b++) /* & rather than &&: a loop without branches */
-        tops += (I[b].x == I[b].y) & (I[b].y == I[b].z);
+    for (int b = lo; b < hi; b++)
+        tops += v3_equal3(I[b]);
     return tops == hi - lo ? 1 : tops == 0 ? 0 : -1;
 }
 

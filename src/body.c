@@ -104,6 +104,22 @@ tg_vec3 tg_body_omega(const tg_sim *sim, int b)
     return omega(&sim->b, b, m);
 }
 
+/* The packed values of sphere s at the centre of its body (position X,
+ * velocity V, spin w); 1 if it has moved more than half the skin since the
+ * last rebuild (lim2 = (skin/2)^2). restrict: the callers' loops store
+ * nothing else through these. */
+static inline __attribute__((always_inline)) int put_centred(tg_sphkin *restrict K,
+                                                             const double *restrict X0,
+                                                             const double *restrict Y0,
+                                                             const double *restrict Z0, int s,
+                                                             tg_vec3 X, tg_vec3 V, tg_vec3 w,
+                                                             double lim2)
+{
+    K[s] = (tg_sphkin){X.x, X.y, X.z, V.x, V.y, V.z, w.x, w.y, w.z};
+    const double dx = X.x - X0[s], dy = X.y - Y0[s], dz = X.z - Z0[s];
+    return dx * dx + dy * dy + dz * dz > lim2;
+}
+
 /* Positions and velocities of body b's spheres from the body's state.
  * Returns 1 if one of them has moved more than half the skin since the last
  * neighbour rebuild (lim2 = (skin/2)^2): the list must be rebuilt. */
@@ -115,13 +131,9 @@ static inline __attribute__((always_inline)) int place(tg_sim *sim, int b, doubl
     tg_vec3 X = B->pos[b], V = B->vel[b];
     const int32_t *sph = B->sph_of + B->first[b];
     int moved = 0;
-    if (tg_shape_centred(sh)) { /* the same values as below, without the rotation matrix */
-        int s = sph[0];
-        tg_vec3 w = v3_scale(B->angmom[b], B->inv_inertia[b].x);
-        S->kin[s] = (tg_sphkin){X.x, X.y, X.z, V.x, V.y, V.z, w.x, w.y, w.z};
-        double dx = X.x - S->x0[s], dy = X.y - S->y0[s], dz = X.z - S->z0[s];
-        return dx * dx + dy * dy + dz * dz > lim2;
-    }
+    if (tg_shape_centred(sh)) /* the same values as below, without the rotation matrix */
+        return put_centred(S->kin, S->x0, S->y0, S->z0, sph[0], X, V,
+                           v3_scale(B->angmom[b], B->inv_inertia[b].x), lim2);
     double m[9];
     quat_to_mat(B->q[b], m);
     tg_vec3 w = omega(B, b, m);
@@ -173,12 +185,11 @@ static inline __attribute__((always_inline)) int advance_chunk(tg_sim *sim, int 
             B->pos[b] = v3(a.x[0][k], a.x[1][k], a.x[2][k]);
             B->q[b] = (tg_quat){a.q[0][k], a.q[1][k], a.q[2][k], a.q[3][k]};
             if (tau) {
-                const int s = sph_of[first[b]];
-                const double ii = iI[b].x, x = a.x[0][k], y = a.x[1][k], z = a.x[2][k];
-                K[s] = (tg_sphkin){x, y, z, a.v[0][k], a.v[1][k], a.v[2][k],
-                                   a.l[0][k] * ii, a.l[1][k] * ii, a.l[2][k] * ii};
-                const double dx = x - X0[s], dy = y - Y0[s], dz = z - Z0[s];
-                moved |= dx * dx + dy * dy + dz * dz > lim2;
+                const double ii = iI[b].x;
+                moved |= put_centred(K, X0, Y0, Z0, sph_of[first[b]],
+                                     v3(a.x[0][k], a.x[1][k], a.x[2][k]),
+                                     v3(a.v[0][k], a.v[1][k], a.v[2][k]),
+                                     v3(a.l[0][k] * ii, a.l[1][k] * ii, a.l[2][k] * ii), lim2);
                 continue;
             }
         } else if (B->mass[b] > 0.0) { /* else removed: dropped at the coming rebuild */

@@ -22,7 +22,8 @@ static inline tg_vec3 v3_cross(tg_vec3 a, tg_vec3 b)
     return v3(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x);
 }
 /* 1 if the three principal moments I are equal (a spherical top) */
-static inline int v3_equal3(tg_vec3 I) { return I.x == I.y && I.y == I.z; }
+/* & rather than &&: no branch, so that a loop of these has none */
+static inline int v3_equal3(tg_vec3 I) { return (I.x == I.y) & (I.y == I.z); }
 static inline double v3_norm(tg_vec3 a) { return sqrt(v3_dot(a, a)); }
 
 static inline tg_quat quat_mul(tg_quat a, tg_quat b)
