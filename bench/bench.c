@@ -446,6 +446,15 @@ static void alloc_bytes(const tg_run *run, double out[6])
         out[2 + k] = per_hist * P[k]->cap + sizeof(int32_t) * (double)P[k]->cap_s +
                      per_work * P[k]->wcap + sizeof(int32_t) * (double)P[k]->wcap_s;
     }
+    /* the list's part apart (no springs or flags) and its late contacts */
+    const tg_pairs *Q = &sim->q;
+    const tg_late *L = &sim->late;
+    out[2] += (sizeof(uint32_t) + 3 * sizeof(int32_t)) * (double)Q->cap +
+              2 * sizeof(int32_t) * (double)Q->cap_s + (double)L->fcap +
+              (1 + sizeof(int32_t)) * (double)L->hcap;
+    for (int t = 0; t < L->nlist; t++)
+        out[2] += (sizeof(int32_t) + 9 * sizeof(double) + 1) *
+                  (double)(L->cur[t].cap + L->old[t].cap);
     const tg_grid *G = &sim->g;
     const tg_sched *K = &sim->sched; /* with the grid: made at each rebuild */
     out[2] += sizeof(double) * (double)K->cap_rec; /* the pair records' rings */
@@ -758,7 +767,7 @@ static void finish_result(result *r, tg_run *const *runs, int nrun, const double
     int n = sim->s.n > 0 ? sim->s.n : 1;
     r->contacts = 2.0 * st.contacts / n;
     r->wall_contacts = (double)st.wall_contacts / n;
-    r->pairs = (double)sim->p.n / n;
+    r->pairs = (double)(sim->p.n + sim->q.n) / n; /* both parts (sim.h, tg_late) */
     r->rss_kib = rss_kib();
     alloc_bytes(run, r->alloc);
     for (int k = 0; k < 6; k++)

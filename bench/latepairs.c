@@ -2,16 +2,17 @@
  * those come into contact before the next rebuild (bench/latepairs.sh
  * builds it against build/libtangle.a).
  *
- * The pair pass computes every pair of the list in full, apart or not. The
- * question behind this count (docs/performance.md, the fourteenth round):
- * would a list of the pairs in contact at the rebuild, with only a distance
- * test for the others, pay? It pays if few of the others touch before the
- * list is made again, since those would need a way of their own.
+ * The list is split at each rebuild (sim.h, tg_late): the pairs in contact
+ * then (sim->p), computed in full, and those apart (sim->q), which only get
+ * a distance test; the few of those that come into contact before the next
+ * rebuild are the late contacts. This counts them. (Before the split, the
+ * fourteenth round of docs/performance.md, it asked the same of the whole
+ * list, to see whether a split would pay.)
  *
  *   latepairs STATE STEPS
  *
- * Steps STATE at 1 thread. At each rebuild it keeps which pairs touch; at
- * each later step it counts those that did not then and do now.
+ * Steps STATE at 1 thread and counts, at each step without a rebuild, the
+ * two parts and the late contacts.
  */
 #include "run.h"
 #include "sim.h"
@@ -34,40 +35,21 @@ int main(int argc, char **argv)
     tg_run_set_threads(run, 1);
     tg_sim *sim = tg_run_sim(run);
     const int steps = atoi(argv[2]);
-    uint8_t *split = NULL; /* touch at the last rebuild */
-    int cap = 0;
     long rebuilds = -1, nsteps = 0, nrebuilt = 0, late = 0, apart = 0, pairs = 0, most = 0;
     for (int s = 0; s < steps; s++) {
         if (tg_sim_step(sim, 1, &err) != TG_OK) {
             fprintf(stderr, "latepairs: %s\n", err.msg);
             return 1;
         }
-        const tg_pairs *P = &sim->p;
-        if (sim->rebuilds != rebuilds) {
-            if (P->n > cap) {
-                uint8_t *t = realloc(split, (size_t)P->n);
-                if (!t) {
-                    fprintf(stderr, "latepairs: out of memory\n");
-                    return 1;
-                }
-                split = t;
-                cap = P->n;
-            }
-            if (P->n > 0)
-                memcpy(split, P->touch, (size_t)P->n);
+        if (sim->rebuilds != rebuilds) { /* nothing late yet at a rebuild's step */
             rebuilds = sim->rebuilds;
             nrebuilt++;
             continue;
         }
-        long l = 0, a = 0;
-        for (int p = 0; p < P->n; p++) {
-            a += !split[p];
-            l += (!split[p]) & P->touch[p];
-        }
-        late += l;
-        apart += a;
-        pairs += P->n;
-        most = l > most ? l : most;
+        late += sim->late.n;
+        apart += sim->q.n;
+        pairs += sim->p.n + sim->q.n;
+        most = sim->late.n > most ? sim->late.n : most;
         nsteps++;
     }
     if (nsteps == 0 || pairs == 0) {
@@ -80,7 +62,6 @@ int main(int argc, char **argv)
                (double)apart / (double)nsteps, 100.0 * (double)apart / (double)pairs,
                (double)late / (double)nsteps, 100.0 * (double)late / (double)pairs, most);
     }
-    free(split);
     tg_run_free(run);
     return 0;
 }

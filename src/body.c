@@ -22,13 +22,7 @@
 #include <omp.h>
 #endif
 
-#define GROW(ptr, n)                                                                          \
-    do {                                                                                      \
-        void *np_ = realloc((ptr), (size_t)(n) * sizeof *(ptr));                              \
-        if (!np_)                                                                             \
-            return -1;                                                                        \
-        (ptr) = np_;                                                                          \
-    } while (0)
+#define GROW(ptr, n) TG_RESIZE(ptr, n)
 
 int tg_body_reserve(tg_bodies *b, int n)
 {

@@ -66,9 +66,17 @@ typedef struct {
     int nnear; /* spheres near a wall (version 3; 0 before, where the field was padding) */
 } sim_block;
 
-/* The table: every field, pointing at live storage sized for nb, ns, np. */
-static int fields(tg_run *run, sim_block *sb, run_block *rb, int32_t *wall_state, uint32_t ver,
-                  field *f)
+/* The list's part apart and its late contacts (version 4: sim.h, tg_late):
+ * their counts. qns = -1: none in the file (before version 4), where the
+ * whole list is in pair.* and loads as the part in contact. */
+typedef struct {
+    int nq, qns, nlate, pad;
+} apart_block;
+
+/* The table: every field, pointing at live storage sized for nb, ns, np
+ * (and ab's counts). */
+static int fields(tg_run *run, sim_block *sb, run_block *rb, apart_block *ab, int32_t *late_q,
+                  double *late_xi, int32_t *wall_state, uint32_t ver, field *f)
 {
     tg_sim *sim = run->sim;
     tg_bodies *B = &sim->b;
@@ -111,13 +119,23 @@ static int fields(tg_run *run, sim_block *sb, run_block *rb, int32_t *wall_state
     FLD("pair.start", P->start, pns + 1); FLD("pair.rstart", P->rstart, pns + 1);
     FLD("pair.i", P->i, np); FLD("pair.j", P->j, np); FLD("pair.jpid", P->jpid, np); FLD("pair.xi", P->xi, 3 * np);
     FLD("pair.touch", P->touch, np); FLD("pair.rlist", P->rlist, np);
+    if (ab->qns >= 0) {
+        tg_pairs *Q = &sim->q;
+        size_t nq = (size_t)ab->nq, qns = (size_t)ab->qns, nl = (size_t)ab->nlate;
+        FLD("apart", ab, 1);
+        FLD("apart.start", Q->start, qns + 1); FLD("apart.rstart", Q->rstart, qns + 1);
+        FLD("apart.i", Q->i, nq); FLD("apart.j", Q->j, nq); FLD("apart.jpid", Q->jpid, nq);
+        FLD("apart.rlist", Q->rlist, nq);
+        /* the late contacts in pair order, with their springs (tg_late_get) */
+        FLD("late.pair", late_q, nl); FLD("late.xi", late_xi, 3 * nl);
+    }
 #undef KIN
 #undef FLD
     return k;
 }
 #define MAX_FIELDS 64
 
-static void pack_blocks(tg_run *run, sim_block *sb, run_block *rb, int32_t *ws)
+static void pack_blocks(tg_run *run, sim_block *sb, run_block *rb, apart_block *ab, int32_t *ws)
 {
     tg_sim *sim = run->sim;
     memset(sb, 0, sizeof *sb);
@@ -129,6 +147,11 @@ static void pack_blocks(tg_run *run, sim_block *sb, run_block *rb, int32_t *ws)
     sb->nb = sim->b.n; sb->ns = sim->s.n; sb->np = sim->p.n; sb->nwalls = sim->nwalls;
     sb->pair_ns = sim->p.ns;
     sb->nnear = sim->s.nnear;
+    memset(ab, 0, sizeof *ab);
+    const int have_q = sim->q.start != NULL;
+    ab->nq = have_q ? sim->q.n : 0;
+    ab->qns = have_q ? sim->q.ns : 0;
+    ab->nlate = tg_late_get(sim, NULL, NULL);
     rb->phase = run->phase; rb->inserted = run->inserted; rb->removed = run->removed;
     rb->discharged = run->discharged; rb->arched = run->arched; rb->settled_count = run->settled_count;
     rb->last_discharged = run->last_discharged; rb->inserted_mass = run->inserted_mass;
@@ -148,7 +171,8 @@ static void pack_blocks(tg_run *run, sim_block *sb, run_block *rb, int32_t *ws)
     }
 }
 
-static void unpack_blocks(tg_run *run, const sim_block *sb, const run_block *rb, const int32_t *ws)
+static void unpack_blocks(tg_run *run, const sim_block *sb, const run_block *rb,
+                          const apart_block *ab, const int32_t *ws)
 {
     tg_sim *sim = run->sim;
     sim->t = sb->t; sim->max_overlap = sb->max_overlap; sim->par.skin = sb->skin;
@@ -156,6 +180,8 @@ static void unpack_blocks(tg_run *run, const sim_block *sb, const run_block *rb,
     sim->next_pid = sb->next_pid; sim->need_rebuild = sb->need_rebuild;
     sim->contacts = sb->contacts; sim->wall_contacts = sb->wall_contacts;
     sim->b.n = sb->nb; sim->s.n = sb->ns; sim->p.n = sb->np; sim->p.ns = sb->pair_ns;
+    sim->q.n = ab->qns >= 0 ? ab->nq : 0;
+    sim->q.ns = ab->qns >= 0 ? ab->qns : 0;
     for (int b = 0; b < sim->b.n; b++)
         if (sim->b.mass[b] > 0.0)
             tg_body_derive(&sim->b, b);
@@ -190,10 +216,19 @@ tg_status tg_checkpoint_write(tg_run *run, const char *path, tg_error *err)
 {
     sim_block sb;
     run_block rb;
+    apart_block ab;
     int32_t ws[2 * 256];
-    pack_blocks(run, &sb, &rb, ws);
+    pack_blocks(run, &sb, &rb, &ab, ws);
+    int32_t *late_q = malloc(((size_t)ab.nlate + 1) * sizeof *late_q);
+    double *late_xi = malloc((3 * (size_t)ab.nlate + 1) * sizeof *late_xi);
+    if (!late_q || !late_xi) {
+        free(late_q);
+        free(late_xi);
+        return io_fail(err, TG_ENOMEM, "out of memory writing checkpoint %s%s", path, "");
+    }
+    tg_late_get(run->sim, late_q, late_xi);
     field f[MAX_FIELDS];
-    int nf = fields(run, &sb, &rb, ws, TG_CKPT_VERSION, f);
+    int nf = fields(run, &sb, &rb, &ab, late_q, late_xi, ws, TG_CKPT_VERSION, f);
     uint64_t payload = 0;
     for (int k = 0; k < nf; k++)
         payload += 4 + 8 + strlen(f[k].name) + f[k].bytes;
@@ -201,8 +236,11 @@ tg_status tg_checkpoint_write(tg_run *run, const char *path, tg_error *err)
     char tmp[2100];
     snprintf(tmp, sizeof tmp, "%s.tmp", path);
     FILE *fp = fopen(tmp, "wb");
-    if (!fp)
+    if (!fp) {
+        free(late_q);
+        free(late_xi);
         return io_fail(err, TG_EIO, "cannot write checkpoint %s: %s", tmp, strerror(errno));
+    }
     uint64_t h = FNV_START;
     uint32_t ver = TG_CKPT_VERSION, zero = 0;
     int bad = 0;
@@ -243,6 +281,8 @@ tg_status tg_checkpoint_write(tg_run *run, const char *path, tg_error *err)
         }
     }
 #undef OUT
+    free(late_q);
+    free(late_xi);
     if (fwrite(&h, 1, 8, fp) != 8) bad = 1;
     if (fflush(fp) != 0 || fsync(fileno(fp)) != 0) bad = 1;
     if (fclose(fp) != 0) bad = 1;
@@ -275,18 +315,16 @@ static tg_status refuse(tg_error *err, const char *path, const char *why)
     return io_fail(err, TG_EINPUT, "checkpoint %s refused: %s", path, why);
 }
 
-static int reserve_pairs(tg_pairs *P, int ns, int np)
+static int reserve_pairs(tg_pairs *P, int ns, int np, int springs)
 {
-#define RS(f, n)                                                                              \
-    do {                                                                                      \
-        void *q_ = realloc(P->f, ((size_t)(n) + 1) * sizeof *P->f);                           \
-        if (!q_) return -1;                                                                   \
-        P->f = q_;                                                                            \
-    } while (0)
+#define RS(f, n) TG_RESIZE(P->f, (size_t)(n) + 1)
     RS(start, ns + 1); RS(rstart, ns + 1);
     /* cap counts pairs: every per-pair array holds cap pairs' worth */
-    RS(i, np); RS(j, np); RS(jpid, np); RS(xi, 3 * (np + 1));
-    RS(touch, np); RS(rlist, np);
+    RS(i, np); RS(j, np); RS(jpid, np); RS(rlist, np);
+    if (springs) { /* the part apart has none (tg_late) */
+        RS(xi, 3 * (np + 1));
+        RS(touch, np);
+    }
 #undef RS
     P->cap = P->wcap = np + 1;
     P->cap_s = P->wcap_s = ns + 2;
@@ -341,6 +379,8 @@ tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out,
     if (!fp)
         return io_fail(err, TG_EINPUT, "cannot open checkpoint %s: %s", path, strerror(errno));
     tg_status st = TG_OK;
+    int32_t *late_q = NULL; /* the late contacts as read (tg_late_set) */
+    double *late_xi = NULL;
     rawfield rf[MAX_FIELDS + 8];
     int nrf = 0;
     uint32_t ver;
@@ -419,19 +459,38 @@ tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out,
     tg_sim *sim = run->sim;
     if (sb.nwalls != sim->nwalls || sb.nb < 0 || sb.ns < 0 || sb.np < 0 ||
         tg_body_reserve(&sim->b, sb.nb + 1) || tg_spheres_reserve(&sim->s, sb.ns + 1) ||
-        sb.pair_ns < 0 || reserve_pairs(&sim->p, sb.ns > sb.pair_ns ? sb.ns : sb.pair_ns, sb.np) ||
+        sb.pair_ns < 0 || reserve_pairs(&sim->p, sb.ns > sb.pair_ns ? sb.ns : sb.pair_ns, sb.np, 1) ||
         (ver >= 3 && (sb.nnear < 0 || sb.nnear > sb.ns)) ||
         tg_wall_history_reserve(&sim->s, ver >= 3 ? sb.nnear : sb.ns, 0)) {
         tg_run_free(run);
         st = refuse(err, path, "its sizes do not fit this case (or out of memory)");
         goto done;
     }
+    /* the part apart: required from version 4, read where present before */
+    apart_block ab = {0, -1, 0, 0};
+    const rawfield *fa = find(rf, nrf, "apart");
+    if ((ver >= 4 && !fa) ||
+        (fa && (fa->len != sizeof ab || read_at(fp, fa->off, &ab, sizeof ab) || ab.nq < 0 ||
+                ab.qns < 0 || ab.qns > sb.ns || ab.nlate < 0 || ab.nlate > ab.nq ||
+                reserve_pairs(&sim->q, ab.qns, ab.nq, 0)))) {
+        tg_run_free(run);
+        st = refuse(err, path, "its part of the list apart is missing or does not fit (or out of memory)");
+        goto done;
+    }
     run_block rb;
     int32_t ws[2 * 256];
     field f[MAX_FIELDS];
-    int nf = fields(run, &sb, &rb, ws, ver, f);
+    const size_t nlate = ab.qns >= 0 ? (size_t)ab.nlate : 0;
+    late_q = malloc((nlate + 1) * sizeof *late_q);
+    late_xi = malloc((3 * nlate + 1) * sizeof *late_xi);
+    if (!late_q || !late_xi) {
+        tg_run_free(run);
+        st = io_fail(err, TG_ENOMEM, "out of memory reading %s%s", path, "");
+        goto done;
+    }
+    int nf = fields(run, &sb, &rb, &ab, late_q, late_xi, ws, ver, f);
     for (int k = 0; k < nf; k++) {
-        if (f[k].ptr == &run->c || f[k].ptr == &sb)
+        if (f[k].ptr == &run->c || f[k].ptr == &sb || f[k].ptr == &ab)
             continue;
         const rawfield *r = find(rf, nrf, f[k].name);
         if (!r || r->len != f[k].bytes) {
@@ -448,8 +507,14 @@ tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out,
             goto done;
         }
     }
-    unpack_blocks(run, &sb, &rb, ws);
-    if (tg_body_map_spheres(sim)) {
+    unpack_blocks(run, &sb, &rb, &ab, ws);
+    for (size_t k = 0; k < nlate; k++)
+        if (late_q[k] < 0 || late_q[k] >= sim->q.n || (k > 0 && late_q[k] <= late_q[k - 1])) {
+            tg_run_free(run);
+            st = refuse(err, path, "its late contacts are not pairs of its part of the list apart");
+            goto done;
+        }
+    if (tg_late_set(sim, (int)nlate, late_q, late_xi) || tg_body_map_spheres(sim)) {
         tg_run_free(run);
         st = io_fail(err, TG_ENOMEM, "out of memory reading %s%s", path, "");
         goto done;
@@ -481,6 +546,8 @@ tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out,
     sim->forces_valid = 1;
     *out = run;
 done:
+    free(late_q);
+    free(late_xi);
     fclose(fp);
     return st;
 }

@@ -79,7 +79,7 @@ static void pair_chunk_pf(tg_sim *sim, int lo, int hi, double *rec, double *rpt,
             __builtin_prefetch(K + q);
         int c;
         double m;
-        TG_SIMD_CALL(sim, tg_pairs, sim, a, b, rec, rpt, off, pc1, u1, sim->tau, &c, &m);
+        TG_SIMD_CALL(sim, tg_pairs, sim, &sim->p, a, b, rec, rpt, off, pc1, u1, sim->tau, &c, &m);
         *contacts += c;
         *maxov = m > *maxov ? m : *maxov;
     }
@@ -96,20 +96,6 @@ static int pass_threads(const tg_sim *sim)
     (void)sim;
 #endif
     return nt;
-}
-
-/* The first i in [0, n) with a[i] >= v, or n (a ascending). */
-static int first_at_least(const int32_t *a, int n, int32_t v)
-{
-    int lo = 0, hi = n;
-    while (lo < hi) {
-        const int mid = lo + (hi - lo) / 2;
-        if (a[mid] < v)
-            lo = mid + 1;
-        else
-            hi = mid;
-    }
-    return lo;
 }
 
 /* The ranges' cuts (tg_sched): each range as many blocks as its thread gets
@@ -134,7 +120,7 @@ static void set_cuts(tg_sim *sim)
     const int have = P->start && P->ns == ns && K->np > 0;
     for (int t = 0; t <= nt; t++) {
         const int s = t == nt ? ns
-                      : have  ? first_at_least(P->start, ns, K->cut[t] * K->bs)
+                      : have  ? tg_first_at_least(P->start, ns, K->cut[t] * K->bs)
                               : (int)((long)ns * t / nt);
         K->bcut[t] = t == 0 ? 0 : s < ns ? sim->s.body[s] : sim->b.n;
     }
@@ -176,11 +162,16 @@ static int schedule(tg_sim *sim)
         tg_grow((void **)&K->order, &K->cap_o, (size_t)nb + 1, sz) ||
         tg_grow((void **)&K->defer, &K->cap_d, (size_t)nb + 1, sz) ||
         tg_grow((void **)&K->bstart, &K->cap_k, (size_t)nblk + 1, sz) ||
-        tg_grow((void **)&K->qfirst, &K->cap_q, (size_t)nblk + 1, sz))
+        tg_grow((void **)&K->qfirst, &K->cap_q, (size_t)nblk + 1, sz) ||
+        tg_grow((void **)&K->sfirst, &K->cap_f, (size_t)nblk + 1, sz))
         return -1;
     int32_t *phi = K->defer; /* scratch until the buckets are made */
     const tg_bodies *B = &sim->b;
     const int have = P->start && P->ns == ns; /* a list made for these spheres */
+    /* and its part apart: each of its pairs is tested in the block of its
+     * owner (HOME), so that is also a block its partner's body needs */
+    const tg_pairs *Q = &sim->q;
+    const int haveq = np > 0 && Q->start && Q->ns == ns && Q->n > 0;
     /* sphere s goes with the block where its own pairs begin (its wall
      * contacts are computed there), so that block is also one it needs */
 #define HOME(s) (have ? (P->start[s] < np ? P->start[s] : np - 1) : 0)
@@ -204,6 +195,11 @@ static int schedule(tg_sim *sim)
                     hi = e > hi ? e : hi;
                 }
             }
+            for (int r = haveq ? Q->rstart[s] : 0; r < (haveq ? Q->rstart[s + 1] : 0); r++) {
+                const int o = HOME(Q->i[Q->rlist[r]]);
+                lo = o < lo ? o : lo;
+                hi = o > hi ? o : hi;
+            }
             if (lo >= 0) {
                 blo = blo < 0 || lo < blo ? lo : blo;
                 bhi = hi > bhi ? hi : bhi;
@@ -224,9 +220,11 @@ static int schedule(tg_sim *sim)
         const int v = k * bs;
         const int s = np <= 0                 ? (k == nblk ? ns : 0)
                       : k == nblk || !have || v >= np ? ns
-                                                      : first_at_least(P->start, ns, v);
-        K->qfirst[k] = first_at_least(S->nlist, S->nnear, s);
+                                                      : tg_first_at_least(P->start, ns, v);
+        K->sfirst[k] = s;
+        K->qfirst[k] = tg_first_at_least(S->nlist, S->nnear, s);
     }
+    K->sfirst[0] = 0;
     /* the records' rings (tg_sched), where each range has room for a head
      * of span blocks and a ring of as many after it (the deferred bodies of
      * the next range read its last span - 1 blocks from the ring), and
@@ -333,6 +331,220 @@ static void pair_block(tg_sim *sim, int t, int k, const tg_pairconst *pc1, const
     }
 }
 
+/* ---- the late contacts (sim.h, tg_late) ---------------------------------- */
+
+/* Room for n contacts in list l. */
+static int latelist_grow(tg_latelist *l, size_t n)
+{
+    if (n <= l->cap)
+        return 0;
+    size_t c = l->cap ? l->cap : 64;
+    while (c < n)
+        c *= 2;
+#define LR(f, k) TG_RESIZE(l->f, c * (k))
+    LR(q, 1); LR(xi, 3); LR(rec, 3); LR(rpt, 3); LR(touch, 1);
+#undef LR
+    l->cap = c;
+    return 0;
+}
+
+/* At least n lists of each kind, those there kept. */
+static int late_lists(tg_late *L, int n)
+{
+    if (n <= L->nlist)
+        return 0;
+    tg_latelist *c = realloc(L->cur, (size_t)n * sizeof *c);
+    if (!c)
+        return -1;
+    L->cur = c;
+    tg_latelist *o = realloc(L->old, (size_t)n * sizeof *o);
+    if (!o)
+        return -1;
+    L->old = o;
+    memset(c + L->nlist, 0, (size_t)(n - L->nlist) * sizeof *c);
+    memset(o + L->nlist, 0, (size_t)(n - L->nlist) * sizeof *o);
+    L->nlist = n;
+    return 0;
+}
+
+int tg_late_clear(tg_sim *sim)
+{
+    tg_late *L = &sim->late;
+    const size_t nq = (size_t)(sim->q.n > 0 ? sim->q.n : 0) + 1;
+    size_t c2 = L->hcap;
+    if (tg_grow((void **)&L->hit, &L->hcap, nq, 1) ||
+        tg_grow((void **)&L->slot, &c2, nq, sizeof *L->slot) || late_lists(L, 1))
+        return -1;
+    memset(L->hit, 0, nq);
+    for (int t = 0; t < L->nlist; t++)
+        L->cur[t].n = L->old[t].n = 0;
+    L->n = 0;
+    if (L->flag)
+        memset(L->flag, 0, L->fcap);
+    return 0;
+}
+
+int tg_late_get(const tg_sim *sim, int32_t *q, double *xi)
+{
+    const tg_late *L = &sim->late;
+    int n = 0;
+    for (int p = 0; p < sim->q.n && L->n > 0; p++)
+        if (L->hit[p]) {
+            if (q) {
+                q[n] = p;
+                memcpy(xi + 3 * (size_t)n, tg_late_xi(L, p), 3 * sizeof *xi);
+            }
+            n++;
+        }
+    return n;
+}
+
+int tg_late_set(tg_sim *sim, int n, const int32_t *q, const double *xi)
+{
+    tg_late *L = &sim->late;
+    if (tg_late_clear(sim) || latelist_grow(&L->cur[0], (size_t)n))
+        return -1;
+    tg_latelist *l = &L->cur[0];
+    for (int k = 0; k < n; k++) {
+        l->q[k] = q[k];
+        memcpy(l->xi + 3 * (size_t)k, xi + 3 * (size_t)k, 3 * sizeof *xi);
+        L->hit[q[k]] = 1;
+        L->slot[q[k]] = k << 8;
+        /* the flags are for this pass's sums: none before the next */
+    }
+    l->n = n;
+    L->n = n;
+    return 0;
+}
+
+/* Before a pass: the last pass's lists become the old ones (their springs
+ * are read through slot), their flags go, and the current lists empty. */
+static void late_begin(tg_sim *sim)
+{
+    tg_late *L = &sim->late;
+    const tg_pairs *Q = &sim->q;
+    for (int t = 0; t < L->nlist; t++) {
+        tg_latelist *c = &L->cur[t];
+        for (int k = 0; k < c->n; k++)
+            L->flag[Q->i[c->q[k]]] = L->flag[Q->j[c->q[k]]] = 0;
+        const tg_latelist x = L->old[t];
+        L->old[t] = *c;
+        *c = x;
+        c->n = 0;
+        c->oom = 0;
+    }
+}
+
+/* After a pass: the count, and 1 if a list ran out of memory. */
+static int late_end(tg_sim *sim)
+{
+    tg_late *L = &sim->late;
+    int oom = 0;
+    L->n = 0;
+    for (int t = 0; t < L->nlist; t++) {
+        L->n += L->cur[t].n;
+        oom |= L->cur[t].oom;
+    }
+    return oom;
+}
+
+/* Pair q of sim->q touches now: its force through the pair pass itself
+ * (one pair, so with its bits) with the spring it had at the last pass or a
+ * new one, into list t of this pass. */
+static void late_one(tg_sim *sim, int t, int q, const tg_pairconst *pc1, const double *u1,
+                     int *contacts, double *maxov)
+{
+    const tg_pairs *Q = &sim->q;
+    tg_late *L = &sim->late;
+    tg_latelist *l = &L->cur[t];
+    if (latelist_grow(l, (size_t)l->n + 1)) {
+        l->oom = 1;
+        L->hit[q] = 0;
+        return;
+    }
+    const int e = l->n;
+    double *xi = l->xi + 3 * (size_t)e;
+    if (L->hit[q])
+        memcpy(xi, L->old[TG_LATE_LIST(L, q)].xi + 3 * (size_t)TG_LATE_ENTRY(L, q),
+               3 * sizeof *xi);
+    else
+        xi[0] = xi[1] = xi[2] = 0.0;
+    /* pair q as entry e of a list whose springs and flags are l's (e <= q:
+     * the entries before are pairs before q) */
+    tg_pairs one = {0};
+    one.i = Q->i + (q - e);
+    one.j = Q->j + (q - e);
+    one.xi = l->xi;
+    one.touch = l->touch;
+    int c;
+    double m;
+    TG_SIMD_CALL(sim, tg_pairs, sim, &one, e, e + 1, l->rec, l->rpt, 0, pc1, u1, sim->tau, &c, &m);
+    *contacts += c;
+    *maxov = m > *maxov ? m : *maxov;
+    l->q[e] = q;
+    l->n++;
+    L->hit[q] = 1;
+    L->slot[q] = e << 8 | t;
+    /* a body whose sphere is in a pair of another range waits for the
+     * barrier (tg_sched), so no flag is read while written; two ranges may
+     * set one sphere's */
+    __atomic_store_n(&L->flag[Q->i[q]], 1, __ATOMIC_RELAXED);
+    __atomic_store_n(&L->flag[Q->j[q]], 1, __ATOMIC_RELAXED);
+}
+
+/* The pairs of sim->q whose owners go with block k (tg_sched: sfirst), of
+ * range t: their distance test in lanes, a chunk at a time, then the few
+ * that touch now, and those that touched at the last pass, in pair order. */
+#define APART_CHUNK 512
+static void apart_block(tg_sim *sim, int t, int k, const tg_pairconst *pc1, const double *u1,
+                        int *contacts, double *maxov)
+{
+    const tg_pairs *Q = &sim->q;
+    tg_late *L = &sim->late;
+    const tg_sched *K = &sim->sched;
+    *contacts = 0;
+    *maxov = 0.0;
+    if (Q->n <= 0)
+        return;
+    const int lo = Q->start[K->sfirst[k]], hi = Q->start[K->sfirst[k + 1]];
+    uint8_t now[APART_CHUNK + 8];
+    for (int a = lo; a < hi; a += APART_CHUNK) {
+        const int b = a + APART_CHUNK < hi ? a + APART_CHUNK : hi;
+        TG_SIMD_CALL(sim, tg_apart, sim, a, b, u1, now);
+        for (int q0 = a; q0 < b; q0 += 8) { /* eight at once: hits are rare */
+            const size_t m = b - q0 < 8 ? (size_t)(b - q0) : 8;
+            uint64_t wn = 0, wo = 0;
+            memcpy(&wn, now + (q0 - a), m);
+            memcpy(&wo, L->hit + q0, m);
+            if (!(wn | wo))
+                continue;
+            for (int q = q0; q < q0 + (int)m; q++) {
+                if (now[q - a])
+                    late_one(sim, t, q, pc1, u1, contacts, maxov);
+                else
+                    L->hit[q] = 0; /* apart again: its spring goes */
+            }
+        }
+    }
+}
+
+/* Room for the late contacts' flags and lists for this pass's ranges. */
+static int late_prepare(tg_sim *sim, int nt)
+{
+    tg_late *L = &sim->late;
+    const size_t ns = (size_t)sim->s.n + 1;
+    if (ns > L->fcap) {
+        uint8_t *f = realloc(L->flag, ns);
+        if (!f)
+            return -1;
+        memset(f + L->fcap, 0, ns - L->fcap);
+        L->flag = f;
+        L->fcap = ns;
+    }
+    /* hit and slot: made with the part apart (tg_late_clear) */
+    return late_lists(L, nt);
+}
+
 int tg_contact_prepare(tg_sim *sim)
 {
     const tg_spheres *S = &sim->s;
@@ -352,7 +564,7 @@ int tg_contact_prepare(tg_sim *sim)
     sim->u1[1] = m;
     sim->u1[2] = same ? r * r / (r + r) : 0.0;
     sim->u1[3] = same ? m * m / (m + m) : 0.0;
-    return schedule(sim);
+    return late_prepare(sim, pass_threads(sim)) || schedule(sim) ? -1 : 0;
 }
 
 void tg_contact_pairs(tg_sim *sim)
@@ -362,6 +574,7 @@ void tg_contact_pairs(tg_sim *sim)
     double maxov = 0.0;
     const tg_pairconst *pc1 = sim->mat1 >= 0 ? &sim->pc[sim->mat1][sim->mat1] : NULL;
     const double *u1 = sim->same_rm ? sim->u1 : NULL;
+    late_begin(sim);
     /* range by range, as the force pass writes them */
     TG_PRAGMA(omp parallel for schedule(static) num_threads(K->nt) if (K->nt > 1)
               reduction(+ : contacts) reduction(max : maxov))
@@ -373,8 +586,12 @@ void tg_contact_pairs(tg_sim *sim)
             pair_block(sim, t, k, pc1, u1, &c, &m);
             contacts += c;
             maxov = m > maxov ? m : maxov;
+            apart_block(sim, t, k, pc1, u1, &c, &m);
+            contacts += c;
+            maxov = m > maxov ? m : maxov;
         }
     }
+    late_end(sim);
     sim->contacts = contacts;
     sim->max_overlap = maxov;
 }
@@ -412,6 +629,9 @@ static void range_pass(tg_sim *sim, int t, double h, const tg_pairconst *pc1, co
         int c;
         double m;
         pair_block(sim, t, k, pc1, u1, &c, &m);
+        o->contacts += c;
+        o->maxov = m > o->maxov ? m : o->maxov;
+        apart_block(sim, t, k, pc1, u1, &c, &m);
         o->contacts += c;
         o->maxov = m > o->maxov ? m : o->maxov;
         double t1 = tg_now();
@@ -484,6 +704,7 @@ int tg_contact_forces(tg_sim *sim, double h)
     const tg_pairconst *pc1 = sim->mat1 >= 0 ? &sim->pc[sim->mat1][sim->mat1] : NULL;
     const double *u1 = sim->same_rm ? sim->u1 : NULL;
     pass_out all = {0, 0, sim->b.n, 0.0, {0, 0, 0}}, t0out = all;
+    late_begin(sim);
     /* a thread per range (the caller makes them agree: tg_contact_stale) */
     const int nt = K->nt;
     if (nt == 1) {
@@ -509,6 +730,8 @@ int tg_contact_forces(tg_sim *sim, double h)
         all.bad = bad;
         balance_cuts(sim);
     }
+    if (late_end(sim))
+        return TG_CONTACT_OOM;
     sim->contacts = all.contacts;
     sim->wall_contacts = all.wall_contacts;
     sim->max_overlap = all.maxov;

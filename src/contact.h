@@ -93,10 +93,41 @@ static inline __attribute__((always_inline)) void tg_add_record(tg_vec3 fp, cons
                         : v3_cross(v3(pt[0] - X.x, pt[1] - X.y, pt[2] - X.z), fp));
 }
 
+/* Late contact q's record (tg_late): its force at the result, its second
+ * group (point, or torque) at *pt. */
+static inline const double *tg_late_rec(const tg_late *L, int q, const double **pt)
+{
+    const tg_latelist *l = &L->cur[TG_LATE_LIST(L, q)];
+    const size_t e = 3 * (size_t)TG_LATE_ENTRY(L, q);
+    *pt = l->rpt + e;
+    return l->rec + e;
+}
+
+/* Adds sphere s's late contacts (tg_late) as tg_spheres_force adds its
+ * records: those in which it is the owner, then the partner, in pair order. */
+static inline void tg_late_force(const tg_sim *sim, int s, tg_vec3 X, int tau, tg_vec3 *f,
+                                 tg_vec3 *t)
+{
+    const tg_pairs *Q = &sim->q;
+    const tg_late *L = &sim->late;
+    const double *rec, *pt;
+    for (int q = Q->start[s]; q < Q->start[s + 1]; q++)
+        if (L->hit[q]) {
+            rec = tg_late_rec(L, q, &pt);
+            tg_add_record(v3(rec[0], rec[1], rec[2]), pt, X, tau, f, t);
+        }
+    for (int r = Q->rstart[s]; r < Q->rstart[s + 1]; r++)
+        if (L->hit[Q->rlist[r]]) {
+            rec = tg_late_rec(L, Q->rlist[r], &pt);
+            tg_add_record(v3(-rec[0], -rec[1], -rec[2]), pt, X, tau, f, t);
+        }
+}
+
 /* Adds to (*F, *T) the contact forces on the spheres [s0, s1) and their
  * torques about X: the pair records in which they are the owner, then those
  * in which they are the partner (each in list order), then their wall
- * records (m: where the pair records are). Records of pairs apart hold exact zeros, so they are added like
+ * records (m: where the pair records are), then, sphere by sphere, their
+ * late contacts (tg_late). Records of pairs apart hold exact zeros, so they are added like
  * the others, without a branch. A body's spheres are consecutive after
  * every rebuild, so a body is one such run. With tau (sim->tau: every body
  * one sphere at its centre, all of one radius and mass) the records hold
@@ -138,6 +169,9 @@ static inline __attribute__((always_inline)) void tg_spheres_force(const tg_sim 
                                        tw));
         }
     }
+    for (int s = s0; s < s1; s++)
+        if (sim->late.flag && sim->late.flag[s]) /* seldom */
+            tg_late_force(sim, s, X, tau, &f, &t);
     *F = f;
     *T = t;
 }

@@ -81,21 +81,21 @@ static int pairs_reserve_spheres(tg_pairs *P, int n)
     return 0;
 }
 
-#define RE(f, k)                                                                              \
-    do {                                                                                      \
-        void *q_ = realloc(P->f, c * (k) * sizeof *P->f);                                     \
-        if (!q_)                                                                              \
-            return -1;                                                                        \
-        P->f = q_;                                                                            \
-    } while (0)
+#define RE(f, k) TG_RESIZE(P->f, c * (k))
 
-static int pairs_reserve(tg_pairs *P, int np)
+/* Room for np pairs; springs = 0 for the part apart, which has no springs
+ * or contact flags (tg_late). */
+static int pairs_reserve(tg_pairs *P, int np, int springs)
 {
     if (np > P->cap) { /* the history: partner pid, spring, contact flag */
         size_t c = P->cap ? (size_t)P->cap : 4096;
         while (c < (size_t)np)
             c *= 2;
-        RE(jpid, 1); RE(xi, 3); RE(touch, 1);
+        RE(jpid, 1);
+        if (springs) {
+            RE(xi, 3);
+            RE(touch, 1);
+        }
         P->cap = (int)c;
     }
     if (np > P->wcap) {
@@ -128,10 +128,16 @@ static int pairs_keep_touching(tg_sim *sim)
     if (tg_grow((void **)&O->start, &cap_s, (size_t)ns + 1, sizeof *O->start))
         return -1;
     O->cap_s = (int)cap_s;
+    /* the late contacts of the part apart (tg_late) are in contact too */
+    const tg_pairs *Q = &sim->q;
+    const tg_late *L = &sim->late;
+    const int late = Q->start && Q->ns == ns && L->n > 0;
     TG_FOR(ns, i,
         int c = 0;
         for (int p = P->start[i]; p < P->start[i + 1]; p++)
             c += P->touch[p] != 0;
+        for (int q = late ? Q->start[i] : 0; q < (late ? Q->start[i + 1] : 0); q++)
+            c += L->hit[q];
         O->start[i + 1] = c;
     );
     O->start[0] = 0;
@@ -145,16 +151,72 @@ static int pairs_keep_touching(tg_sim *sim)
     O->jpid = (uint32_t *)(a + 3 * (size_t)nt);
     TG_FOR(ns, i,
         int k = O->start[i];
-        for (int p = P->start[i]; p < P->start[i + 1]; p++)
-            if (P->touch[p]) {
-                O->jpid[k] = P->jpid[p];
-                memcpy(O->xi + 3 * (size_t)k, P->xi + 3 * (size_t)p, 3 * sizeof *O->xi);
-                k++;
-            }
+        /* the two parts' contacts merged by partner pid (each part is in
+         * that order, and a pair is in one part only) */
+        int q = late ? Q->start[i] : 0;
+        const int qe = late ? Q->start[i + 1] : 0;
+        for (int p = P->start[i];; p++) {
+            while (p < P->start[i + 1] && !P->touch[p])
+                p++;
+            const int inp = p < P->start[i + 1];
+            for (; q < qe && (!inp || Q->jpid[q] < P->jpid[p]); q++)
+                if (L->hit[q]) {
+                    O->jpid[k] = Q->jpid[q];
+                    memcpy(O->xi + 3 * (size_t)k, tg_late_xi(L, q), 3 * sizeof *O->xi);
+                    k++;
+                }
+            if (!inp)
+                break;
+            O->jpid[k] = P->jpid[p];
+            memcpy(O->xi + 3 * (size_t)k, P->xi + 3 * (size_t)p, 3 * sizeof *O->xi);
+            k++;
+        }
     );
     O->n = nt;
     O->ns = ns;
     return 0;
+}
+
+/* The list in its two parts (tg_late): the pairs apart (touch 0 after the
+ * merge) move to sim->q, in the same order, and sim->p keeps those in
+ * contact. The late contacts begin anew: their springs were carried over
+ * with the others. In one pass, in place. */
+static int split_apart(tg_sim *sim)
+{
+    tg_pairs *P = &sim->p, *Q = &sim->q;
+    const int m = P->ns;
+    int na = 0;
+    for (int p = 0; p < P->n; p++)
+        na += !P->touch[p];
+    if (pairs_reserve_spheres(Q, m) || pairs_reserve(Q, na, 0))
+        return -1;
+    int kp = 0, kq = 0;
+    Q->start[0] = 0;
+    for (int s = 0; s < m; s++) {
+        const int a = P->start[s], e = P->start[s + 1];
+        P->start[s] = kp;
+        for (int p = a; p < e; p++) {
+            if (P->touch[p]) {
+                P->i[kp] = s;
+                P->j[kp] = P->j[p];
+                P->jpid[kp] = P->jpid[p];
+                memmove(P->xi + 3 * (size_t)kp, P->xi + 3 * (size_t)p, 3 * sizeof *P->xi);
+                P->touch[kp] = 1;
+                kp++;
+            } else {
+                Q->i[kq] = s;
+                Q->j[kq] = P->j[p];
+                Q->jpid[kq] = P->jpid[p];
+                kq++;
+            }
+        }
+        Q->start[s + 1] = kq;
+    }
+    P->start[m] = kp;
+    P->n = kp;
+    Q->n = kq;
+    Q->ns = m;
+    return tg_late_clear(sim);
 }
 
 /* The cell of point p (clamped into the grid). */
@@ -465,7 +527,7 @@ static int scan_all(tg_sim *sim, int m)
     P->start[0] = 0;
     for (int i = 0; i < m; i++)
         P->start[i + 1] += P->start[i];
-    if (pairs_reserve(P, P->start[m]))
+    if (pairs_reserve(P, P->start[m], 1))
         return -1;
     for (int t = 0; t < used; t++)
         if (n_t[t] > 0)
@@ -558,9 +620,12 @@ int tg_grid_rebuild(tg_sim *sim)
     sim->prof[TG_PROF_HISTORY] += tg_now() - t_hist;
     sim->pold.xi = NULL; /* the records' memory again from here */
     sim->pold.jpid = NULL;
+    if (split_apart(sim))
+        return -1;
     /* reverse index: for each sphere the pairs in which it is the partner,
      * in ascending pair order */
-    tg_bucket(P->j, np, m, P->rstart, P->rlist);
+    tg_bucket(P->j, P->n, m, P->rstart, P->rlist);
+    tg_bucket(sim->q.j, sim->q.n, m, sim->q.rstart, sim->q.rlist);
 
     if (tg_grid_mark_near_walls(sim))
         return -1;

@@ -10,13 +10,15 @@
 #include "contact.h"
 #include <stddef.h>
 
-/* The pairs [lo, hi), their records written at rec + 3 (p - off) and
+/* The pairs [lo, hi) of list P (sim->p, or sim->q for its late contacts:
+ * tg_late), their records written at rec + 3 (p - off) and
  * rpt + 3 (p - off): one flat pass without branches, so that the compiler
  * vectorises it. Pairs apart go through the same arithmetic with zero
  * overlap and their results are masked. Every operation is an IEEE add,
  * multiply, divide or square root (no contraction into FMA: the build sets
  * -ffp-contract=off), so the vector lanes give bitwise the scalar result. */
-static inline __attribute__((always_inline)) void tg_pair_range(tg_sim *sim, int lo, int hi,
+static inline __attribute__((always_inline)) void tg_pair_range(tg_sim *sim, tg_pairs *P,
+                                                                int lo, int hi,
                                                                 double *rec_out, double *rpt_out,
                                                                 int off,
                                                                 const tg_pairconst *pc1,
@@ -25,7 +27,6 @@ static inline __attribute__((always_inline)) void tg_pair_range(tg_sim *sim, int
                                                                 double *maxov_out)
 {
     const tg_spheres *S = &sim->s;
-    tg_pairs *P = &sim->p;
     const double dt = sim->par.dt;
     const int no_pull = sim->par.no_pull;
     /* local restrict pointers: nothing aliases */
@@ -109,22 +110,56 @@ static inline __attribute__((always_inline)) void tg_pair_range(tg_sim *sim, int
  * case (the same operations on the same values). tau (with u1 only): the
  * records' second group is the torque (tg_pair_range). */
 #define TG_PAIR_LEVEL(name)                                                                   \
-    void name(tg_sim *sim, int lo, int hi, double *rec, double *rpt, int off,                 \
+    void name(tg_sim *sim, tg_pairs *P, int lo, int hi, double *rec, double *rpt, int off,    \
               const tg_pairconst *pc1, const double *u1, int tau, int *contacts,              \
               double *maxov)                                                                  \
     {                                                                                         \
         if (pc1 && u1 && tau)                                                                 \
-            tg_pair_range(sim, lo, hi, rec, rpt, off, pc1, u1, 1, contacts, maxov);           \
+            tg_pair_range(sim, P, lo, hi, rec, rpt, off, pc1, u1, 1, contacts, maxov);        \
         else if (u1 && tau)                                                                   \
-            tg_pair_range(sim, lo, hi, rec, rpt, off, NULL, u1, 1, contacts, maxov);          \
+            tg_pair_range(sim, P, lo, hi, rec, rpt, off, NULL, u1, 1, contacts, maxov);       \
         else if (pc1 && u1)                                                                   \
-            tg_pair_range(sim, lo, hi, rec, rpt, off, pc1, u1, 0, contacts, maxov);           \
+            tg_pair_range(sim, P, lo, hi, rec, rpt, off, pc1, u1, 0, contacts, maxov);        \
         else if (pc1)                                                                         \
-            tg_pair_range(sim, lo, hi, rec, rpt, off, pc1, NULL, 0, contacts, maxov);         \
+            tg_pair_range(sim, P, lo, hi, rec, rpt, off, pc1, NULL, 0, contacts, maxov);      \
         else if (u1)                                                                          \
-            tg_pair_range(sim, lo, hi, rec, rpt, off, NULL, u1, 0, contacts, maxov);          \
+            tg_pair_range(sim, P, lo, hi, rec, rpt, off, NULL, u1, 0, contacts, maxov);       \
         else                                                                                  \
-            tg_pair_range(sim, lo, hi, rec, rpt, off, NULL, NULL, 0, contacts, maxov);        \
+            tg_pair_range(sim, P, lo, hi, rec, rpt, off, NULL, NULL, 0, contacts, maxov);     \
+    }
+
+/* The pairs [lo, hi) of the list's part apart at the rebuild (sim->q,
+ * tg_late): out[p - lo] = 1 where the pair touches now, by the pair pass's
+ * own test on the same values, so that the two agree to the bit. Returns
+ * the number that do. Without branches, in lanes. */
+static inline __attribute__((always_inline)) int tg_apart_range(const tg_sim *sim, int lo,
+                                                                int hi, const double *u1,
+                                                                uint8_t *out)
+{
+    const double *restrict K = (const double *)sim->s.kin;
+    const double *restrict RAD = sim->s.rad;
+    const int32_t *restrict PI = sim->q.i, *restrict PJ = sim->q.j;
+    uint8_t *restrict OUT = out;
+    const double uR = u1 ? u1[0] : 0.0;
+    int hits = 0;
+    TG_PRAGMA(omp simd reduction(+ : hits))
+    for (int p = lo; p < hi; p++) {
+        const int i = PI[p], j = PJ[p], i9 = 9 * i, j9 = 9 * j;
+        double dx = K[j9] - K[i9], dy = K[j9 + 1] - K[i9 + 1], dz = K[j9 + 2] - K[i9 + 2];
+        double ri = u1 ? uR : RAD[i], rj = u1 ? uR : RAD[j], rs = ri + rj;
+        double d2 = dx * dx + dy * dy + dz * dz;
+        int h = d2 < rs * rs;
+        OUT[p - lo] = (uint8_t)h;
+        hits += h;
+    }
+    return hits;
+}
+
+#define TG_APART_LEVEL(name)                                                                  \
+    int name(const tg_sim *sim, int lo, int hi, const double *u1, uint8_t *out)               \
+    {                                                                                         \
+        return u1 ? tg_apart_range(sim, lo, hi, u1, out)                                      \
+                  : tg_apart_range(sim, lo, hi, NULL, out);                                   \
     }
 
 /* Wall contacts, gathered by contact.c (walls_range: the geometry and the
@@ -171,14 +206,17 @@ void tg_walls_base(const tg_sim *sim, tg_wlanes *w, int n);
 void tg_walls_x86v3(const tg_sim *sim, tg_wlanes *w, int n);
 void tg_walls_x86v4(const tg_sim *sim, tg_wlanes *w, int n);
 
-void tg_pairs_base(tg_sim *sim, int lo, int hi, double *rec, double *rpt, int off,
+void tg_pairs_base(tg_sim *sim, tg_pairs *P, int lo, int hi, double *rec, double *rpt, int off,
                    const tg_pairconst *pc1, const double *u1, int tau, int *contacts,
                    double *maxov);
-void tg_pairs_x86v3(tg_sim *sim, int lo, int hi, double *rec, double *rpt, int off,
+void tg_pairs_x86v3(tg_sim *sim, tg_pairs *P, int lo, int hi, double *rec, double *rpt, int off,
                     const tg_pairconst *pc1, const double *u1, int tau, int *contacts,
                     double *maxov);
-void tg_pairs_x86v4(tg_sim *sim, int lo, int hi, double *rec, double *rpt, int off,
+void tg_pairs_x86v4(tg_sim *sim, tg_pairs *P, int lo, int hi, double *rec, double *rpt, int off,
                     const tg_pairconst *pc1, const double *u1, int tau, int *contacts,
                     double *maxov);
+int tg_apart_base(const tg_sim *sim, int lo, int hi, const double *u1, uint8_t *out);
+int tg_apart_x86v3(const tg_sim *sim, int lo, int hi, const double *u1, uint8_t *out);
+int tg_apart_x86v4(const tg_sim *sim, int lo, int hi, const double *u1, uint8_t *out);
 
 #endif

@@ -333,10 +333,13 @@ static tg_status health(tg_run *run, tg_error *err)
     if (sim->max_overlap > run->c.max_overlap) {
         /* rare: find the culprit by a second look at the contacts */
         const tg_spheres *S = &sim->s;
-        const tg_pairs *P = &sim->p;
         double worst = -1.0;
         long long a = -1, b = -1;
-        for (int i = 0; i < S->n; i++)
+        /* both parts of the list (sim.h, tg_late) */
+        for (int part = 0; part < 2; part++) {
+            const tg_pairs *P = part ? &sim->q : &sim->p;
+            const int ns = P->start && P->ns == S->n ? S->n : 0;
+            for (int i = 0; i < ns; i++)
             for (int p = P->start[i]; p < P->start[i + 1]; p++) {
                 int j = P->j[p];
                 double dx = S->kin[j].x - S->kin[i].x, dy = S->kin[j].y - S->kin[i].y, dz = S->kin[j].z - S->kin[i].z;
@@ -348,6 +351,7 @@ static tg_status health(tg_run *run, tg_error *err)
                     b = sim->b.id[S->body[j]];
                 }
             }
+        }
         err->code = TG_EHEALTH;
         if (worst >= sim->max_overlap * (1.0 - 1e-9))
             snprintf(err->msg, sizeof err->msg,

@@ -80,7 +80,7 @@ tg_status tg_snapshot_write(tg_run *run, tg_error *err);  /* outdir/snapshots/..
 /* checkpoint.c */
 tg_status tg_checkpoint_write(tg_run *run, const char *path, tg_error *err);
 tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out, tg_error *err);
-#define TG_CKPT_VERSION 3u /* checkpoint.c writes version 3; reads 1 to 3 */
+#define TG_CKPT_VERSION 4u /* checkpoint.c writes version 4; reads 1 to 4 */
 /* the format version of a checkpoint file, or 0 if it is not one */
 uint32_t tg_checkpoint_version(const char *path);
 

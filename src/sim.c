@@ -87,12 +87,20 @@ void tg_sim_free(tg_sim *sim)
     free(S->wkey); free(S->wxi); free(S->wf); free(S->near);
     free(S->okey); free(S->oxi);
     free_pairs(&sim->p);
+    free_pairs(&sim->q);
+    tg_late *L = &sim->late;
+    for (int t = 0; t < L->nlist; t++)
+        for (int k = 0; k < 2; k++) {
+            tg_latelist *l = k ? &L->old[t] : &L->cur[t];
+            free(l->q); free(l->xi); free(l->rec); free(l->rpt); free(l->touch);
+        }
+    free(L->cur); free(L->old); free(L->hit); free(L->slot); free(L->flag);
     sim->pold.jpid = NULL; /* borrowed from sched.rec (tg_sched_borrow) */
     sim->pold.xi = NULL;
     free_pairs(&sim->pold);
     free(sim->sched.plo); free(sim->sched.bstart); free(sim->sched.order); free(sim->sched.defer);
     free(sim->sched.rec);
-    free(sim->sched.qfirst);
+    free(sim->sched.qfirst); free(sim->sched.sfirst);
     free(sim->g.head); free(sim->g.csph); free(sim->g.cellof); free(sim->g.perm); free(sim->g.bmap); free(sim->g.bperm);
     free(sim->g.scratch);
     for (int t = 0; t < sim->g.nbuf; t++)
@@ -251,6 +259,13 @@ static tg_status forces(tg_sim *sim, int moved, double h, int *bad, tg_error *er
         return TG_ENOMEM;
     }
     *bad = tg_contact_forces(sim, h);
+    if (*bad == TG_CONTACT_OOM) {
+        if (err) {
+            err->code = TG_ENOMEM;
+            snprintf(err->msg, sizeof err->msg, "out of memory in the force pass's late contacts");
+        }
+        return TG_ENOMEM;
+    }
     return TG_OK;
 }
 
@@ -370,6 +385,17 @@ uint64_t tg_sim_state_hash(const tg_sim *sim)
     if (np) {
         h = fnv(h, P->jpid, np * sizeof *P->jpid);
         h = fnv(h, P->xi, 3 * np * sizeof *P->xi);
+    }
+    /* the part apart and its late contacts' springs (tg_late) */
+    const tg_pairs *Q = &sim->q;
+    if (Q->n > 0)
+        h = fnv(h, Q->jpid, (size_t)Q->n * sizeof *Q->jpid);
+    for (int q = 0; q < Q->n && sim->late.n > 0; q++) {
+        const double *xi = tg_late_xi(&sim->late, q);
+        if (xi) {
+            h = fnv(h, &q, sizeof q);
+            h = fnv(h, xi, 3 * sizeof *xi);
+        }
     }
     return h;
 }

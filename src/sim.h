@@ -157,6 +157,47 @@ typedef struct tg_pairs {
     int cap_s, wcap_s; /* entries of start, of rstart */
 } tg_pairs;
 
+/* The list in two parts, split at every rebuild (grid.c): sim->p holds the
+ * pairs in contact at the rebuild, which the pair pass computes in full
+ * (pairs.h) into records that every body sums; sim->q the pairs apart,
+ * each in the same canonical form (under the owner of lower pid, by
+ * partner pid). In the benchmark beds 28-42% of the list is apart at a
+ * rebuild, and computing them in full was 15-23% of the step
+ * (docs/performance.md). The pairs apart take only a distance test, in the
+ * block of the pair pass where their owner's own pairs are (tg_sched:
+ * sfirst), while its spheres are in the cache. The few that come into
+ * contact before the next rebuild (late contacts: at most 0.2% of the pairs
+ * apart in every benchmark bed) are computed there with the same force law
+ * into the late list of the block's range, and their bodies add them after
+ * all their other records (tg_spheres_force). A late contact's spring lives
+ * in the late list from pass to pass (slot says where it was at the last
+ * one): a pair apart has none, so sim->q holds neither springs nor contact
+ * flags (xi and touch stay NULL). */
+typedef struct tg_latelist {
+    int n;             /* its late contacts, ascending pair of sim->q */
+    size_t cap;        /* entries of each array */
+    int32_t *q;        /* their pairs in sim->q */
+    double *xi;        /* 3 per contact: its tangential spring */
+    double *rec, *rpt; /* 3 each per contact, as the pair records (tg_sched) */
+    uint8_t *touch;    /* per contact: the pair pass's flag (always 1 after it) */
+    int oom;           /* no room could be made: the step fails */
+} tg_latelist;
+
+typedef struct tg_late {
+    tg_latelist *cur, *old; /* per range of the force pass: this pass, the last one */
+    int nlist;         /* lists of each */
+    int n;             /* late contacts of the last pass in all */
+    uint8_t *hit;      /* per pair of sim->q: 1 if it touched at the last pass */
+    int32_t *slot;     /* per pair of sim->q with hit: its entry, k << 8 | range */
+    size_t hcap;       /* entries of hit and slot */
+    uint8_t *flag;     /* per sphere: 1 if it has a late contact (fcap entries) */
+    size_t fcap;
+} tg_late;
+
+/* Where pair q of sim->q (hit) has its late contact: list and entry. */
+#define TG_LATE_LIST(L, q) ((L)->slot[q] & 255)
+#define TG_LATE_ENTRY(L, q) ((L)->slot[q] >> 8)
+
 /* When each body's forces are complete (contact.c): the pair pass runs in
  * blocks of bs <= TG_BLOCK pairs, and a body is finished right after the block
  * that holds the last record it reads, while its records are still in
@@ -190,7 +231,9 @@ typedef struct tg_sched {
     int32_t *qfirst;   /* nblk + 1: block k's near-wall spheres, nlist[qfirst[k] ..
                           qfirst[k+1]), are those whose own pairs begin in it;
                           their wall contacts are computed with it */
-    size_t cap_b, cap_o, cap_d, cap_k, cap_q; /* entries of the arrays */
+    int32_t *sfirst;   /* nblk + 1: and its spheres, [sfirst[k], sfirst[k+1]):
+                          the pairs apart that they own are tested with it (tg_late) */
+    size_t cap_b, cap_o, cap_d, cap_k, cap_q, cap_f; /* entries of the arrays */
     int ndef[TG_MAX_THREADS]; /* per thread, during the pass: bodies in defer */
     /* Range t is the blocks [cut[t], cut[t + 1]). The cuts follow how fast
      * each thread got through its blocks in the passes before (pace, per
@@ -280,7 +323,9 @@ struct tg_sim {
     tg_pairconst pc[TG_MAX_MAT][TG_MAX_MAT];
     tg_bodies b;
     tg_spheres s;
-    tg_pairs p;           /* the current list */
+    tg_pairs p;           /* the current list's pairs in contact at its rebuild */
+    tg_pairs q;           /* and those apart then (tg_late) */
+    tg_late late;         /* the contacts of q since the rebuild */
     tg_pairs pold;        /* the previous one, during a rebuild */
     tg_sched sched;       /* when each body's forces are complete */
     tg_grid g;
@@ -315,6 +360,30 @@ struct tg_sim {
                              centre: the pair records hold torques (pairs.h) */
 };
 
+/* Resizes array p (an lvalue) to n elements; on failure returns -1 from
+ * the function that uses it, p as it was. */
+#define TG_RESIZE(p, n)                                                                       \
+    do {                                                                                      \
+        void *q_ = realloc((p), (size_t)(n) * sizeof *(p));                                   \
+        if (!q_)                                                                              \
+            return -1;                                                                        \
+        (p) = q_;                                                                             \
+    } while (0)
+
+/* The first k in [0, n) with a[k] >= v, or n (a ascending). */
+static inline int tg_first_at_least(const int32_t *a, int n, int32_t v)
+{
+    int lo = 0, hi = n;
+    while (lo < hi) {
+        const int mid = lo + (hi - lo) / 2;
+        if (a[mid] < v)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo;
+}
+
 /* 1 if a body of shape sh is one sphere at its centre of mass (then I1 =
  * I2 = I3, and the sphere's centre is the body's). */
 static inline int tg_shape_centred(const tg_shape *sh)
@@ -334,13 +403,27 @@ int tg_contact_prepare(tg_sim *sim); /* after a rebuild or a checkpoint load; -1
  * within one force pass, so it is free between passes (grid.c keeps the
  * previous list's springs in it). NULL: out of memory. */
 void *tg_sched_borrow(tg_sim *sim, size_t bytes);
+/* The late contacts (tg_late) in pair order, for the checkpoint: their
+ * count, or with q and xi (room for the count) their pairs of sim->q and
+ * springs. tg_late_set makes n of them the last pass's; -1: out of memory. */
+int tg_late_get(const tg_sim *sim, int32_t *q, double *xi);
+int tg_late_set(tg_sim *sim, int n, const int32_t *q, const double *xi);
+/* The spring of pair q of sim->q, or NULL if it is apart. */
+static inline double *tg_late_xi(const tg_late *L, int q)
+{
+    return L->hit[q] ? L->cur[TG_LATE_LIST(L, q)].xi + 3 * (size_t)TG_LATE_ENTRY(L, q) : NULL;
+}
+/* Room for the pairs of sim->q (their hit and slot), all apart; -1: out of memory. */
+int tg_late_clear(tg_sim *sim);
 void tg_contact_pairs(tg_sim *sim);   /* the pair pass alone (the benchmark times it) */
 /* 1 if the schedule was made for another thread count than the force pass
  * would use now: tg_contact_prepare again before tg_contact_forces */
 int tg_contact_stale(const tg_sim *sim);
 /* All contact forces of the current state, summed onto the bodies, which
  * are then kicked by h (none when h = 0). Returns the lowest body index
- * whose state is not finite, or -1. */
+ * whose state is not finite, or -1; TG_CONTACT_OOM if the late contacts
+ * (tg_late) found no memory. */
+#define TG_CONTACT_OOM (-2)
 int tg_contact_forces(tg_sim *sim, double h);
 int tg_simd_level(void); /* what the processor and TG_SIMD allow */
 

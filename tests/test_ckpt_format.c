@@ -8,7 +8,11 @@
  * a format-2 file by hand, independently of checkpoint.c: every sphere gets
  * its slots from the near list (or empty ones: key -1, spring 0), the
  * near-wall fields are dropped, the version is set to 2 and the length and
- * checksum are made again. Both files are loaded and stepped 4,000 steps:
+ * checksum are made again. (The file is of version 4, whose pair list is in
+ * two parts; the twin keeps the part apart, apart.* and late.*, which the
+ * reader takes where it is present: this test is of the wall slots, and
+ * tests/test_split.c is of a list whole, as before version 4.) Both files
+ * are loaded and stepped 4,000 steps:
  * (1) the format-2 file loads; (2) it has the same near list and the same
  *     wall springs right after loading as the format-3 one (some non-zero);
  * (3) the two runs end with equal state hashes (tg_sim_state_hash), i.e.
@@ -23,8 +27,7 @@
  *     "protocol and the rest" line held the whole run before the resume).
  */
 #include "check.h"
-#include "run.h"
-#include "spawn_util.h"
+#include "run_util.h"
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -142,28 +145,20 @@ static int to_format2(const char *in, const char *out, int ns)
 
 int main(void)
 {
-    char dir[1024], case_path[1200], p3[1200], p2[1200];
-    if (tg_make_tmpdir("tangle_ckpt_format", dir, sizeof dir) ||
-        snprintf(case_path, sizeof case_path, "%s/testbed.ini", dir) < 0 ||
-        tg_write_file(case_path, tg_test_case_text(), strlen(tg_test_case_text()))) {
-        printf("FAIL cannot set up the work folder\n");
+    char dir[1024], p3[1200], p2[1200];
+    tg_run *run = tg_test_run_to("tangle_ckpt_format", 0.45, dir, sizeof dir);
+    if (!run)
         return 1;
-    }
     snprintf(p3, sizeof p3, "%s/v3.ckpt", dir);
     snprintf(p2, sizeof p2, "%s/v2.ckpt", dir);
-    tg_case c;
     tg_error err = {0};
-    tg_run *run = NULL;
-    char *sets[] = {"run.threads=2"};
-    if (tg_case_load(case_path, 1, sets, &c, &err) != TG_OK ||
-        tg_run_create(&c, NULL, &run, &err) != TG_OK || tg_run_execute(run, 0.45, &err) != TG_OK ||
-        tg_checkpoint_write(run, p3, &err) != TG_OK) {
-        printf("FAIL making the format-3 checkpoint: %s\n", err.msg);
+    if (tg_checkpoint_write(run, p3, &err) != TG_OK) {
+        printf("FAIL making the checkpoint: %s\n", err.msg);
         return 1;
     }
     int ns = run->sim->s.n;
     tg_run_free(run);
-    CHECK_ABS("format 3 file written as version 3", tg_checkpoint_version(p3), 3, 0);
+    CHECK_ABS("the file written as version 4", tg_checkpoint_version(p3), 4, 0);
     CHECK("format 2 twin written by hand", to_format2(p3, p2, ns) == 0);
     CHECK_ABS("format 2 twin has version 2", tg_checkpoint_version(p2), 2, 0);
 

@@ -134,6 +134,12 @@ static void zero_history(tg_sim *sim)
     tg_pairs *P = &sim->p;
     if (P->xi)
         memset(P->xi, 0, 3 * (size_t)P->n * sizeof *P->xi);
+    for (int q = 0; q < sim->q.n && sim->late.n > 0; q++) { /* the list's part apart:
+                                                               sim.h, tg_late */
+        double *xi = tg_late_xi(&sim->late, q);
+        if (xi)
+            xi[0] = xi[1] = xi[2] = 0.0;
+    }
     if (sim->s.nnear > 0)
         memset(sim->s.wxi, 0, 3 * TG_WALL_SLOTS * (size_t)sim->s.nnear * sizeof *sim->s.wxi);
 }
@@ -145,14 +151,42 @@ static double dnorm(const double a[3], const double b[3])
 }
 static double norm3(const double a[3]) { return sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); }
 
-/* Pair index of owner i and partner j in the current list, or -1. */
+/* 1 if owner i and partner j are a pair of the current list (in either of
+ * its parts: sim.h, tg_late), and then in *xi the spring of the pair (its
+ * own in the part in contact; in the part apart its late contact's, or
+ * NULL when it has none: a spring of zero). */
+static int find_pair_xi(const tg_sim *sim, int i, int j, const double **xi)
+{
+    static const double none[3] = {0, 0, 0};
+    const tg_pairs *P = &sim->p, *Q = &sim->q;
+    for (int p = P->start[i]; p < P->start[i + 1]; p++)
+        if (P->j[p] == j) {
+            *xi = P->xi + 3 * (size_t)p;
+            return 1;
+        }
+    if (Q->start && Q->ns == sim->s.n)
+        for (int p = Q->start[i]; p < Q->start[i + 1]; p++)
+            if (Q->j[p] == j) {
+                *xi = sim->late.n > 0 && tg_late_xi(&sim->late, p) ? tg_late_xi(&sim->late, p)
+                                                                    : none;
+                return 1;
+            }
+    *xi = NULL;
+    return 0;
+}
+
+/* The spring of owner i and partner j, or NULL if they are no pair. */
+static const double *pair_xi(const tg_sim *sim, int i, int j)
+{
+    const double *xi;
+    find_pair_xi(sim, i, j, &xi);
+    return xi;
+}
+
 static int find_pair(const tg_sim *sim, int i, int j)
 {
-    const tg_pairs *P = &sim->p;
-    for (int p = P->start[i]; p < P->start[i + 1]; p++)
-        if (P->j[p] == j)
-            return p;
-    return -1;
+    const double *xi;
+    return find_pair_xi(sim, i, j, &xi) ? 1 : -1;
 }
 
 /* One contact re-evaluated from the library's state after a step (the
@@ -411,15 +445,14 @@ static void pair_test(void)
                 int s1 = sphere_of(X[v], i1s[v]), s2 = sphere_of(X[v], i2s[v]);
                 int owner1 = X[v]->s.pid[s1] < X[v]->s.pid[s2];
                 int i = owner1 ? s1 : s2, j = owner1 ? s2 : s1;
-                int p = find_pair(X[v], i, j);
+                const double *pxi = pair_xi(X[v], i, j);
                 const double zero3[3] = {0, 0, 0};
                 contact_eval fresh = eval_pair(X[v], i, j, zero3);
                 tg_body_state ow = state(X[v], owner1 ? i1s[v] : i2s[v]);
                 char label[80];
                 snprintf(label, sizeof label, "%s, re-impact %d (%s separation), step %ld",
                          v ? "B" : "A", phase == 1 ? 1 : 2, phase == 1 ? "short" : "long", k);
-                check_fresh(label, &ow, fresh, p >= 0 ? X[v]->p.xi + 3 * (size_t)p : NULL,
-                            ft_prev_peak);
+                check_fresh(label, &ow, fresh, pxi, ft_prev_peak);
                 fresh_checks++;
             }
             ft_prev_peak = 0;
@@ -623,13 +656,13 @@ static void wall_test(void)
                 int s1 = sphere_of(X[v], tr[T_NEW1].id[v]), s2 = sphere_of(X[v], tr[T_NEW2].id[v]);
                 int owner1 = X[v]->s.pid[s1] < X[v]->s.pid[s2];
                 int i = owner1 ? s1 : s2, j = owner1 ? s2 : s1;
-                int p = find_pair(X[v], i, j);
+                const double *pxi = pair_xi(X[v], i, j);
                 const double z3[3] = {0, 0, 0};
                 contact_eval fresh = eval_pair(X[v], i, j, z3);
                 tg_body_state ow = state(X[v], owner1 ? tr[T_NEW1].id[v] : tr[T_NEW2].id[v]);
                 char label[80];
                 snprintf(label, sizeof label, "%s, inserted pair, step %ld", v ? "B" : "A", k);
-                check_fresh(label, &ow, fresh, p >= 0 ? X[v]->p.xi + 3 * (size_t)p : NULL, 0.0);
+                check_fresh(label, &ow, fresh, pxi, 0.0);
             }
         }
     }
@@ -762,7 +795,9 @@ static void stale_tail_test(void)
     step1(sim);
     tg_pairs *P = &sim->p;
     int m = sim->s.n;
-    int room = P->n > 0 && P->cap_s > m + 1 && P->cap > P->n + 1;
+    /* the six spheres are apart: their pairs are in the list's part apart
+     * (sim.h, tg_late), and the part in contact is empty but allocated */
+    int room = P->start && sim->q.n > 0 && P->cap_s > m + 1 && P->cap > P->n + 1;
     CHECK("room for the stale record in the list's unused capacity", room);
     if (!room) {
         tg_sim_free(sim);
@@ -784,12 +819,11 @@ static void stale_tail_test(void)
     int s1 = sphere_of(sim, i1), s2 = sphere_of(sim, i2);
     int owner1 = sim->s.pid[s1] < sim->s.pid[s2];
     int i = owner1 ? s1 : s2, j = owner1 ? s2 : s1;
-    int p = find_pair(sim, i, j);
     const double z3[3] = {0, 0, 0};
     contact_eval fresh = eval_pair(sim, i, j, z3);
     tg_body_state ow = state(sim, owner1 ? i1 : i2);
     check_fresh("inserted pair, stale record in the unused capacity", &ow, fresh,
-                p >= 0 ? sim->p.xi + 3 * (size_t)p : NULL, 0.0);
+                pair_xi(sim, i, j), 0.0);
     tg_sim_free(sim);
 }
 

@@ -205,40 +205,46 @@ static int load_positions(const tg_sim *sim, int cur)
     return bad;
 }
 
-/* The library's list as a sorted key set, with its structural checks.
- * Returns the number of structural violations. */
+/* The library's list as a sorted key set, with its structural checks:
+ * both of its parts (sim.h, tg_late: the pairs in contact at the rebuild
+ * and those apart then), each in the canonical form, a pair in one of them
+ * only. Returns the number of structural violations. */
 static long list_keys(const tg_sim *sim, keyset *out, long *n_same_body)
 {
     const tg_spheres *S = &sim->s;
-    const tg_pairs *P = &sim->p;
     long bad = 0, sb = 0;
     out->n = 0;
-    if (P->start[0] != 0 || P->start[S->n] != P->n)
-        bad++;
-    for (int i = 0; i < S->n; i++) {
-        if (P->start[i + 1] < P->start[i]) {
+    for (int part = 0; part < 2; part++) {
+        const tg_pairs *P = part ? &sim->q : &sim->p;
+        if (!P->start || P->ns != S->n || P->start[0] != 0 || P->start[S->n] != P->n) {
             bad++;
             continue;
         }
-        uint32_t pi = S->pid[i];
-        for (int p = P->start[i]; p < P->start[i + 1]; p++) {
-            int j = P->j[p];
-            if (j < 0 || j >= S->n) {
+        for (int i = 0; i < S->n; i++) {
+            if (P->start[i + 1] < P->start[i]) {
                 bad++;
                 continue;
             }
-            uint32_t pj = S->pid[j];
-            if (P->jpid[p] != pj) bad++;                              /* j and jpid agree */
-            if (pj <= pi) bad++;                                      /* owner has the lower pid */
-            if (p > P->start[i] && P->jpid[p] <= P->jpid[p - 1]) bad++; /* strictly ascending */
-            if (pi < N_SPH && pj < N_SPH && ref_body[pi] == ref_body[pj]) sb++;
-            ks_push(out, (uint64_t)pi << 32 | (uint64_t)pj);
+            uint32_t pi = S->pid[i];
+            for (int p = P->start[i]; p < P->start[i + 1]; p++) {
+                int j = P->j[p];
+                if (j < 0 || j >= S->n || P->i[p] != i) {
+                    bad++;
+                    continue;
+                }
+                uint32_t pj = S->pid[j];
+                if (P->jpid[p] != pj) bad++;                              /* j and jpid agree */
+                if (pj <= pi) bad++;                                      /* owner has the lower pid */
+                if (p > P->start[i] && P->jpid[p] <= P->jpid[p - 1]) bad++; /* strictly ascending */
+                if (pi < N_SPH && pj < N_SPH && ref_body[pi] == ref_body[pj]) sb++;
+                ks_push(out, (uint64_t)pi << 32 | (uint64_t)pj);
+            }
         }
     }
     qsort(out->k, out->n, sizeof *out->k, cmp_u64);
     for (size_t k = 1; k < out->n; k++)
         if (out->k[k] == out->k[k - 1])
-            bad++; /* a pair twice */
+            bad++; /* a pair twice (in one part, or in both) */
     *n_same_body = sb;
     return bad;
 }
