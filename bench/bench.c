@@ -441,9 +441,10 @@ static void alloc_bytes(const tg_run *run, double out[6])
     for (int k = 0; k < 2; k++) { /* history and work arrays of the current list; the
                                    * previous has only its offsets (its contacts' history
                                    * lies in the records' block: tg_sched_borrow) */
-        double per_hist = sizeof(uint32_t) + 3 * sizeof(double) + (P[k]->touch ? 1 : 0);
+        double per_hist = sizeof(uint32_t) + (P[k]->touch ? 1 : 0);
         double per_work = 3 * sizeof(int32_t);
-        out[2 + k] = per_hist * P[k]->cap + sizeof(int32_t) * (double)P[k]->cap_s +
+        out[2 + k] = per_hist * P[k]->cap + 3 * sizeof(double) * (double)P[k]->xcap +
+                     sizeof(int32_t) * (double)P[k]->cap_s +
                      per_work * P[k]->wcap + sizeof(int32_t) * (double)P[k]->wcap_s;
     }
     /* the list's part apart (no springs or flags) and its late contacts */

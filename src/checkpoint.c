@@ -327,6 +327,7 @@ static int reserve_pairs(tg_pairs *P, int ns, int np, int springs)
     }
 #undef RS
     P->cap = P->wcap = np + 1;
+    P->xcap = springs ? np + 1 : 0;
     P->cap_s = P->wcap_s = ns + 2;
     return 0;
 }

@@ -541,8 +541,16 @@ static int late_prepare(tg_sim *sim, int nt)
         L->flag = f;
         L->fcap = ns;
     }
-    /* hit and slot: made with the part apart (tg_late_clear) */
-    return late_lists(L, nt);
+    /* hit and slot: made with the part apart (tg_late_clear); some room in
+     * each range's lists, so that a pass seldom allocates (the benchmark
+     * beds had at most 0.2% of their pairs apart in late contact) */
+    if (late_lists(L, nt))
+        return -1;
+    const size_t room = 64 + (size_t)(sim->q.n > 0 ? sim->q.n : 0) / 256;
+    for (int t = 0; t < nt; t++)
+        if (latelist_grow(&L->cur[t], room) || latelist_grow(&L->old[t], room))
+            return -1;
+    return 0;
 }
 
 int tg_contact_prepare(tg_sim *sim)

@@ -87,15 +87,13 @@ static int pairs_reserve_spheres(tg_pairs *P, int n)
  * or contact flags (tg_late). */
 static int pairs_reserve(tg_pairs *P, int np, int springs)
 {
-    if (np > P->cap) { /* the history: partner pid, spring, contact flag */
+    if (np > P->cap) { /* the history: partner pid, contact flag */
         size_t c = P->cap ? (size_t)P->cap : 4096;
         while (c < (size_t)np)
             c *= 2;
         RE(jpid, 1);
-        if (springs) {
-            RE(xi, 3);
+        if (springs)
             RE(touch, 1);
-        }
         P->cap = (int)c;
     }
     if (np > P->wcap) {
@@ -104,6 +102,20 @@ static int pairs_reserve(tg_pairs *P, int np, int springs)
             c *= 2;
         RE(i, 1); RE(j, 1); RE(rlist, 1);
         P->wcap = (int)c;
+    }
+    return 0;
+}
+
+/* Springs for n pairs: the part in contact's only (split_apart), so the
+ * array holds no zeros of the pairs apart. */
+static int pairs_reserve_springs(tg_pairs *P, int n)
+{
+    if (n > P->xcap) {
+        size_t c = P->xcap ? (size_t)P->xcap : 4096;
+        while (c < (size_t)n)
+            c *= 2;
+        RE(xi, 3);
+        P->xcap = (int)c;
     }
     return 0;
 }
@@ -179,16 +191,19 @@ static int pairs_keep_touching(tg_sim *sim)
 
 /* The list in its two parts (tg_late): the pairs apart (touch 0 after the
  * merge) move to sim->q, in the same order, and sim->p keeps those in
- * contact. The late contacts begin anew: their springs were carried over
- * with the others. In one pass, in place. */
-static int split_apart(tg_sim *sim)
+ * contact, each with its spring from the previous list (pold, at from[p]).
+ * The late contacts begin anew: their springs were carried over with the
+ * others. In one pass, in place. */
+static int split_apart(tg_sim *sim, const int32_t *from)
 {
     tg_pairs *P = &sim->p, *Q = &sim->q;
+    const tg_pairs *O = &sim->pold;
     const int m = P->ns;
     int na = 0;
     for (int p = 0; p < P->n; p++)
         na += !P->touch[p];
-    if (pairs_reserve_spheres(Q, m) || pairs_reserve(Q, na, 0))
+    if (pairs_reserve_spheres(Q, m) || pairs_reserve(Q, na, 0) ||
+        pairs_reserve_springs(P, P->n - na))
         return -1;
     int kp = 0, kq = 0;
     Q->start[0] = 0;
@@ -200,7 +215,7 @@ static int split_apart(tg_sim *sim)
                 P->i[kp] = s;
                 P->j[kp] = P->j[p];
                 P->jpid[kp] = P->jpid[p];
-                memmove(P->xi + 3 * (size_t)kp, P->xi + 3 * (size_t)p, 3 * sizeof *P->xi);
+                memcpy(P->xi + 3 * (size_t)kp, O->xi + 3 * (size_t)from[p], 3 * sizeof *P->xi);
                 P->touch[kp] = 1;
                 kp++;
             } else {
@@ -596,9 +611,12 @@ int tg_grid_rebuild(tg_sim *sim)
         }
     );
     double t_hist = tg_now();
+    /* which pairs were in contact: those the old list of the same sphere
+     * holds, with the index of their spring there (into rlist, free until
+     * the reverse index below) */
+    int32_t *from = P->rlist;
     TG_FOR(m, i,
         int a = P->start[i], e = P->start[i + 1];
-        /* carry the springs over from the old list of the same sphere */
         int o = perm[i];
         int oa = 0, oe = 0;
         if (o < O->ns) { /* spheres added since have no old list */
@@ -608,20 +626,17 @@ int tg_grid_rebuild(tg_sim *sim)
         for (int p = a; p < e; p++) {
             while (oa < oe && O->jpid[oa] < P->jpid[p])
                 oa++;
-            if (oa < oe && O->jpid[oa] == P->jpid[p]) {
-                memcpy(P->xi + 3 * (size_t)p, O->xi + 3 * (size_t)oa, 3 * sizeof(double));
-                P->touch[p] = 1;
-            } else {
-                P->xi[3 * (size_t)p] = P->xi[3 * (size_t)p + 1] = P->xi[3 * (size_t)p + 2] = 0.0;
-                P->touch[p] = 0;
-            }
+            const int hit = oa < oe && O->jpid[oa] == P->jpid[p];
+            P->touch[p] = (uint8_t)hit;
+            from[p] = hit ? oa : -1;
         }
     );
+    /* the springs go with the part in contact */
+    if (split_apart(sim, from))
+        return -1;
     sim->prof[TG_PROF_HISTORY] += tg_now() - t_hist;
     sim->pold.xi = NULL; /* the records' memory again from here */
     sim->pold.jpid = NULL;
-    if (split_apart(sim))
-        return -1;
     /* reverse index: for each sphere the pairs in which it is the partner,
      * in ascending pair order */
     tg_bucket(P->j, P->n, m, P->rstart, P->rlist);

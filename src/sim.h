@@ -140,7 +140,7 @@ typedef struct tg_bodies {
 } tg_bodies;
 
 /* The Verlet half list with per-pair history. The history (start, jpid,
- * xi, touch: capacity cap, cap_s) is what the previous list keeps for the
+ * xi, touch: capacity cap, xcap, cap_s) is what the previous list keeps for the
  * merge at a rebuild; the work arrays (i, j, rstart, rlist: capacity wcap,
  * wcap_s) exist in the current list only. */
 typedef struct tg_pairs {
@@ -155,6 +155,7 @@ typedef struct tg_pairs {
     int32_t *rstart;   /* reverse index: pairs in which a sphere is j */
     int32_t *rlist;
     int cap_s, wcap_s; /* entries of start, of rstart */
+    int xcap;          /* pairs' worth of xi (the part in contact's only: tg_late) */
 } tg_pairs;
 
 /* The list in two parts, split at every rebuild (grid.c): sim->p holds the

@@ -789,15 +789,18 @@ static void stale_tail_test(void)
         const double x[3] = {(2 * R + 0.001) * k, 0, 0};
         add(sim, sph, mat, x, zero, zero);
     }
+    /* and one pressed 1 um into the last: the list's part in contact (sim.h,
+     * tg_late) holds a pair, so it has springs' room past its end */
+    const double x7[3] = {(2 * R + 0.001) * 5 + 2 * R - 1e-6, 0, 0};
+    add(sim, sph, mat, x7, zero, zero);
     for (int k = 0; k < 5; k++)
         step1(sim);
     tg_sim_request_rebuild(sim);
     step1(sim);
     tg_pairs *P = &sim->p;
     int m = sim->s.n;
-    /* the six spheres are apart: their pairs are in the list's part apart
-     * (sim.h, tg_late), and the part in contact is empty but allocated */
-    int room = P->start && sim->q.n > 0 && P->cap_s > m + 1 && P->cap > P->n + 1;
+    int room = P->n > 0 && sim->q.n > 0 && P->cap_s > m + 1 && P->cap > P->n + 1 &&
+               P->xcap > P->n + 1;
     CHECK("room for the stale record in the list's unused capacity", room);
     if (!room) {
         tg_sim_free(sim);

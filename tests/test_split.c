@@ -77,7 +77,7 @@ static int join_list(tg_sim *sim)
     P->start = start; P->i = pi; P->j = pj; P->jpid = jpid; P->xi = xi; P->touch = touch;
     P->rstart = rstart; P->rlist = rlist;
     P->n = n;
-    P->cap = P->wcap = n + 1;
+    P->cap = P->wcap = P->xcap = n + 1;
     P->cap_s = P->wcap_s = ns + 2;
     Q->n = 0;
     memset(Q->start, 0, ((size_t)ns + 1) * sizeof *Q->start);
