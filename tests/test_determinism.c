@@ -33,7 +33,10 @@
  *     the hash at 2 and 3 threads (2 only, sanitized) must again equal the
  *     1-thread one; the cuts are sampled every 0.05 s of the run and must
  *     have moved from the even cut at least once: where a range ends changes
- *     nothing in what is computed.
+ *     nothing in what is computed. Nor in the late contacts (the pairs apart
+ *     at a rebuild that touch before the next: sim.h, tg_late), which each
+ *     range keeps in a list of its own: the samples must find some past the
+ *     first range.
  * (2c) The bodies' first half step in vector lanes (src/advance.h): a
  *     cluster bed (the NO_SQUISH rotation), a sphere bed (the spherical
  *     top's) and a bed of both (lanes of either kind in one chunk: the lanes
@@ -256,18 +259,23 @@ static void rings(void)
             break;
         tg_error err = {0};
         tg_status st = TG_OK;
-        int moved = 0, samples = 0;
+        int moved = 0, samples = 0, late = 0, late_far = 0;
         for (double t = 0.05; t < t_stop + 1e-9 && st == TG_OK; t += 0.05) {
             st = tg_run_execute(run, t < t_stop ? t : t_stop, &err);
-            const tg_sched *K = &tg_run_sim(run)->sched;
-            for (int r = 1; r < K->nt; r++)
+            const tg_sim *sim = tg_run_sim(run);
+            const tg_sched *K = &sim->sched;
+            for (int r = 1; r < K->nt; r++) {
                 moved |= K->cut[r] != (int)((long)K->nblk * r / K->nt);
+                late_far += r < sim->late.nlist ? sim->late.cur[r].n : 0;
+            }
+            late += sim->late.n;
             samples++;
         }
         uint64_t hj = tg_sim_state_hash(tg_run_sim(run));
         printf("     %d threads, blocks of <= 16 pairs, ranges cut at random: %s in %d samples, "
-               "hash %016llx\n", jit_threads[k], moved ? "cuts moved" : "cuts never moved",
-               samples, (unsigned long long)hj);
+               "%d late contacts in them (%d found past the first range), hash %016llx\n",
+               jit_threads[k], moved ? "cuts moved" : "cuts never moved", samples, late,
+               late_far, (unsigned long long)hj);
         char what[200];
         snprintf(what, sizeof what, "rings, random cuts, %d threads: tg_run_execute status",
                  jit_threads[k]);
@@ -278,6 +286,11 @@ static void rings(void)
         snprintf(what, sizeof what, "rings: random cuts, %d threads: the cuts did move",
                  jit_threads[k]);
         CHECK(what, moved);
+        snprintf(what, sizeof what,
+                 "rings: random cuts, %d threads: late contacts (sim.h, tg_late) found past "
+                 "the first range",
+                 jit_threads[k]);
+        CHECK(what, late_far > 0);
         tg_run_free(run);
     }
     unsetenv("TG_CUTS");
