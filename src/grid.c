@@ -189,48 +189,88 @@ static int pairs_keep_touching(tg_sim *sim)
     return 0;
 }
 
-/* The list in its two parts (tg_late): the pairs apart (touch 0 after the
- * merge) move to sim->q, in the same order, and sim->p keeps those in
+/* The list in its two parts (tg_late): the pairs apart (from[p] < 0 after
+ * the merge) move to sim->q, in the same order, and sim->p keeps those in
  * contact, each with its spring from the previous list (pold, at from[p]).
  * The late contacts begin anew: their springs were carried over with the
- * others. In one pass, in place. */
+ * others. In parallel over contiguous chunks of spheres: each chunk's pairs
+ * in contact are first packed at the start of its own stretch of the list
+ * (in place, never ahead of what is still to read), their springs written
+ * where they end up; then the packed runs move down in chunk order. Done
+ * serially it had doubled the paper's flowing bed's "history" share at 2
+ * threads (5% of the step to 12%). */
 static int split_apart(tg_sim *sim, const int32_t *from)
 {
     tg_pairs *P = &sim->p, *Q = &sim->q;
     const tg_pairs *O = &sim->pold;
     const int m = P->ns;
-    int na = 0;
-    for (int p = 0; p < P->n; p++)
-        na += !P->touch[p];
-    if (pairs_reserve_spheres(Q, m) || pairs_reserve(Q, na, 0) ||
-        pairs_reserve_springs(P, P->n - na))
+    int nt = 1;
+#ifdef _OPENMP
+    nt = m > TG_OMP_MIN ? omp_get_max_threads() : 1;
+#endif
+    nt = nt < TG_MAX_THREADS ? nt : TG_MAX_THREADS;
+    int32_t cut[TG_MAX_THREADS + 1], old[TG_MAX_THREADS + 1], np[TG_MAX_THREADS + 1],
+        nq[TG_MAX_THREADS + 1];
+    for (int t = 0; t <= nt; t++) {
+        cut[t] = (int32_t)((long)m * t / nt);
+        old[t] = P->start[cut[t]]; /* the chunks' stretches, before start changes */
+    }
+    np[0] = nq[0] = 0;
+    TG_PRAGMA(omp parallel for schedule(static) num_threads(nt) if (nt > 1))
+    for (int t = 0; t < nt; t++) {
+        int c = 0;
+        for (int p = old[t]; p < old[t + 1]; p++)
+            c += from[p] >= 0;
+        np[t + 1] = c;
+        nq[t + 1] = old[t + 1] - old[t] - c;
+    }
+    for (int t = 0; t < nt; t++) { /* each chunk's first pair in either part */
+        np[t + 1] += np[t];
+        nq[t + 1] += nq[t];
+    }
+    if (pairs_reserve_spheres(Q, m) || pairs_reserve(Q, nq[nt], 0) ||
+        pairs_reserve_springs(P, np[nt]))
         return -1;
-    int kp = 0, kq = 0;
-    Q->start[0] = 0;
-    for (int s = 0; s < m; s++) {
-        const int a = P->start[s], e = P->start[s + 1];
-        P->start[s] = kp;
-        for (int p = a; p < e; p++) {
-            if (P->touch[p]) {
-                P->i[kp] = s;
-                P->j[kp] = P->j[p];
-                P->jpid[kp] = P->jpid[p];
-                memcpy(P->xi + 3 * (size_t)kp, O->xi + 3 * (size_t)from[p], 3 * sizeof *P->xi);
-                P->touch[kp] = 1;
-                kp++;
-            } else {
-                Q->i[kq] = s;
-                Q->j[kq] = P->j[p];
-                Q->jpid[kq] = P->jpid[p];
-                kq++;
+    TG_PRAGMA(omp parallel for schedule(static) num_threads(nt) if (nt > 1))
+    for (int t = 0; t < nt; t++) {
+        int kl = old[t], kp = np[t], kq = nq[t]; /* packed, final, part apart */
+        for (int s = cut[t]; s < cut[t + 1]; s++) {
+            const int a = P->start[s], e = s + 1 < cut[t + 1] ? P->start[s + 1] : old[t + 1];
+            P->start[s] = kp;
+            Q->start[s] = kq;
+            for (int p = a; p < e; p++) {
+                if (from[p] >= 0) {
+                    P->j[kl] = P->j[p];
+                    P->jpid[kl] = P->jpid[p];
+                    memcpy(P->xi + 3 * (size_t)kp, O->xi + 3 * (size_t)from[p],
+                           3 * sizeof *P->xi);
+                    kl++;
+                    kp++;
+                } else {
+                    Q->i[kq] = s;
+                    Q->j[kq] = P->j[p];
+                    Q->jpid[kq] = P->jpid[p];
+                    kq++;
+                }
             }
         }
-        Q->start[s + 1] = kq;
     }
-    P->start[m] = kp;
-    P->n = kp;
-    Q->n = kq;
+    for (int t = 1; t < nt; t++) { /* down, in chunk order: nothing ahead is overwritten */
+        const size_t n = (size_t)(np[t + 1] - np[t]);
+        memmove(P->j + np[t], P->j + old[t], n * sizeof *P->j);
+        memmove(P->jpid + np[t], P->jpid + old[t], n * sizeof *P->jpid);
+    }
+    P->start[m] = np[nt];
+    Q->start[m] = nq[nt];
+    P->n = np[nt];
+    Q->n = nq[nt];
     Q->ns = m;
+    TG_FOR(m, s,
+        for (int p = P->start[s]; p < P->start[s + 1]; p++) {
+            P->i[p] = s;
+            P->touch[p] = 1;
+        }
+    );
     return tg_late_clear(sim);
 }
 
@@ -626,9 +666,7 @@ int tg_grid_rebuild(tg_sim *sim)
         for (int p = a; p < e; p++) {
             while (oa < oe && O->jpid[oa] < P->jpid[p])
                 oa++;
-            const int hit = oa < oe && O->jpid[oa] == P->jpid[p];
-            P->touch[p] = (uint8_t)hit;
-            from[p] = hit ? oa : -1;
+            from[p] = oa < oe && O->jpid[oa] == P->jpid[p] ? oa : -1;
         }
     );
     /* the springs go with the part in contact */
