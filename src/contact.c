@@ -2,11 +2,14 @@
  *
  * Sums stay deterministic at any thread count: every pair writes its force
  * and contact point into its own record (pairs.h), every sphere near a wall
- * its wall contacts into one (walls_range); then each body adds its spheres'
- * records as owner, then as partner (each in list order), then their wall
- * records (tg_spheres_force, in tg_body_finish_list). These run block by
- * block in one pass (blocks, below). No value is written by two threads and
- * no sum depends on the schedule.
+ * its wall contacts into one (walls_range), every late contact of the
+ * list's part apart into its entry of a late list (late_one; sim.h,
+ * tg_late); then each body adds its spheres' records as owner, then as
+ * partner (each in list order), then their wall records, then their late
+ * ones (tg_spheres_force, in tg_body_finish_list). These run block by block
+ * in one pass (blocks, below). No value is written by two threads (but a
+ * late contact's flag, which two may set alike) and no sum depends on the
+ * schedule.
  */
 #include "contact.h"
 #include "pairs.h"

@@ -6,9 +6,10 @@
  *  - element spheres follow them, each body's spheres consecutive, and carry
  *    a persistent id (pid) so that contact histories can follow them;
  *  - a Verlet half list stores each candidate pair once, under the sphere of
- *    lower pid, sorted by partner pid. Forces are computed per pair into a
- *    record, then each body sums its spheres' records in a fixed order, so
- *    the result is bitwise the same at any thread count.
+ *    lower pid, sorted by partner pid, in two parts: the pairs in contact
+ *    at the rebuild and those apart then (tg_late). Forces are computed per
+ *    pair into a record, then each body sums its spheres' records in a fixed
+ *    order, so the result is bitwise the same at any thread count.
  */
 #ifndef TG_SIM_H
 #define TG_SIM_H
