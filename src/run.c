@@ -340,17 +340,17 @@ static tg_status health(tg_run *run, tg_error *err)
             const tg_pairs *P = part ? &sim->q : &sim->p;
             const int ns = P->start && P->ns == S->n ? S->n : 0;
             for (int i = 0; i < ns; i++)
-            for (int p = P->start[i]; p < P->start[i + 1]; p++) {
-                int j = P->j[p];
-                double dx = S->kin[j].x - S->kin[i].x, dy = S->kin[j].y - S->kin[i].y, dz = S->kin[j].z - S->kin[i].z;
-                double ov = (S->rad[i] + S->rad[j] - sqrt(dx * dx + dy * dy + dz * dz)) /
-                            fmin(S->rad[i], S->rad[j]);
-                if (ov > worst) {
-                    worst = ov;
-                    a = sim->b.id[S->body[i]];
-                    b = sim->b.id[S->body[j]];
+                for (int p = P->start[i]; p < P->start[i + 1]; p++) {
+                    int j = P->j[p];
+                    double dx = S->kin[j].x - S->kin[i].x, dy = S->kin[j].y - S->kin[i].y, dz = S->kin[j].z - S->kin[i].z;
+                    double ov = (S->rad[i] + S->rad[j] - sqrt(dx * dx + dy * dy + dz * dz)) /
+                                fmin(S->rad[i], S->rad[j]);
+                    if (ov > worst) {
+                        worst = ov;
+                        a = sim->b.id[S->body[i]];
+                        b = sim->b.id[S->body[j]];
+                    }
                 }
-            }
         }
         err->code = TG_EHEALTH;
         if (worst >= sim->max_overlap * (1.0 - 1e-9))
