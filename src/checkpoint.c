@@ -71,11 +71,11 @@ typedef struct {
  * whole list is in pair.* and loads as the part in contact. */
 typedef struct {
     int nq, qns, nlate, pad;
-} apart_block;
+} apart_counts;
 
 /* The table: every field, pointing at live storage sized for nb, ns, np
  * (and ab's counts). */
-static int fields(tg_run *run, sim_block *sb, run_block *rb, apart_block *ab, int32_t *late_q,
+static int fields(tg_run *run, sim_block *sb, run_block *rb, apart_counts *ab, int32_t *late_q,
                   double *late_xi, int32_t *wall_state, uint32_t ver, field *f)
 {
     tg_sim *sim = run->sim;
@@ -135,7 +135,7 @@ static int fields(tg_run *run, sim_block *sb, run_block *rb, apart_block *ab, in
 }
 #define MAX_FIELDS 64
 
-static void pack_blocks(tg_run *run, sim_block *sb, run_block *rb, apart_block *ab, int32_t *ws)
+static void pack_blocks(tg_run *run, sim_block *sb, run_block *rb, apart_counts *ab, int32_t *ws)
 {
     tg_sim *sim = run->sim;
     memset(sb, 0, sizeof *sb);
@@ -172,7 +172,7 @@ static void pack_blocks(tg_run *run, sim_block *sb, run_block *rb, apart_block *
 }
 
 static void unpack_blocks(tg_run *run, const sim_block *sb, const run_block *rb,
-                          const apart_block *ab, const int32_t *ws)
+                          const apart_counts *ab, const int32_t *ws)
 {
     tg_sim *sim = run->sim;
     sim->t = sb->t; sim->max_overlap = sb->max_overlap; sim->par.skin = sb->skin;
@@ -216,7 +216,7 @@ tg_status tg_checkpoint_write(tg_run *run, const char *path, tg_error *err)
 {
     sim_block sb;
     run_block rb;
-    apart_block ab;
+    apart_counts ab;
     int32_t ws[2 * 256];
     pack_blocks(run, &sb, &rb, &ab, ws);
     int32_t *late_q = malloc(((size_t)ab.nlate + 1) * sizeof *late_q);
@@ -468,7 +468,7 @@ tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out,
         goto done;
     }
     /* the part apart: required from version 4, read where present before */
-    apart_block ab = {0, -1, 0, 0};
+    apart_counts ab = {0, -1, 0, 0};
     const rawfield *fa = find(rf, nrf, "apart");
     if ((ver >= 4 && !fa) ||
         (fa && (fa->len != sizeof ab || read_at(fp, fa->off, &ab, sizeof ab) || ab.nq < 0 ||

@@ -198,11 +198,12 @@ static int schedule(tg_sim *sim)
                     hi = e > hi ? e : hi;
                 }
             }
-            for (int r = haveq ? Q->rstart[s] : 0; r < (haveq ? Q->rstart[s + 1] : 0); r++) {
-                const int o = HOME(Q->i[Q->rlist[r]]);
-                lo = o < lo ? o : lo;
-                hi = o > hi ? o : hi;
-            }
+            if (haveq)
+                for (int r = Q->rstart[s]; r < Q->rstart[s + 1]; r++) {
+                    const int o = HOME(Q->i[Q->rlist[r]]);
+                    lo = o < lo ? o : lo;
+                    hi = o > hi ? o : hi;
+                }
             if (lo >= 0) {
                 blo = blo < 0 || lo < blo ? lo : blo;
                 bhi = hi > bhi ? hi : bhi;
@@ -374,9 +375,12 @@ int tg_late_clear(tg_sim *sim)
 {
     tg_late *L = &sim->late;
     const size_t nq = (size_t)(sim->q.n > 0 ? sim->q.n : 0) + 1;
-    size_t c2 = L->hcap;
-    if (tg_grow((void **)&L->hit, &L->hcap, nq, 1) ||
-        tg_grow((void **)&L->slot, &c2, nq, sizeof *L->slot) || late_lists(L, 1))
+    if (nq > L->hcap) { /* hit and slot: one capacity */
+        TG_RESIZE(L->hit, nq);
+        TG_RESIZE(L->slot, nq);
+        L->hcap = nq;
+    }
+    if (late_lists(L, 1))
         return -1;
     memset(L->hit, 0, nq);
     for (int t = 0; t < L->nlist; t++)
@@ -531,6 +535,19 @@ static void apart_block(tg_sim *sim, int t, int k, const tg_pairconst *pc1, cons
     }
 }
 
+/* Block k of range t: its pairs in contact (pair_block), then the test of
+ * the pairs apart that go with it (apart_block). */
+static void block_pairs(tg_sim *sim, int t, int k, const tg_pairconst *pc1, const double *u1,
+                        int *contacts, double *maxov)
+{
+    int c;
+    double m;
+    pair_block(sim, t, k, pc1, u1, contacts, maxov);
+    apart_block(sim, t, k, pc1, u1, &c, &m);
+    *contacts += c;
+    *maxov = m > *maxov ? m : *maxov;
+}
+
 /* Room for the late contacts' flags and lists for this pass's ranges. */
 static int late_prepare(tg_sim *sim, int nt)
 {
@@ -594,10 +611,7 @@ void tg_contact_pairs(tg_sim *sim)
         for (int k = k0; k < k1; k++) {
             int c;
             double m;
-            pair_block(sim, t, k, pc1, u1, &c, &m);
-            contacts += c;
-            maxov = m > maxov ? m : maxov;
-            apart_block(sim, t, k, pc1, u1, &c, &m);
+            block_pairs(sim, t, k, pc1, u1, &c, &m);
             contacts += c;
             maxov = m > maxov ? m : maxov;
         }
@@ -639,10 +653,7 @@ static void range_pass(tg_sim *sim, int t, double h, const tg_pairconst *pc1, co
         double t0 = tg_now();
         int c;
         double m;
-        pair_block(sim, t, k, pc1, u1, &c, &m);
-        o->contacts += c;
-        o->maxov = m > o->maxov ? m : o->maxov;
-        apart_block(sim, t, k, pc1, u1, &c, &m);
+        block_pairs(sim, t, k, pc1, u1, &c, &m);
         o->contacts += c;
         o->maxov = m > o->maxov ? m : o->maxov;
         double t1 = tg_now();

@@ -169,8 +169,8 @@ static inline __attribute__((always_inline)) void tg_spheres_force(const tg_sim 
                                        tw));
         }
     }
-    for (int s = s0; s < s1; s++)
-        if (sim->late.flag && sim->late.flag[s]) /* seldom */
+    for (int s = s0; s < s1; s++) /* flag: made with the schedule (tg_contact_prepare) */
+        if (sim->late.flag[s]) /* seldom */
             tg_late_force(sim, s, X, tau, &f, &t);
     *F = f;
     *T = t;

@@ -83,17 +83,15 @@ static int pairs_reserve_spheres(tg_pairs *P, int n)
 
 #define RE(f, k) TG_RESIZE(P->f, c * (k))
 
-/* Room for np pairs; springs = 0 for the part apart, which has no springs
- * or contact flags (tg_late). */
-static int pairs_reserve(tg_pairs *P, int np, int springs)
+/* Room for np pairs, without springs or contact flags (pairs_reserve_springs:
+ * the part in contact's only; the part apart has none, tg_late). */
+static int pairs_reserve(tg_pairs *P, int np)
 {
-    if (np > P->cap) { /* the history: partner pid, contact flag */
+    if (np > P->cap) { /* the history: partner pid */
         size_t c = P->cap ? (size_t)P->cap : 4096;
         while (c < (size_t)np)
             c *= 2;
         RE(jpid, 1);
-        if (springs)
-            RE(touch, 1);
         P->cap = (int)c;
     }
     if (np > P->wcap) {
@@ -106,8 +104,8 @@ static int pairs_reserve(tg_pairs *P, int np, int springs)
     return 0;
 }
 
-/* Springs for n pairs: the part in contact's only (split_apart), so the
- * array holds no zeros of the pairs apart. */
+/* Springs and contact flags for n pairs: the part in contact's only
+ * (split_apart), so they hold nothing of the pairs apart. */
 static int pairs_reserve_springs(tg_pairs *P, int n)
 {
     if (n > P->xcap) {
@@ -115,6 +113,7 @@ static int pairs_reserve_springs(tg_pairs *P, int n)
         while (c < (size_t)n)
             c *= 2;
         RE(xi, 3);
+        RE(touch, 1);
         P->xcap = (int)c;
     }
     return 0;
@@ -148,8 +147,9 @@ static int pairs_keep_touching(tg_sim *sim)
         int c = 0;
         for (int p = P->start[i]; p < P->start[i + 1]; p++)
             c += P->touch[p] != 0;
-        for (int q = late ? Q->start[i] : 0; q < (late ? Q->start[i + 1] : 0); q++)
-            c += L->hit[q];
+        if (late)
+            for (int q = Q->start[i]; q < Q->start[i + 1]; q++)
+                c += L->hit[q];
         O->start[i + 1] = c;
     );
     O->start[0] = 0;
@@ -228,7 +228,7 @@ static int split_apart(tg_sim *sim, const int32_t *from)
         np[t + 1] += np[t];
         nq[t + 1] += nq[t];
     }
-    if (pairs_reserve_spheres(Q, m) || pairs_reserve(Q, nq[nt], 0) ||
+    if (pairs_reserve_spheres(Q, m) || pairs_reserve(Q, nq[nt]) ||
         pairs_reserve_springs(P, np[nt]))
         return -1;
     TG_PRAGMA(omp parallel for schedule(static) num_threads(nt) if (nt > 1))
@@ -582,7 +582,7 @@ static int scan_all(tg_sim *sim, int m)
     P->start[0] = 0;
     for (int i = 0; i < m; i++)
         P->start[i + 1] += P->start[i];
-    if (pairs_reserve(P, P->start[m], 1))
+    if (pairs_reserve(P, P->start[m]))
         return -1;
     for (int t = 0; t < used; t++)
         if (n_t[t] > 0)

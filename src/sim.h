@@ -156,7 +156,7 @@ typedef struct tg_pairs {
     int32_t *rstart;   /* reverse index: pairs in which a sphere is j */
     int32_t *rlist;
     int cap_s, wcap_s; /* entries of start, of rstart */
-    int xcap;          /* pairs' worth of xi (the part in contact's only: tg_late) */
+    int xcap;          /* pairs' worth of xi and touch (the part in contact's only: tg_late) */
 } tg_pairs;
 
 /* The list in two parts, split at every rebuild (grid.c): sim->p holds the
