@@ -86,16 +86,50 @@ static void profile_geometry(tg_wall *w)
     }
 }
 
+/* A sphere of radius rad touches no feature of a profile farther than this
+ * from it in the meridian plane, squared: rad with a margin far above the
+ * rounding of the distances (1e-9 of rad), so that a feature passed over
+ * for it is one that hit_profile's own test would reject. */
+static inline double close_lim(double rad)
+{
+    const double lim = rad * (1.0 + 1e-9) + 1e-12;
+    return lim * lim;
+}
+
+/* 0 if the point (rho, z) of the meridian plane lies farther from segment k
+ * than sqrt(lim), by its distance to the nearest point of the segment
+ * (computed without divides). That point is nearer than any other of the
+ * segment, its ends included, so neither the segment's face nor its two
+ * vertices can touch a sphere there. */
+static inline int seg_close(const tg_wall *w, int k, double rho, double z, double lim)
+{
+    const double *g = w->geo + (size_t)k * TG_GEO;
+    const double ar = w->r[k], az = w->z[k], br = g[G_BR], bz = g[G_BZ];
+    double t = ((rho - ar) * br + (z - az) * bz) * g[G_ILEN2];
+    t = t < 0.0 ? 0.0 : t > 1.0 ? 1.0 : t;
+    const double dr = rho - (ar + t * br), dz = z - (az + t * bz);
+    return dr * dr + dz * dz < lim;
+}
+
 static int hit_profile(const tg_wall *w, int wi, tg_vec3 c, double rad, tg_wallhit *out, int max)
 {
     double rho = sqrt(c.x * c.x + c.y * c.y);
     tg_vec3 er = rho > 1e-300 ? v3(c.x / rho, c.y / rho, 0.0) : v3(1.0, 0.0, 0.0);
     int nseg = w->npts - 1, nh = 0;
     double tpar[128];
+    /* Most near-wall spheres are near one segment of the profile: the
+     * others are passed over by seg_close before the divide and the square
+     * root of the test (the cluster bed's wall share 13 -> 11%, the same
+     * contacts: docs/performance.md). */
+    unsigned char close[128];
     int k0 = w->first_seg;
+    const double lim = close_lim(rad);
     for (int k = k0; k < nseg; k++) {
         const double *g = w->geo + (size_t)k * TG_GEO;
         double ar = w->r[k], az = w->z[k], br = g[G_BR], bz = g[G_BZ];
+        close[k] = seg_close(w, k, rho, c.z, lim);
+        if (!close[k])
+            continue;
         double t = ((rho - ar) * br + (c.z - az) * bz) / g[G_LEN2];
         tpar[k] = t;
         if (t <= 0.0 || t >= 1.0 || nh >= max)
@@ -115,6 +149,8 @@ static int hit_profile(const tg_wall *w, int wi, tg_vec3 c, double rad, tg_wallh
          * side of an edge (a rim) the vertex is the contact only where the
          * centre is beyond both faces; on the concave side (a corner) it
          * stands for the face whose end the centre has passed. */
+        if ((v > k0 && !close[v - 1]) || (v < nseg && !close[v])) /* and tpar unset */
+            continue;
         int beyond_a = v == k0 || tpar[v - 1] >= 1.0;
         int beyond_b = v == nseg || tpar[v] <= 0.0;
         int concave = 0;
@@ -139,29 +175,18 @@ static int hit_profile(const tg_wall *w, int wi, tg_vec3 c, double rad, tg_wallh
     return nh;
 }
 
-/* 0 if a sphere of radius rad at c certainly does not touch wall w. Every
- * hit of hit_profile lies closer than rad to a point of the profile in the
- * meridian plane, so a sphere farther than that from every segment has
- * none; the distance here is computed without divides, and with a margin
- * far above its rounding (1e-9 of rad), so only spheres that hit_profile
- * would reject are passed over and the near-wall list is the same. For the
- * rebuild's marking, which asks this of every sphere. */
+/* 0 if a sphere of radius rad at c certainly does not touch wall w: it is
+ * far (seg_close) from every segment, so hit_profile would find nothing
+ * and the near-wall list is the same. For the rebuild's marking, which
+ * asks this of every sphere. */
 int tg_wall_may_touch(const tg_wall *w, tg_vec3 c, double rad)
 {
     if (w->type != TG_WALL_PROFILE)
         return 1;
-    const double rho = sqrt(c.x * c.x + c.y * c.y);
-    double lim = rad * (1.0 + 1e-9) + 1e-12;
-    lim *= lim;
-    for (int k = w->first_seg; k < w->npts - 1; k++) {
-        const double *g = w->geo + (size_t)k * TG_GEO;
-        const double ar = w->r[k], az = w->z[k], br = g[G_BR], bz = g[G_BZ];
-        double t = ((rho - ar) * br + (c.z - az) * bz) * g[G_ILEN2];
-        t = t < 0.0 ? 0.0 : t > 1.0 ? 1.0 : t;
-        const double dr = rho - (ar + t * br), dz = c.z - (az + t * bz);
-        if (dr * dr + dz * dz < lim)
+    const double rho = sqrt(c.x * c.x + c.y * c.y), lim = close_lim(rad);
+    for (int k = w->first_seg; k < w->npts - 1; k++)
+        if (seg_close(w, k, rho, c.z, lim))
             return 1;
-    }
     return 0;
 }
 
