@@ -240,16 +240,20 @@ static inline __attribute__((always_inline)) int finish(tg_sim *sim, int b, tg_v
                                                         const tg_recmap *m, const int tau)
 {
     tg_bodies *B = &sim->b;
-    int n = sim->shapes[B->shape[b]]->n;
     tg_vec3 F = v3(0, 0, 0), T = v3(0, 0, 0), X = B->pos[b];
     const int32_t *sph = B->sph_of + B->first[b];
-    /* in runs of consecutive spheres: one run after a rebuild (grid.c) */
-    for (int k = 0; k < n;) {
-        int e = k + 1;
-        while (e < n && sph[e] == sph[e - 1] + 1)
-            e++;
-        tg_spheres_force(sim, sph[k], sph[k] + (e - k), X, tau, m, &F, &T);
-        k = e;
+    if (tau) { /* one sphere: no shape to look up */
+        tg_spheres_force(sim, sph[0], sph[0] + 1, X, 1, m, &F, &T);
+    } else {
+        const int n = sim->shapes[B->shape[b]]->n;
+        /* in runs of consecutive spheres: one run after a rebuild (grid.c) */
+        for (int k = 0; k < n;) {
+            int e = k + 1;
+            while (e < n && sph[e] == sph[e - 1] + 1)
+                e++;
+            tg_spheres_force(sim, sph[k], sph[k] + (e - k), X, tau, m, &F, &T);
+            k = e;
+        }
     }
     B->force[b] = F;
     B->torque[b] = T;
