@@ -66,6 +66,15 @@
  *     point of a face, along its normal, where the two tests' rounding
  *     differs (a bound tighter by 1e-9 of the radius fails here).
  *     It must also pass over most of the far ones (else it is no bound).
+ * (6) tg_wall_hits, which passes over the segments far from a sphere and the
+ *     vertices at their ends before its test, against the test of every
+ *     feature as docs/model.md (§6) writes it, computed here: the same
+ *     features in the same order, the same overlaps and normals (to 1e-12),
+ *     for 600,000 random centres and radii around the vessel (shutter closed
+ *     and open) and around a zig-zag profile whose segments are shorter than
+ *     the largest spheres (so a sphere reaches several segments and edges),
+ *     a third of them within 1e-9 m of the contact distance from a face and
+ *     a third from a vertex, where a bound too tight would lose a contact.
  */
 #include "check.h"
 #include "sim.h"
@@ -855,6 +864,118 @@ static void near_bound(void)
     tg_sim_free(sim);
 }
 
+/* (6) The wall test of docs/model.md §6 for a profile, every feature
+ * evaluated: faces first, then vertices, in index order. */
+static int doc_hits(const tg_wall *w, int wi, tg_vec3 c, double R, tg_wallhit *out)
+{
+    const double *pr = w->r, *pz = w->z;
+    const int last = w->npts - 1, f0 = w->first_seg;
+    const double rho = sqrt(c.x * c.x + c.y * c.y), z = c.z;
+    const tg_vec3 er = rho > 1e-300 ? v3(c.x / rho, c.y / rho, 0.0) : v3(1.0, 0.0, 0.0);
+    double t[128];
+    int n = 0;
+    for (int k = f0; k < last; k++) {
+        const double Dr = pr[k + 1] - pr[k], Dz = pz[k + 1] - pz[k];
+        t[k] = ((rho - pr[k]) * Dr + (z - pz[k]) * Dz) / (Dr * Dr + Dz * Dz);
+        if (!(t[k] > 0.0 && t[k] < 1.0))
+            continue;
+        const double ar = rho - (pr[k] + t[k] * Dr), az = z - (pz[k] + t[k] * Dz);
+        const double d = sqrt(ar * ar + az * az), len = sqrt(Dr * Dr + Dz * Dz);
+        if (d >= R)
+            continue;
+        const double dr = d > 1e-300 ? ar / d : -Dz / len, dz = d > 1e-300 ? az / d : Dr / len;
+        out[n++] = (tg_wallhit){wi * 256 + 2 * k + 1, R - d, v3(er.x * dr, er.y * dr, dz)};
+    }
+    for (int v = f0; v <= last; v++) {
+        const int beyond_a = v == f0 || t[v - 1] >= 1.0, beyond_b = v == last || t[v] <= 0.0;
+        int concave = 0;
+        if (v > f0 && v < last) {
+            const double Ar = pr[v] - pr[v - 1], Az = pz[v] - pz[v - 1];
+            const double Br = pr[v + 1] - pr[v], Bz = pz[v + 1] - pz[v];
+            const double la = sqrt(Ar * Ar + Az * Az), lb = sqrt(Br * Br + Bz * Bz);
+            const double turn = Ar * Bz - Az * Br;
+            const double side = (rho - pr[v]) * (-Az / la - Bz / lb) + (z - pz[v]) * (Ar / la + Br / lb);
+            concave = turn * side > 0.0;
+        }
+        if (concave ? !(beyond_a || beyond_b) : !(beyond_a && beyond_b))
+            continue;
+        const double ar = rho - pr[v], az = z - pz[v], d = sqrt(ar * ar + az * az);
+        if (d >= R)
+            continue;
+        const double dr = d > 1e-300 ? ar / d : 0.0, dz = d > 1e-300 ? az / d : 1.0;
+        out[n++] = (tg_wallhit){wi * 256 + 2 * v, R - d, v3(er.x * dr, er.y * dr, dz)};
+    }
+    return n;
+}
+
+static void every_feature(void)
+{
+    printf("-- (6) tg_wall_hits against every feature's test (docs/model.md)\n");
+    tg_sim_params p = tg_sim_params_default();
+    tg_sim *sim;
+    tg_error err;
+    if (tg_sim_create(&p, &sim, &err) != TG_OK) {
+        printf("FAIL sim_create: %s\n", err.msg);
+        return;
+    }
+    int m = tg_sim_add_material(sim, &mat_p);
+    const double vr[4] = {0.0, ROUT, RV, RV}, vz[4] = {0.0, 0.0, ZC, ZTOP};
+    /* convex and concave edges, segments of 3 to 30 cm */
+    const double zr[9] = {0.0, 0.30, 0.35, 0.50, 0.52, 0.45, 0.60, 0.60, 0.75};
+    const double zz[9] = {0.0, 0.00, 0.05, 0.02, 0.30, 0.33, 0.60, 0.90, 0.95};
+    const int walls[2] = {tg_sim_add_profile(sim, 4, vr, vz, m), tg_sim_add_profile(sim, 9, zr, zz, m)};
+    uint64_t st = 2468;
+    long centres = 0, hits = 0, differ = 0;
+    double dov = 0.0, dn = 0.0;
+    for (int q = 0; q < 3; q++) { /* vessel closed, vessel open, zig-zag */
+        tg_wall *w = &sim->walls[walls[q / 2]];
+        w->first_seg = q == 1;
+        const double *pr = w->r, *pz = w->z;
+        const int f0 = w->first_seg, nseg = w->npts - 1 - f0;
+        for (int n = 0; n < 200000; n++) {
+            const double R = 0.001 + 0.099 * urand(&st);
+            double rho, z;
+            if (n % 3 == 0) { /* at the contact distance from a face, along its normal */
+                const int k = f0 + (int)(urand(&st) * nseg);
+                const double t = urand(&st), br = pr[k + 1] - pr[k], bz = pz[k + 1] - pz[k];
+                const double len = sqrt(br * br + bz * bz), side = urand(&st) < 0.5 ? -1.0 : 1.0;
+                const double d = R + 1e-9 * (2 * urand(&st) - 1);
+                rho = fabs(pr[k] + t * br - side * d * bz / len);
+                z = pz[k] + t * bz + side * d * br / len;
+            } else if (n % 3 == 1) { /* at the contact distance from a vertex */
+                const int v = f0 + (int)(urand(&st) * (nseg + 1));
+                const double a = 2 * M_PI * urand(&st), d = R + 1e-9 * (2 * urand(&st) - 1);
+                rho = fabs(pr[v] + d * cos(a));
+                z = pz[v] + d * sin(a);
+            } else {
+                rho = 1.2 * pr[w->npts - 1] * urand(&st);
+                z = -0.3 + (pz[w->npts - 1] + 0.6) * urand(&st);
+            }
+            const double phi = 2 * M_PI * urand(&st);
+            const tg_vec3 c = v3(rho * cos(phi), rho * sin(phi), z);
+            tg_wallhit a[32], b[32];
+            const int wi = walls[q / 2];
+            const int na = tg_wall_hits(w, wi, c, R, a, 32), nb = doc_hits(w, wi, c, R, b);
+            centres++;
+            hits += nb;
+            int same = na == nb;
+            for (int k = 0; same && k < na; k++) {
+                same = a[k].key == b[k].key;
+                dov = fmax(dov, fabs(a[k].overlap - b[k].overlap) / R);
+                dn = fmax(dn, v3_norm(v3_sub(a[k].normal, b[k].normal)));
+            }
+            differ += !same;
+        }
+        w->first_seg = 0;
+    }
+    printf("     %ld centres, %ld contacts\n", centres, hits);
+    CHECK_ABS("(6) centres whose features differ from every feature's test", (double)differ, 0.0, 0.0);
+    CHECK_ABS("(6) largest overlap difference / R", dov, 0.0, 1e-12);
+    CHECK_ABS("(6) largest normal difference", dn, 0.0, 1e-12);
+    CHECK("(6) the centres found contacts (> 100,000)", hits > 100000);
+    tg_sim_free(sim);
+}
+
 int main(void)
 {
     constants();
@@ -863,5 +984,6 @@ int main(void)
     seam();
     shutter();
     near_bound();
+    every_feature();
     return check_done();
 }
