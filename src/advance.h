@@ -28,6 +28,9 @@
 #define TG_ADV_CHUNK 128
 typedef struct tg_adv {
     double v[3][TG_ADV_CHUNK], l[3][TG_ADV_CHUNK], x[3][TG_ADV_CHUNK], q[4][TG_ADV_CHUNK];
+    /* with mats: the rotation matrix of the new q, by rows (quat_mat3), and
+     * the world-frame angular velocity (body.c's omega) */
+    double m[9][TG_ADV_CHUNK], w[3][TG_ADV_CHUNK];
     int32_t ok[TG_ADV_CHUNK];
 } tg_adv;
 
@@ -39,7 +42,7 @@ typedef struct tg_adv {
 static inline __attribute__((always_inline)) void tg_advance_lanes(const tg_sim *sim, int lo,
                                                                   int hi, double dt,
                                                                   tg_adv *out, int tops,
-                                                                  int others)
+                                                                  int others, int mats)
 {
     const tg_bodies *B = &sim->b;
     /* as doubles: the vectoriser gathers array elements, not struct fields */
@@ -69,10 +72,24 @@ static inline __attribute__((always_inline)) void tg_advance_lanes(const tg_sim 
         const tg_quat qn = others ? tg_rotate_nosquish(q0, l, iI, dt, 1, &ok_ns) : q0;
         const int top = !others ? 1 : !tops ? 0 : (I[b3] == I[b3 + 1]) & (I[b3 + 1] == I[b3 + 2]);
         const int still = (l.x == 0.0) & (l.y == 0.0) & (l.z == 0.0); /* q as it was */
-        o->q[0][k] = still ? q0.w : top ? qt.w : qn.w;
-        o->q[1][k] = still ? q0.x : top ? qt.x : qn.x;
-        o->q[2][k] = still ? q0.y : top ? qt.y : qn.y;
-        o->q[3][k] = still ? q0.z : top ? qt.z : qn.z;
+        const tg_quat q1 = {still ? q0.w : top ? qt.w : qn.w, still ? q0.x : top ? qt.x : qn.x,
+                            still ? q0.y : top ? qt.y : qn.y, still ? q0.z : top ? qt.z : qn.z};
+        o->q[0][k] = q1.w;
+        o->q[1][k] = q1.x;
+        o->q[2][k] = q1.y;
+        o->q[3][k] = q1.z;
+        if (mats) { /* what placing the spheres needs, as body.c's place computes it */
+            const tg_mat3 m = quat_mat3(q1);
+            const tg_vec3 lb = mat3_tmul(m, l);
+            const tg_vec3 wn = mat3_mul(m, v3(lb.x * iI.x, lb.y * iI.y, lb.z * iI.z));
+            const tg_vec3 wt = v3_scale(l, iI.x);
+            o->m[0][k] = m.xx; o->m[1][k] = m.xy; o->m[2][k] = m.xz;
+            o->m[3][k] = m.yx; o->m[4][k] = m.yy; o->m[5][k] = m.yz;
+            o->m[6][k] = m.zx; o->m[7][k] = m.zy; o->m[8][k] = m.zz;
+            o->w[0][k] = top ? wt.x : wn.x;
+            o->w[1][k] = top ? wt.y : wn.y;
+            o->w[2][k] = top ? wt.z : wn.z;
+        }
         o->v[0][k] = v.x; o->v[1][k] = v.y; o->v[2][k] = v.z;
         o->l[0][k] = l.x; o->l[1][k] = l.y; o->l[2][k] = l.z;
         o->x[0][k] = X[b3] + dt * v.x;
@@ -100,12 +117,14 @@ static inline int tg_advance_kind(const tg_sim *sim, int lo, int hi)
     void name(const tg_sim *sim, int lo, int hi, double dt, tg_adv *out)                      \
     {                                                                                         \
         const int kind = sim->tau ? 1 : tg_advance_kind(sim, lo, hi); /* tau: all spheres */  \
-        if (kind == 1)                                                                        \
-            tg_advance_lanes(sim, lo, hi, dt, out, 1, 0);                                     \
+        if (sim->tau) /* the spheres placed from the lanes' values alone (body.c) */           \
+            tg_advance_lanes(sim, lo, hi, dt, out, 1, 0, 0);                                  \
+        else if (kind == 1)                                                                   \
+            tg_advance_lanes(sim, lo, hi, dt, out, 1, 0, 1);                                  \
         else if (kind == 0)                                                                   \
-            tg_advance_lanes(sim, lo, hi, dt, out, 0, 1);                                     \
+            tg_advance_lanes(sim, lo, hi, dt, out, 0, 1, 1);                                  \
         else                                                                                  \
-            tg_advance_lanes(sim, lo, hi, dt, out, 1, 1);                                     \
+            tg_advance_lanes(sim, lo, hi, dt, out, 1, 1, 1);                                  \
     }
 
 void tg_advance_base(const tg_sim *sim, int lo, int hi, double dt, tg_adv *out);

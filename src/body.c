@@ -81,21 +81,20 @@ static inline __attribute__((always_inline)) void rotate(tg_bodies *B, int b, do
                   : tg_rotate_nosquish(B->q[b], L, B->inv_inertia[b], h, 0, &ok);
 }
 
-/* The world-frame angular velocity of body b, with its rotation matrix m. */
-static inline tg_vec3 omega(const tg_bodies *B, int b, const double m[9])
+/* The world-frame angular velocity of body b, with its rotation matrix m
+ * (advance.h computes it alike in its lanes). */
+static inline tg_vec3 omega(const tg_bodies *B, int b, tg_mat3 m)
 {
     tg_vec3 L = B->angmom[b], I = B->inertia[b], iI = B->inv_inertia[b];
     if (v3_equal3(I))
         return v3_scale(L, iI.x);
-    tg_vec3 Lb = mat_tmul(m, L);
-    return mat_mul(m, v3(Lb.x * iI.x, Lb.y * iI.y, Lb.z * iI.z));
+    tg_vec3 Lb = mat3_tmul(m, L);
+    return mat3_mul(m, v3(Lb.x * iI.x, Lb.y * iI.y, Lb.z * iI.z));
 }
 
 tg_vec3 tg_body_omega(const tg_sim *sim, int b)
 {
-    double m[9];
-    quat_to_mat(sim->b.q[b], m);
-    return omega(&sim->b, b, m);
+    return omega(&sim->b, b, quat_mat3(sim->b.q[b]));
 }
 
 /* The packed values of sphere s at the centre of its body (position X,
@@ -114,10 +113,13 @@ static inline __attribute__((always_inline)) int put_centred(tg_sphkin *restrict
     return dx * dx + dy * dy + dz * dz > lim2;
 }
 
-/* Positions and velocities of body b's spheres from the body's state.
+/* The spheres of body b from its state, given its rotation matrix m and
+ * angular velocity w (place computes them; the lanes compute them alike,
+ * advance.h); a body that is one sphere at its centre needs neither.
  * Returns 1 if one of them has moved more than half the skin since the last
  * neighbour rebuild (lim2 = (skin/2)^2): the list must be rebuilt. */
-static inline __attribute__((always_inline)) int place(tg_sim *sim, int b, double lim2)
+static inline __attribute__((always_inline)) int place_with(tg_sim *sim, int b, tg_mat3 m,
+                                                            tg_vec3 w, double lim2)
 {
     const tg_bodies *B = &sim->b;
     tg_spheres *S = &sim->s;
@@ -128,12 +130,9 @@ static inline __attribute__((always_inline)) int place(tg_sim *sim, int b, doubl
     if (tg_shape_centred(sh)) /* the same values as below, without the rotation matrix */
         return put_centred(S->kin, S->x0, S->y0, S->z0, sph[0], X, V,
                            v3_scale(B->angmom[b], B->inv_inertia[b].x), lim2);
-    double m[9];
-    quat_to_mat(B->q[b], m);
-    tg_vec3 w = omega(B, b, m);
     for (int k = 0; k < sh->n; k++) {
         int s = sph[k];
-        tg_vec3 r = mat_mul(m, v3(sh->pos[3 * k], sh->pos[3 * k + 1], sh->pos[3 * k + 2]));
+        tg_vec3 r = mat3_mul(m, v3(sh->pos[3 * k], sh->pos[3 * k + 1], sh->pos[3 * k + 2]));
         tg_vec3 v = v3_add(V, v3_cross(w, r));
         double x = X.x + r.x, y = X.y + r.y, z = X.z + r.z;
         S->kin[s] = (tg_sphkin){x, y, z, v.x, v.y, v.z, w.x, w.y, w.z};
@@ -141,6 +140,17 @@ static inline __attribute__((always_inline)) int place(tg_sim *sim, int b, doubl
         moved |= dx * dx + dy * dy + dz * dz > lim2;
     }
     return moved;
+}
+
+/* Positions and velocities of body b's spheres from the body's state alone
+ * (place_with). */
+static inline __attribute__((always_inline)) int place(tg_sim *sim, int b, double lim2)
+{
+    const tg_bodies *B = &sim->b;
+    if (tg_shape_centred(sim->shapes[B->shape[b]])) /* place_with needs neither */
+        return place_with(sim, b, (tg_mat3){0}, v3(0, 0, 0), lim2);
+    const tg_mat3 m = quat_mat3(B->q[b]);
+    return place_with(sim, b, m, omega(B, b, m), lim2);
 }
 
 void tg_body_place_spheres(tg_sim *sim)
@@ -186,6 +196,10 @@ static inline __attribute__((always_inline)) int advance_chunk(tg_sim *sim, int 
                                      v3(a.l[0][k] * ii, a.l[1][k] * ii, a.l[2][k] * ii), lim2);
                 continue;
             }
+            const tg_mat3 m = {a.m[0][k], a.m[1][k], a.m[2][k], a.m[3][k], a.m[4][k],
+                               a.m[5][k], a.m[6][k], a.m[7][k], a.m[8][k]};
+            moved |= place_with(sim, b, m, v3(a.w[0][k], a.w[1][k], a.w[2][k]), lim2);
+            continue;
         } else if (B->mass[b] > 0.0) { /* else removed: dropped at the coming rebuild */
             ++*scalar;
             kick(B, b, g, 0.5 * dt);

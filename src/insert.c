@@ -114,12 +114,11 @@ int tg_run_insert(tg_run *run, int n, double z_lo, double z_hi, char *why, size_
         double rr = rc * sqrt(u);
         double com[3] = {rr * cos(ph), rr * sin(ph), z_lo + (z_hi - z_lo) * tg_rng_uniform(run->rng)};
         tg_quat q = random_quat(run->rng);
-        double m[9];
-        quat_to_mat(q, m);
+        const tg_mat3 m = quat_mat3(q);
         double pos[64][3];
         int ok = sh->n <= 64;
         for (int s = 0; ok && s < sh->n; s++) {
-            tg_vec3 r = mat_mul(m, v3(sh->pos[3 * s], sh->pos[3 * s + 1], sh->pos[3 * s + 2]));
+            tg_vec3 r = mat3_mul(m, v3(sh->pos[3 * s], sh->pos[3 * s + 1], sh->pos[3 * s + 2]));
             pos[s][0] = com[0] + r.x; pos[s][1] = com[1] + r.y; pos[s][2] = com[2] + r.z;
             ok = clear_of_walls(run, pos[s], sh->rad[s]) &&
                  !tg_hgrid_overlaps(&g, pos[s], sh->rad[s]);

@@ -74,9 +74,7 @@ static inline __attribute__((always_inline)) tg_quat tg_rotate_nosquish(tg_quat 
                                                                        tg_vec3 iI, double h,
                                                                        int lanes, int *ok)
 {
-    double m[9];
-    quat_to_mat(q, m);
-    tg_vec3 Lb = mat_tmul(m, L);
+    tg_vec3 Lb = mat3_tmul(quat_mat3(q), L);
     tg_quat lb = {0.0, 2.0 * Lb.x, 2.0 * Lb.y, 2.0 * Lb.z};
     tg_quat p = quat_mul(q, lb);
     const double a3 = 0.125 * h * iI.z, a2 = 0.125 * h * iI.y, a1 = 0.25 * h * iI.x;

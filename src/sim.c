@@ -173,11 +173,10 @@ int64_t tg_sim_add_body(tg_sim *sim, int shape, int material, const double pos[3
     tg_quat qq = {q[0], q[1], q[2], q[3]};
     B->q[b] = quat_normalize(qq);
     /* L = R I R^T omega */
-    double m[9];
-    quat_to_mat(B->q[b], m);
-    tg_vec3 wb = mat_tmul(m, v3(omega[0], omega[1], omega[2]));
-    B->angmom[b] = mat_mul(m, v3(wb.x * B->inertia[b].x, wb.y * B->inertia[b].y,
-                                 wb.z * B->inertia[b].z));
+    const tg_mat3 m = quat_mat3(B->q[b]);
+    tg_vec3 wb = mat3_tmul(m, v3(omega[0], omega[1], omega[2]));
+    B->angmom[b] = mat3_mul(m, v3(wb.x * B->inertia[b].x, wb.y * B->inertia[b].y,
+                                  wb.z * B->inertia[b].z));
     B->force[b] = v3(0, 0, 0);
     B->torque[b] = v3(0, 0, 0);
     B->n++;
@@ -186,7 +185,7 @@ int64_t tg_sim_add_body(tg_sim *sim, int shape, int material, const double pos[3
         int s = S->n++;
         /* world positions right away, so the body is seen by insertion and
          * measurements before the next step */
-        tg_vec3 r = mat_mul(m, v3(sh->pos[3 * k], sh->pos[3 * k + 1], sh->pos[3 * k + 2]));
+        tg_vec3 r = mat3_mul(m, v3(sh->pos[3 * k], sh->pos[3 * k + 1], sh->pos[3 * k + 2]));
         tg_vec3 v = v3_add(B->vel[b], v3_cross(w, r));
         S->kin[s] = (tg_sphkin){pos[0] + r.x, pos[1] + r.y, pos[2] + r.z, v.x, v.y, v.z,
                                 w.x, w.y, w.z};
@@ -330,11 +329,10 @@ void tg_sim_body_set_velocity(tg_sim *sim, int b, const double vel[3], const dou
 {
     tg_bodies *B = &sim->b;
     B->vel[b] = v3(vel[0], vel[1], vel[2]);
-    double m[9];
-    quat_to_mat(B->q[b], m);
-    tg_vec3 wb = mat_tmul(m, v3(omega[0], omega[1], omega[2]));
+    const tg_mat3 m = quat_mat3(B->q[b]);
+    tg_vec3 wb = mat3_tmul(m, v3(omega[0], omega[1], omega[2]));
     tg_vec3 I = B->inertia[b];
-    B->angmom[b] = mat_mul(m, v3(wb.x * I.x, wb.y * I.y, wb.z * I.z));
+    B->angmom[b] = mat3_mul(m, v3(wb.x * I.x, wb.y * I.y, wb.z * I.z));
 }
 
 void tg_sim_get_stats(const tg_sim *sim, tg_sim_stats *o)

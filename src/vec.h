@@ -56,35 +56,38 @@ static inline tg_quat quat_renorm(tg_quat q)
     return r;
 }
 
-/* Rotation matrix (row-major) of a unit quaternion. */
-static inline void quat_to_mat(tg_quat q, double m[9])
+/* A 3x3 matrix by rows, passed by value: nine scalars, which the vectoriser
+ * keeps in registers inside a loop of lanes, where it gave up on a local
+ * array of nine (the bodies' first pass, advance.h). */
+typedef struct tg_mat3 {
+    double xx, xy, xz, yx, yy, yz, zx, zy, zz;
+} tg_mat3;
+
+/* Rotation matrix of a unit quaternion. */
+static inline tg_mat3 quat_mat3(tg_quat q)
 {
-    double w = q.w, x = q.x, y = q.y, z = q.z;
-    m[0] = 1 - 2 * (y * y + z * z); m[1] = 2 * (x * y - w * z);     m[2] = 2 * (x * z + w * y);
-    m[3] = 2 * (x * y + w * z);     m[4] = 1 - 2 * (x * x + z * z); m[5] = 2 * (y * z - w * x);
-    m[6] = 2 * (x * z - w * y);     m[7] = 2 * (y * z + w * x);     m[8] = 1 - 2 * (x * x + y * y);
+    const double w = q.w, x = q.x, y = q.y, z = q.z;
+    return (tg_mat3){1 - 2 * (y * y + z * z), 2 * (x * y - w * z),     2 * (x * z + w * y),
+                     2 * (x * y + w * z),     1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+                     2 * (x * z - w * y),     2 * (y * z + w * x),     1 - 2 * (x * x + y * y)};
 }
 
-static inline tg_vec3 mat_mul(const double m[9], tg_vec3 v)
+static inline tg_vec3 mat3_mul(tg_mat3 m, tg_vec3 v)
 {
-    return v3(m[0] * v.x + m[1] * v.y + m[2] * v.z,
-              m[3] * v.x + m[4] * v.y + m[5] * v.z,
-              m[6] * v.x + m[7] * v.y + m[8] * v.z);
+    return v3(m.xx * v.x + m.xy * v.y + m.xz * v.z,
+              m.yx * v.x + m.yy * v.y + m.yz * v.z,
+              m.zx * v.x + m.zy * v.y + m.zz * v.z);
 }
 
-static inline tg_vec3 mat_tmul(const double m[9], tg_vec3 v)
+/* m^T v */
+static inline tg_vec3 mat3_tmul(tg_mat3 m, tg_vec3 v)
 {
-    return v3(m[0] * v.x + m[3] * v.y + m[6] * v.z,
-              m[1] * v.x + m[4] * v.y + m[7] * v.z,
-              m[2] * v.x + m[5] * v.y + m[8] * v.z);
+    return v3(m.xx * v.x + m.yx * v.y + m.zx * v.z,
+              m.xy * v.x + m.yy * v.y + m.zy * v.z,
+              m.xz * v.x + m.yz * v.y + m.zz * v.z);
 }
 
-static inline tg_vec3 quat_rotate(tg_quat q, tg_vec3 v)
-{
-    double m[9];
-    quat_to_mat(q, m);
-    return mat_mul(m, v);
-}
+static inline tg_vec3 quat_rotate(tg_quat q, tg_vec3 v) { return mat3_mul(quat_mat3(q), v); }
 
 /* sin and cos of x. The rotation angles of one step are tiny (|x| ~ 1e-4),
  * where a short Taylor series is exact to the last bit or so and several
