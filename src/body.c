@@ -160,7 +160,9 @@ void tg_body_place_spheres(tg_sim *sim)
 
 /* Bodies [lo, hi) (at most TG_ADV_CHUNK) through the first half of a step:
  * kick, drift and rotation in vector lanes (advance.h), stored here; the
- * bodies the lanes left (ok = 0) the scalar way; then their spheres placed.
+ * bodies the lanes left (ok = 0) the scalar way; then their spheres placed,
+ * a lane's from the rotation matrix and spin that the lanes computed too
+ * (one body at a time, they were 4% of the cluster bed's step).
  * tau (sim->tau: every body one sphere at its centre, a constant in each
  * caller): a lane's sphere is placed from the lanes' values with no shape
  * to look up, the same values as place's (the storing and placing loop was
