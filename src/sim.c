@@ -203,6 +203,12 @@ int64_t tg_sim_add_body(tg_sim *sim, int shape, int material, const double pos[3
     /* A new body feels only gravity until the next force evaluation, as in
      * LAMMPS; the forces of the others stay valid. */
     sim->need_rebuild = 1;
+    /* The next step's first half runs before that rebuild, whose
+     * tg_contact_prepare says again whether every body is one sphere at its
+     * centre (tau); until then the general way, which gives such bodies the
+     * same bits, and a cluster added to a bed of spheres its own rotation
+     * and spheres, not a sphere's (tests/test_torque_free.c, (d)). */
+    sim->tau = 0;
     return B->id[b];
 }
 

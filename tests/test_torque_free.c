@@ -15,6 +15,11 @@
  * (c) Generic rotations near axis 1 and near axis 3: the period of w2 matches
  *     4K(k)/lambda within 1e-5 at the default dt; with coarse steps the
  *     period error falls as dt^2 (error ratio 4 +- 0.4 per halving of dt).
+ * (d) The same cluster added to a settled-in bed of single spheres of one
+ *     radius (whose steps take the one-sphere way, sim->tau) and stepped
+ *     once turns and moves exactly as it does alone: the same quaternion,
+ *     angular momentum and sphere positions, to the bit (0 difference), so
+ *     its first step is not taken the spheres' way.
  * K(k) is computed with the arithmetic-geometric mean, and the analytic
  * period formula is first checked against the reference periods for
  * I = (1, 2, 3) kg m^2 in validation-notes §6 (to 1e-6).
@@ -252,6 +257,63 @@ static void generic(const char *what, const double wb0[3])
     CHECK_REL(buf, e[1] / e[2], 4.0, 0.1);
 }
 
+/* (d) */
+static void added_to_spheres(void)
+{
+    const double q[4] = {0.9, 0.2, -0.3, 0.25}, w[3] = {3.0, -5.0, 7.0}, far[3] = {10.0, 0, 0};
+    double I[3];
+    tg_sim *alone = make_sim(5e-5, q, w, I);
+    tg_error err;
+    tg_material m = tg_material_paper();
+    tg_shape *sph, *zs;
+    tg_sim_params p = tg_sim_params_default();
+    p.gravity[0] = p.gravity[1] = p.gravity[2] = 0.0;
+    p.threads = 1;
+    tg_sim *bed = NULL;
+    if (!alone || tg_shape_create("sphere", 0.015, m.density, &sph, &err) != TG_OK ||
+        tg_shape_create("z(3:4,45)", 0.015, m.density, &zs, &err) != TG_OK ||
+        tg_sim_create(&p, &bed, &err) != TG_OK) {
+        CHECK("(d) set up", 0);
+        return;
+    }
+    const int mat = tg_sim_add_material(bed, &m), ss = tg_sim_add_shape(bed, sph),
+              zi = tg_sim_add_shape(bed, zs);
+    const double q1[4] = {1, 0, 0, 0}, zero[3] = {0, 0, 0};
+    for (int k = 0; k < 512; k++) { /* 8 x 8 x 8 spheres 5 cm apart, at rest */
+        const double x[3] = {0.05 * (k % 8), 0.05 * (k / 8 % 8), 0.05 * (k / 64)};
+        tg_sim_add_body(bed, ss, mat, x, q1, zero, zero);
+    }
+    /* the beds' own steps first, so that they go the one-sphere way */
+    tg_status s1 = tg_sim_step(bed, 2, &err);
+    /* the cluster as make_sim puts it alone, but 10 m away */
+    const int64_t id = tg_sim_add_body(bed, zi, mat, far, q, zero, w);
+    tg_status s2 = tg_sim_step(bed, 1, &err), s3 = tg_sim_step(alone, 1, &err);
+    CHECK("(d) steps", s1 == TG_OK && s2 == TG_OK && s3 == TG_OK);
+    tg_body_state a, b;
+    tg_sim_body_get(alone, 0, &a);
+    int found = 0;
+    for (int k = 0; k < tg_sim_body_count(bed); k++) {
+        tg_sim_body_get(bed, k, &b);
+        if (b.id == id) {
+            found = 1;
+            break;
+        }
+    }
+    CHECK("(d) the added cluster is in the bed", found);
+    double dq = 0.0, dl = 0.0, dx = 0.0;
+    for (int c = 0; c < 4; c++)
+        dq = fmax(dq, fabs(b.q[c] - a.q[c]));
+    for (int c = 0; c < 3; c++) {
+        dl = fmax(dl, fabs(b.angmom[c] - a.angmom[c]));
+        dx = fmax(dx, fabs(b.pos[c] - far[c] - a.pos[c]));
+    }
+    CHECK_ABS("(d) quaternion: in the bed of spheres - alone", dq, 0.0, 0.0);
+    CHECK_ABS("(d) angular momentum: in the bed - alone", dl, 0.0, 0.0);
+    CHECK_ABS("(d) position, less the offset: in the bed - alone", dx, 0.0, 0.0);
+    tg_sim_free(bed);
+    tg_sim_free(alone);
+}
+
 int main(void)
 {
     /* the analytic period itself, against validation-notes §6 (I = 1, 2, 3) */
@@ -266,5 +328,6 @@ int main(void)
     double near1[3] = {10.0, 2.0, 3.0}, near3[3] = {3.0, 2.0, 10.0};
     generic("near axis 1", near1);
     generic("near axis 3", near3);
+    added_to_spheres();
     return check_done();
 }
