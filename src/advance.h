@@ -38,7 +38,9 @@ typedef struct tg_adv {
  * tops, others: whether the chunk may hold bodies of three equal moments
  * (spheres), and bodies of other moments. The rotation of a kind that no
  * lane needs is not computed (the sphere bed's lanes spent most of their
- * time on a NO_SQUISH sequence that they then threw away). */
+ * time on a NO_SQUISH sequence that they then threw away). mats: also each
+ * body's rotation matrix and spin, which placing its spheres needs (not
+ * with sim->tau, where a body is one sphere at its centre). */
 static inline __attribute__((always_inline)) void tg_advance_lanes(const tg_sim *sim, int lo,
                                                                   int hi, double dt,
                                                                   tg_adv *out, int tops,
@@ -116,8 +118,8 @@ static inline int tg_advance_kind(const tg_sim *sim, int lo, int hi)
 #define TG_ADVANCE_LEVEL(name)                                                                \
     void name(const tg_sim *sim, int lo, int hi, double dt, tg_adv *out)                      \
     {                                                                                         \
-        const int kind = sim->tau ? 1 : tg_advance_kind(sim, lo, hi); /* tau: all spheres */  \
-        if (sim->tau) /* the spheres placed from the lanes' values alone (body.c) */           \
+        const int kind = sim->tau ? 2 : tg_advance_kind(sim, lo, hi);                         \
+        if (kind == 2) /* tau: spheres, placed from the lanes' values alone (body.c) */        \
             tg_advance_lanes(sim, lo, hi, dt, out, 1, 0, 0);                                  \
         else if (kind == 1)                                                                   \
             tg_advance_lanes(sim, lo, hi, dt, out, 1, 0, 1);                                  \

@@ -121,14 +121,14 @@ static int hit_profile(const tg_wall *w, int wi, tg_vec3 c, double rad, tg_wallh
      * others are passed over by seg_close before the divide and the square
      * root of the test (the cluster bed's wall share 13 -> 11%, the same
      * contacts: docs/performance.md). */
-    unsigned char close[128];
+    unsigned char near_k[128];
     int k0 = w->first_seg;
     const double lim = close_lim(rad);
     for (int k = k0; k < nseg; k++) {
         const double *g = w->geo + (size_t)k * TG_GEO;
         double ar = w->r[k], az = w->z[k], br = g[G_BR], bz = g[G_BZ];
-        close[k] = seg_close(w, k, rho, c.z, lim);
-        if (!close[k])
+        near_k[k] = seg_close(w, k, rho, c.z, lim);
+        if (!near_k[k])
             continue;
         double t = ((rho - ar) * br + (c.z - az) * bz) / g[G_LEN2];
         tpar[k] = t;
@@ -149,7 +149,7 @@ static int hit_profile(const tg_wall *w, int wi, tg_vec3 c, double rad, tg_wallh
          * side of an edge (a rim) the vertex is the contact only where the
          * centre is beyond both faces; on the concave side (a corner) it
          * stands for the face whose end the centre has passed. */
-        if ((v > k0 && !close[v - 1]) || (v < nseg && !close[v])) /* and tpar unset */
+        if ((v > k0 && !near_k[v - 1]) || (v < nseg && !near_k[v])) /* and tpar unset */
             continue;
         int beyond_a = v == k0 || tpar[v - 1] >= 1.0;
         int beyond_b = v == nseg || tpar[v] <= 0.0;

@@ -920,10 +920,15 @@ static void every_feature(void)
     }
     int m = tg_sim_add_material(sim, &mat_p);
     const double vr[4] = {0.0, ROUT, RV, RV}, vz[4] = {0.0, 0.0, ZC, ZTOP};
-    /* convex and concave edges, segments of 3 to 30 cm */
+    /* convex and concave edges, segments of 7 to 31 cm */
     const double zr[9] = {0.0, 0.30, 0.35, 0.50, 0.52, 0.45, 0.60, 0.60, 0.75};
     const double zz[9] = {0.0, 0.00, 0.05, 0.02, 0.30, 0.33, 0.60, 0.90, 0.95};
     const int walls[2] = {tg_sim_add_profile(sim, 4, vr, vz, m), tg_sim_add_profile(sim, 9, zr, zz, m)};
+    if (walls[0] < 0 || walls[1] < 0) {
+        CHECK("(6) profiles added", 0);
+        tg_sim_free(sim);
+        return;
+    }
     uint64_t st = 2468;
     long centres = 0, hits = 0, differ = 0;
     double dov = 0.0, dn = 0.0;
