@@ -143,14 +143,11 @@ static inline __attribute__((always_inline)) int place_with(tg_sim *sim, int b, 
 }
 
 /* Positions and velocities of body b's spheres from the body's state alone
- * (place_with). */
+ * (place_with: a sphere at its body's centre takes neither m nor w). */
 static inline __attribute__((always_inline)) int place(tg_sim *sim, int b, double lim2)
 {
-    const tg_bodies *B = &sim->b;
-    if (tg_shape_centred(sim->shapes[B->shape[b]])) /* place_with needs neither */
-        return place_with(sim, b, (tg_mat3){0}, v3(0, 0, 0), lim2);
-    const tg_mat3 m = quat_mat3(B->q[b]);
-    return place_with(sim, b, m, omega(B, b, m), lim2);
+    const tg_mat3 m = quat_mat3(sim->b.q[b]);
+    return place_with(sim, b, m, omega(&sim->b, b, m), lim2);
 }
 
 void tg_body_place_spheres(tg_sim *sim)

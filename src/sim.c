@@ -149,6 +149,15 @@ int tg_sim_add_shape(tg_sim *sim, tg_shape *shape)
     return sim->nshapes++;
 }
 
+/* Body b's world-frame angular momentum for world-frame angular velocity
+ * omega: L = R I R^T omega. */
+static void set_angmom(tg_bodies *B, int b, const double omega[3])
+{
+    const tg_mat3 m = quat_mat3(B->q[b]);
+    const tg_vec3 wb = mat3_tmul(m, v3(omega[0], omega[1], omega[2])), I = B->inertia[b];
+    B->angmom[b] = mat3_mul(m, v3(wb.x * I.x, wb.y * I.y, wb.z * I.z));
+}
+
 int64_t tg_sim_add_body(tg_sim *sim, int shape, int material, const double pos[3],
                         const double q[4], const double vel[3], const double omega[3])
 {
@@ -172,11 +181,8 @@ int64_t tg_sim_add_body(tg_sim *sim, int shape, int material, const double pos[3
     B->vel[b] = v3(vel[0], vel[1], vel[2]);
     tg_quat qq = {q[0], q[1], q[2], q[3]};
     B->q[b] = quat_normalize(qq);
-    /* L = R I R^T omega */
+    set_angmom(B, b, omega);
     const tg_mat3 m = quat_mat3(B->q[b]);
-    tg_vec3 wb = mat3_tmul(m, v3(omega[0], omega[1], omega[2]));
-    B->angmom[b] = mat3_mul(m, v3(wb.x * B->inertia[b].x, wb.y * B->inertia[b].y,
-                                  wb.z * B->inertia[b].z));
     B->force[b] = v3(0, 0, 0);
     B->torque[b] = v3(0, 0, 0);
     B->n++;
@@ -335,10 +341,7 @@ void tg_sim_body_set_velocity(tg_sim *sim, int b, const double vel[3], const dou
 {
     tg_bodies *B = &sim->b;
     B->vel[b] = v3(vel[0], vel[1], vel[2]);
-    const tg_mat3 m = quat_mat3(B->q[b]);
-    tg_vec3 wb = mat3_tmul(m, v3(omega[0], omega[1], omega[2]));
-    tg_vec3 I = B->inertia[b];
-    B->angmom[b] = mat3_mul(m, v3(wb.x * I.x, wb.y * I.y, wb.z * I.z));
+    set_angmom(B, b, omega);
 }
 
 void tg_sim_get_stats(const tg_sim *sim, tg_sim_stats *o)
