@@ -2,7 +2,8 @@
 #   make run    build and run the default case (cases/quick.ini)
 #   make test   build, then run the test suite twice: optimised, and under
 #               AddressSanitizer + UndefinedBehaviorSanitizer
-# Also: make validate (long physics runs), make bench (speed), make fuzz.
+# Also: make validate (long physics runs), make bench (speed), make
+# bench-lammps (tangle against LAMMPS), make fuzz.
 
 BUILD      ?= build
 BUILD_SAN  ?= build-san
@@ -11,7 +12,7 @@ OUT        ?= out/quick
 CASE       ?= cases/quick.ini
 DEB_PKGS   := cmake gcc make pkg-config libinih-dev libcairo2-dev
 
-.PHONY: all deps fuzz-deps build run test test-fast test-san validate bench fuzz clean
+.PHONY: all deps fuzz-deps build run test test-fast test-san validate bench bench-lammps fuzz clean
 
 all: build
 
@@ -65,6 +66,12 @@ validate: build
 
 bench: build
 	./$(BUILD)/tangle_bench $(BENCH_ARGS)
+
+# tangle against LAMMPS (the Debian package) on the same beds; ROUNDS=3 for
+# medians of three (docs/performance.md, "Against LAMMPS")
+bench-lammps: build
+	$(call install_missing,lammps time)
+	BUILD=$(BUILD) sh bench/lammps/run.sh $(ROUNDS)
 
 -include tests/fuzz/fuzz.mk
 
