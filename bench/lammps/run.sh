@@ -40,6 +40,8 @@ mpi="mpirun -np 2"
 
 state_of() { "$build/tangle_bench" --list | awk -v s="$1" '$1 == s { print $3 }'; }
 for s in bed-spheres bed-clusters scaling-400k; do
+    "$build/tangle_bench" --list | grep -q "^$s .*(not made yet)" &&
+        echo "making tangle's settled $s state (once: the 400k bed takes some 12 minutes here)"
     "$build/tangle_bench" --prepare --scene "$s" > "$tmp/prepare.log" 2>&1 ||
         { cat "$tmp/prepare.log"; exit 1; }
     "$tmp/data" "$(state_of "$s")" "$tmp/$s.data" "$tmp/$s.vars"
