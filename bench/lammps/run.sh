@@ -48,11 +48,11 @@ for s in bed-spheres bed-clusters scaling-400k; do
 done
 # the periodic bed, cached by the hash of its recipe and material
 cache=$(dirname "$(state_of bed-spheres)")
-key=$(cat "$here/settle.in" "$tmp/bed-spheres.vars" | grep -v '^#' | md5sum | cut -c1-16)
+key=$(cat "$here/settle.in" "$here/law.in" "$tmp/bed-spheres.vars" | grep -v '^#' | md5sum | cut -c1-16)
 pbed=$cache/lammps-periodic-$key.data
 if [ ! -f "$pbed" ]; then
     echo "making LAMMPS's periodic bed (once, about a minute and a half): $pbed"
-    lmp -in "$here/settle.in" -var vars "$tmp/bed-spheres.vars" -var out "$tmp/pbed.data" \
+    lmp -in "$here/settle.in" -var here "$here" -var vars "$tmp/bed-spheres.vars" -var out "$tmp/pbed.data" \
         -log none > "$tmp/settle.log" 2>&1 || { tail -20 "$tmp/settle.log"; exit 1; }
     mv "$tmp/pbed.data" "$pbed"
 fi
@@ -66,7 +66,7 @@ lammps() {
     shift 4
     run="lmp"
     [ "$ranks" -gt 1 ] && run="$mpi lmp"
-    /usr/bin/time -f %M $run -in "$input" -var warm 200 -var steps "$steps" "$@" -log none \
+    /usr/bin/time -f %M $run -in "$input" -var here "$here" -var warm 200 -var steps "$steps" "$@" -log none \
         > "$tmp/lmp.log" 2> "$tmp/lmp.rss" || { tail -20 "$tmp/lmp.log" "$tmp/lmp.rss"; exit 1; }
     awk -v name="$name" -v peak="$(tail -1 "$tmp/lmp.rss")" -v base="$empty_kib" -v ranks="$ranks" '
         /^Loop time of/ { wall = $4; steps = $9; atoms = $12 }
