@@ -150,10 +150,9 @@ int tg_sim_add_shape(tg_sim *sim, tg_shape *shape)
 }
 
 /* Body b's world-frame angular momentum for world-frame angular velocity
- * omega: L = R I R^T omega. */
-static void set_angmom(tg_bodies *B, int b, const double omega[3])
+ * omega, m its rotation matrix: L = R I R^T omega. */
+static void set_angmom(tg_bodies *B, int b, tg_mat3 m, const double omega[3])
 {
-    const tg_mat3 m = quat_mat3(B->q[b]);
     const tg_vec3 wb = mat3_tmul(m, v3(omega[0], omega[1], omega[2])), I = B->inertia[b];
     B->angmom[b] = mat3_mul(m, v3(wb.x * I.x, wb.y * I.y, wb.z * I.z));
 }
@@ -181,8 +180,8 @@ int64_t tg_sim_add_body(tg_sim *sim, int shape, int material, const double pos[3
     B->vel[b] = v3(vel[0], vel[1], vel[2]);
     tg_quat qq = {q[0], q[1], q[2], q[3]};
     B->q[b] = quat_normalize(qq);
-    set_angmom(B, b, omega);
     const tg_mat3 m = quat_mat3(B->q[b]);
+    set_angmom(B, b, m, omega);
     B->force[b] = v3(0, 0, 0);
     B->torque[b] = v3(0, 0, 0);
     B->n++;
@@ -341,7 +340,7 @@ void tg_sim_body_set_velocity(tg_sim *sim, int b, const double vel[3], const dou
 {
     tg_bodies *B = &sim->b;
     B->vel[b] = v3(vel[0], vel[1], vel[2]);
-    set_angmom(B, b, omega);
+    set_angmom(B, b, quat_mat3(B->q[b]), omega);
 }
 
 void tg_sim_get_stats(const tg_sim *sim, tg_sim_stats *o)
