@@ -64,6 +64,9 @@ typedef struct tg_shape {
                             inertia tensor's entries relative to its trace;
                             0 where exact (no overlap, or pairwise only) */
     double bound_radius; /* largest |centre| + radius: a bounding sphere */
+    int *chain;          /* the n sphere indices in chain order, end to end: u and z
+                            from one arm's tip to the other's, else as given; the
+                            entanglement measure's polygon (docs/model.md) */
 } tg_shape;
 
 /* Make a shape from a spec:
@@ -232,6 +235,11 @@ tg_status tg_case_load(const char *path, int noverrides, char **overrides, tg_ca
 void tg_case_print_keys(FILE *f);
 /* The text of the embedded default case. */
 const char *tg_case_default_text(void);
+/* The case as a case file: every key of the table, in its order, with the
+ * value the case has (numbers to 17 digits: read back, it gives the same
+ * case). A run writes it as case.ini in its folder. malloc'ed; NULL without
+ * memory. */
+char *tg_case_to_text(const tg_case *c);
 
 /* ---- runs: fill -> settle -> discharge (SPEC §1.7) -------------------------- */
 
@@ -273,6 +281,28 @@ typedef struct tg_run_counts {
     double packing_fraction;/* away from the walls, at opening */
 } tg_run_counts;
 void tg_run_get_counts(const tg_run *run, tg_run_counts *out);
+
+/* ---- entanglement (docs/model.md, "Entanglement") ------------------------- */
+
+typedef struct tg_entangle_stats {
+    int clusters;    /* measured */
+    int resident;    /* of them above the outlet plane (centre of mass z > 0) */
+    long pairs;      /* entangled pairs among all measured */
+    double mean;     /* mean count per resident cluster (0 if none) */
+    double fraction; /* fraction of resident clusters entangled with at least one other */
+} tg_entangle_stats;
+
+/* Measures clusters given by their spheres' centres: cluster c is of shape
+ * shapes[shape_of[c]], its centres at x[3 (first[c] + k)] for the shape's
+ * spheres k = 0 .. n-1 in their order. count (nc entries, or NULL) gets
+ * each cluster's number of partners. A cluster is resident when the mean of
+ * its centres is above z = 0 (the centre of mass, for equal spheres). */
+tg_status tg_entangle_measure(int nshapes, tg_shape *const *shapes, int nc, const int *shape_of,
+                              const int *first, const double *x, int *count,
+                              tg_entangle_stats *out, tg_error *err);
+
+/* The same for the clusters of a run now (resident: centre of mass z > 0). */
+tg_status tg_run_entanglement(tg_run *run, tg_entangle_stats *out, tg_error *err);
 
 /* Inserts up to n clusters in the box region [z_lo, z_hi] of the vessel
  * (n <= 0: as many as fit). Returns the number placed; when fewer than asked,

@@ -97,3 +97,57 @@ double tg_bed_packing(const tg_run *run, double height)
             }
     return all ? (double)in / (double)all : NAN;
 }
+
+tg_status tg_bed_entangle(tg_run *run, tg_entangle_stats *out, tg_error *err)
+{
+    const tg_sim *sim = run->sim;
+    const tg_bodies *B = &sim->b;
+    const tg_spheres *S = &sim->s;
+    double t0 = tg_now();
+    if (run->ent_step != sim->step) {
+        size_t nb = (size_t)B->n, ns = (size_t)S->n;
+        size_t c1 = run->ent_cap, c2 = run->ent_cap, c3 = run->ent_cap, c4 = run->ent_cap;
+        if (tg_grow((void **)&run->ent_count, &c1, nb, sizeof *run->ent_count) ||
+            tg_grow((void **)&run->ent_first, &c2, nb, sizeof *run->ent_first) ||
+            tg_grow((void **)&run->ent_shape_of, &c3, nb, sizeof *run->ent_shape_of) ||
+            tg_grow((void **)&run->ent_body, &c4, nb, sizeof *run->ent_body) ||
+            tg_grow((void **)&run->ent_res, &run->ent_cap, nb, sizeof *run->ent_res) ||
+            tg_grow((void **)&run->ent_x, &run->ent_xcap, 3 * ns, sizeof *run->ent_x))
+            return tg_error_set(err, TG_ENOMEM, "out of memory");
+        /* the present bodies' sphere centres, each body's in local order */
+        int nc = 0, at = 0;
+        for (int b = 0; b < B->n; b++) {
+            if (B->mass[b] <= 0.0)
+                continue; /* removed, gone at the next rebuild */
+            int ns_b = sim->shapes[B->shape[b]]->n;
+            run->ent_body[nc] = b;
+            run->ent_first[nc] = at;
+            run->ent_shape_of[nc] = run->cl[B->id[b]].shape;
+            for (int k = 0; k < ns_b; k++, at++) {
+                const tg_sphkin *q = &S->kin[B->sph_of[B->first[b] + k]];
+                run->ent_x[3 * at] = q->x;
+                run->ent_x[3 * at + 1] = q->y;
+                run->ent_x[3 * at + 2] = q->z;
+            }
+            nc++;
+        }
+        tg_ent_bed bed = {nc, run->ent_shape_of, run->ent_first, run->ent_x};
+        tg_status st = tg_ent_count(run->ent_shape, &bed, run->ent_count, &run->ent_work, err);
+        if (st != TG_OK)
+            return st;
+        run->ent_n = nc;
+        run->ent_step = sim->step;
+    }
+    if (out) {
+        for (int c = 0; c < run->ent_n; c++)
+            run->ent_res[c] = B->pos[run->ent_body[c]].z > 0.0;
+        tg_ent_summarise(run->ent_n, run->ent_count, run->ent_res, out);
+    }
+    run->ent_time += tg_now() - t0;
+    return TG_OK;
+}
+
+tg_status tg_run_entanglement(tg_run *run, tg_entangle_stats *out, tg_error *err)
+{
+    return tg_bed_entangle(run, out, err);
+}

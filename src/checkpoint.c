@@ -91,6 +91,8 @@ static int fields(tg_run *run, sim_block *sb, run_block *rb, apart_counts *ab, i
     FLD("params", &sim->par, 1);
     FLD("run", rb, 1);
     FLD("clusters", run->cl, (size_t)run->c.count);
+    if (ver >= 5) /* before: none measured, -1 */
+        FLD("clusters.entangled", run->ent_settled, (size_t)run->c.count);
     FLD("walls", wall_state, 2 * (size_t)sb->nwalls);
     FLD("body.id", B->id, nb); FLD("body.shape", B->shape, nb); FLD("body.mat", B->mat, nb);
     FLD("body.mass", B->mass, nb); FLD("body.inertia", B->inertia, nb); FLD("body.pos", B->pos, nb);

@@ -556,3 +556,48 @@ void tg_case_print_keys(FILE *f)
                 keys[i].doc[0] ? "  " : "", keys[i].doc);
     }
 }
+
+char *tg_case_to_text(const tg_case *c)
+{
+    size_t cap = 8192, n = 0;
+    char *s = malloc(cap);
+    const char *sec = "";
+    const char *base = (const char *)c;
+    for (size_t i = 0; s && i < NKEYS; i++) {
+        const keydef *k = &keys[i];
+        char val[2300];
+        switch (k->type) {
+        case K_STRING: snprintf(val, sizeof val, "%s", base + k->off); break;
+        case K_ENUM: snprintf(val, sizeof val, "%s", *(const int *)(base + k->off) ? "follow" : "top"); break;
+        case K_INT: snprintf(val, sizeof val, "%d", *(const int *)(base + k->off)); break;
+        case K_LONG: snprintf(val, sizeof val, "%ld", *(const long *)(base + k->off)); break;
+        case K_DOUBLE: snprintf(val, sizeof val, "%.17g", *(const double *)(base + k->off)); break;
+        case K_SHAPES: {
+            size_t m = 0;
+            val[0] = '\0';
+            for (int j = 0; j < c->nshapes && m < sizeof val; j++)
+                m += (size_t)snprintf(val + m, sizeof val - m, "%s%s %.17g", j ? ", " : "", c->shape[j],
+                                      c->fraction[j]);
+            break;
+        }
+        }
+        char line[2600];
+        int w = 0;
+        if (strcmp(sec, k->section)) {
+            w = snprintf(line, sizeof line, "%s[%s]\n", i ? "\n" : "", k->section);
+            sec = k->section;
+        }
+        w += snprintf(line + w, sizeof line - (size_t)w, "%s = %s\n", k->key, val);
+        if (n + (size_t)w + 1 > cap) {
+            char *ns = realloc(s, cap *= 2);
+            if (!ns) {
+                free(s);
+                return NULL;
+            }
+            s = ns;
+        }
+        memcpy(s + n, line, (size_t)w + 1);
+        n += (size_t)w;
+    }
+    return s;
+}

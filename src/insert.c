@@ -84,6 +84,7 @@ int tg_run_insert(tg_run *run, int n, double z_lo, double z_hi, char *why, size_
     tg_sim *sim = run->sim;
     const tg_spheres *S = &sim->s;
     if (why && whylen) why[0] = '\0';
+    run->ent_step = -1; /* the bed changes within this step */
     int want = n > 0 ? n : run->c.count - run->inserted;
     if (want > run->c.count - run->inserted)
         want = run->c.count - run->inserted;

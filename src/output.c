@@ -18,7 +18,8 @@
 static const char *ts_header =
     "time_s,phase,resident,inserted,falling,removed,discharged,discharged_mass_kg,"
     "rate_clusters_per_s,rate_kg_per_s,kinetic_energy_J,contacts,wall_contacts,"
-    "max_overlap_per_radius,inserted_mass_kg,resident_mass_kg,falling_mass_kg,removed_mass_kg\n";
+    "max_overlap_per_radius,inserted_mass_kg,resident_mass_kg,falling_mass_kg,removed_mass_kg,"
+    "entangled_mean,entangled_fraction\n";
 
 tg_status tg_write_atomic(const char *path, const char *text, size_t len, tg_error *err)
 {
@@ -69,6 +70,15 @@ tg_status tg_output_open(tg_run *run, tg_error *err)
         if (truncate(path, run->ts_offset) == 0)
             run->ts = fopen(path, "a");
     } else {
+        /* the effective case, for anyone who reads the folder later
+         * (tangle entangle, studies) */
+        char cpath[2048], *text = tg_case_to_text(&run->c);
+        snprintf(cpath, sizeof cpath, "%s/case.ini", run->outdir);
+        tg_status st = text ? tg_write_atomic(cpath, text, strlen(text), err)
+                            : tg_error_set(err, TG_ENOMEM, "out of memory");
+        free(text);
+        if (st != TG_OK)
+            return st;
         run->ts = fopen(path, "w");
         if (run->ts)
             fputs(ts_header, run->ts);
@@ -107,12 +117,16 @@ static void progress(tg_run *run, const tg_run_counts *k, int final)
     fflush(stderr);
 }
 
-void tg_output_row(tg_run *run)
+tg_status tg_output_row(tg_run *run, tg_error *err)
 {
+    tg_entangle_stats es;
+    tg_status st = tg_bed_entangle(run, &es, err);
+    if (st != TG_OK)
+        return st;
     tg_run_counts k;
     tg_run_get_counts(run, &k);
-    tg_sim_stats st;
-    tg_sim_get_stats(run->sim, &st);
+    tg_sim_stats ss;
+    tg_sim_get_stats(run->sim, &ss);
     double t = run->sim->t;
     double dtw = t - run->last_output_time;
     double rate = 0.0, rate_kg = 0.0;
@@ -124,14 +138,15 @@ void tg_output_row(tg_run *run)
     run->last_discharged_mass = run->discharged_mass;
     run->last_output_time = t;
     if (run->ts) {
-        fprintf(run->ts, "%.6f,%s,%d,%d,%d,%d,%d,%.9g,%.9g,%.9g,%.9g,%d,%d,%.6g,%.9g,%.9g,%.9g,%.9g\n", t,
+        fprintf(run->ts, "%.6f,%s,%d,%d,%d,%d,%d,%.9g,%.9g,%.9g,%.9g,%d,%d,%.6g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g\n", t,
                 tg_phase_name(run->phase), k.resident, k.inserted, k.falling, k.removed,
-                k.discharged, k.discharged_mass, rate, rate_kg, st.kinetic_energy, st.contacts,
-                st.wall_contacts, st.max_overlap, k.inserted_mass, k.resident_mass,
-                k.falling_mass, k.removed_mass);
+                k.discharged, k.discharged_mass, rate, rate_kg, ss.kinetic_energy, ss.contacts,
+                ss.wall_contacts, ss.max_overlap, k.inserted_mass, k.resident_mass,
+                k.falling_mass, k.removed_mass, es.mean, es.fraction);
         fflush(run->ts);
         progress(run, &k, run->phase == TG_PHASE_DONE);
     }
+    return TG_OK;
 }
 
 static int cmp_double(const void *a, const void *b)
@@ -215,6 +230,23 @@ tg_status tg_output_final(tg_run *run, tg_error *err)
     sb_printf(&b, "settled_clusters %d\n", run->settled_count);
     sb_printf(&b, "settled_bed_height_m %.6g\n", run->bed_height);
     sb_printf(&b, "settled_packing_fraction %.6g\n", run->packing_fraction);
+    {
+        /* the settled bed's entanglement (docs/model.md): over the clusters
+         * present when the outlet opened */
+        long sum = 0;
+        int nset = 0, hooked = 0;
+        for (int i = 0; i < run->inserted; i++)
+            if (run->cl[i].layer >= 0 && run->ent_settled[i] >= 0) {
+                nset++;
+                sum += run->ent_settled[i];
+                hooked += run->ent_settled[i] > 0;
+            }
+        if (nset)
+            sb_printf(&b, "settled_entangled_mean %.6g\nsettled_entangled_fraction %.6g\n",
+                      (double)sum / nset, (double)hooked / nset);
+        else
+            sb_printf(&b, "settled_entangled_mean -\nsettled_entangled_fraction -\n");
+    }
     sb_printf(&b, "discharged_clusters %d\n", run->discharged);
     sb_printf(&b, "discharged_mass_kg %.9g\n", run->discharged_mass);
     sb_printf(&b, "mean_discharge_rate_clusters_per_s %.6g\n", rate);
@@ -234,7 +266,7 @@ tg_status tg_output_final(tg_run *run, tg_error *err)
     if (st == TG_OK) st = tg_write_atomic(path, b.s, b.n, err);
 
     b.n = 0;
-    sb_printf(&b, "id,shape,x_settled_m,y_settled_m,z_settled_m,layer,exit_time_s\n");
+    sb_printf(&b, "id,shape,x_settled_m,y_settled_m,z_settled_m,layer,exit_time_s,entangled_settled\n");
     for (int i = 0; i < run->inserted; i++) {
         const tg_cluster_rec *c = &run->cl[i];
         sb_printf(&b, "%d,\"%s\",", i, run->c.shape[c->shape]);
@@ -242,7 +274,9 @@ tg_status tg_output_final(tg_run *run, tg_error *err)
             sb_printf(&b, "%.6f,%.6f,%.6f,%d,", c->settled[0], c->settled[1], c->settled[2], c->layer);
         else
             sb_printf(&b, ",,,,");
-        if (c->exit_time >= 0.0) sb_printf(&b, "%.6f\n", c->exit_time);
+        if (c->exit_time >= 0.0) sb_printf(&b, "%.6f,", c->exit_time);
+        else sb_printf(&b, ",");
+        if (run->ent_settled[i] >= 0) sb_printf(&b, "%d\n", run->ent_settled[i]);
         else sb_printf(&b, "\n");
     }
     snprintf(path, sizeof path, "%s/clusters.csv", run->outdir);

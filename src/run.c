@@ -42,16 +42,22 @@ tg_status tg_run_create(const tg_case *c, const char *outdir, tg_run **out, tg_e
     run->c = *c;
     snprintf(run->outdir, sizeof run->outdir, "%s", outdir ? outdir : "");
     run->cl = calloc((size_t)c->count, sizeof *run->cl);
+    run->ent_settled = malloc((size_t)c->count * sizeof *run->ent_settled);
+    run->ent_step = -1;
     tg_sim_params p = tg_sim_params_default();
     p.dt = c->dt;
     p.skin = c->skin_factor * c->radius;
     p.threads = c->threads;
-    tg_status st = run->cl ? tg_sim_create(&p, &run->sim, err) : TG_ENOMEM;
+    tg_status st = run->cl && run->ent_settled ? tg_sim_create(&p, &run->sim, err)
+                                               : tg_error_set(err, TG_ENOMEM, "out of memory");
     if (st != TG_OK) {
         free(run->cl);
+        free(run->ent_settled);
         free(run);
         return st;
     }
+    for (int i = 0; i < c->count; i++)
+        run->ent_settled[i] = -1;
     tg_sim *sim = run->sim;
     tg_material wm = c->wall;
     wm.density = c->particle.density;
@@ -65,7 +71,12 @@ tg_status tg_run_create(const tg_case *c, const char *outdir, tg_run **out, tg_e
         }
         if (s->bound_radius > run->bound)
             run->bound = s->bound_radius;
+        st = tg_ent_shape_make(s, &run->ent_shape[k], err);
         run->shape_id[k] = tg_sim_add_shape(sim, s);
+        if (st != TG_OK) {
+            tg_run_free(run);
+            return st;
+        }
     }
     /* the vessel: shutter, cone, cylinder as one profile, so the corner
      * between shutter and cone is one wall's concave vertex */
@@ -96,6 +107,16 @@ void tg_run_free(tg_run *run)
     tg_output_close(run);
     tg_sim_free(run->sim);
     free(run->cl);
+    for (int k = 0; k < TG_MAX_SHAPES; k++)
+        tg_ent_shape_free(&run->ent_shape[k]);
+    tg_ent_work_free(&run->ent_work);
+    free(run->ent_count);
+    free(run->ent_first);
+    free(run->ent_shape_of);
+    free(run->ent_body);
+    free(run->ent_res);
+    free(run->ent_x);
+    free(run->ent_settled);
     free(run);
 }
 
@@ -223,11 +244,16 @@ static double max_speed(const tg_run *run)
     return vmax;
 }
 
-static void open_outlet(tg_run *run)
+static tg_status open_outlet(tg_run *run, tg_error *err)
 {
     tg_sim *sim = run->sim;
     run->bed_height = tg_bed_height(run);
     run->packing_fraction = tg_bed_packing(run, run->bed_height);
+    tg_status st = tg_bed_entangle(run, NULL, err);
+    if (st != TG_OK)
+        return st;
+    for (int c = 0; c < run->ent_n; c++)
+        run->ent_settled[sim->b.id[run->ent_body[c]]] = run->ent_count[c];
     const tg_bodies *B = &sim->b;
     run->settled_count = B->n;
     for (int b = 0; b < B->n; b++) {
@@ -244,6 +270,8 @@ static void open_outlet(tg_run *run)
     run->t_open = sim->t;
     run->t_last_exit = sim->t;
     run->phase = TG_PHASE_DISCHARGE;
+    run->just_opened = 1;
+    return TG_OK;
 }
 
 /* Exits and removals after a step. */
@@ -270,8 +298,9 @@ static void account(tg_run *run)
     }
 }
 
-static void advance_phase(tg_run *run)
+static tg_status advance_phase(tg_run *run, tg_error *err)
 {
+    tg_status st = TG_OK;
     tg_sim *sim = run->sim;
     const tg_case *c = &run->c;
     double t = sim->t;
@@ -297,10 +326,10 @@ static void advance_phase(tg_run *run)
         }
         if (run->rest_since >= 0.0 && t - run->rest_since >= c->hold_time) {
             run->settle_end = TG_SETTLE_REST;
-            open_outlet(run);
+            st = open_outlet(run, err);
         } else if (t - run->t_fill_end >= c->settle_max_time) {
             run->settle_end = TG_SETTLE_TIMEOUT;
-            open_outlet(run);
+            st = open_outlet(run, err);
         }
         break;
     case TG_PHASE_DISCHARGE: {
@@ -325,6 +354,7 @@ static void advance_phase(tg_run *run)
         run->end_reason = "end time";
         run->phase = TG_PHASE_DONE;
     }
+    return st;
 }
 
 static tg_status health(tg_run *run, tg_error *err)
@@ -414,21 +444,23 @@ tg_status tg_run_execute(tg_run *run, double t_stop, tg_error *err)
             run->interrupted = 1;
             break;
         }
-        advance_phase(run);
-        if (run->phase == TG_PHASE_DONE)
+        if ((st = advance_phase(run, err)) != TG_OK || run->phase == TG_PHASE_DONE)
             break;
-        double to = tg_now();
+        double to = tg_now(), e0 = run->ent_time;
         if (sim->t >= run->next_output - 0.5 * run->c.dt) {
-            tg_output_row(run);
+            if ((st = tg_output_row(run, err)) != TG_OK)
+                break;
             run->next_output += run->c.output_interval;
         }
-        if (run->c.snapshot_interval > 0.0 && run->outdir[0] &&
-            sim->t >= run->next_snapshot - 0.5 * run->c.dt) {
+        /* snapshots at their interval, and always the settled bed */
+        int snap = run->c.snapshot_interval > 0.0 && sim->t >= run->next_snapshot - 0.5 * run->c.dt;
+        if (snap)
             run->next_snapshot += run->c.snapshot_interval;
-            if ((st = tg_snapshot_write(run, err)) != TG_OK)
-                break;
-        }
-        run->output_time += tg_now() - to;
+        if ((snap || run->just_opened) && run->outdir[0] &&
+            (st = tg_snapshot_write(run, err)) != TG_OK)
+            break;
+        run->just_opened = 0;
+        run->output_time += tg_now() - to - (run->ent_time - e0);
         run->sphere_steps += sim->s.n;
         if ((st = tg_sim_step(sim, 1, err)) != TG_OK)
             break;
@@ -438,8 +470,9 @@ tg_status tg_run_execute(tg_run *run, double t_stop, tg_error *err)
     }
     run->wall_time += wall_clock() - w0;
     run->wall_start = 0.0;
+    if (st == TG_OK && run->phase == TG_PHASE_DONE)
+        st = tg_output_row(run, err);
     if (st == TG_OK && run->phase == TG_PHASE_DONE) {
-        tg_output_row(run);
         if (run->outdir[0])
             st = tg_output_final(run, err);
     }
@@ -465,6 +498,9 @@ void tg_run_print_profile(const tg_run *run, FILE *f)
         fprintf(f, "  %-26s %9.3f s %6.1f %%\n", names[k], sec[k], total > 0 ? 100 * sec[k] / total : 0.0);
     fprintf(f, "  %-26s %9.3f s %6.1f %%\n", "output (rows, snapshots)", run->output_time,
             total > 0 ? 100 * run->output_time / total : 0.0);
+    fprintf(f, "  %-26s %9.3f s %6.1f %%\n", "entanglement", run->ent_time,
+            total > 0 ? 100 * run->ent_time / total : 0.0);
+    known += run->ent_time;
     fprintf(f, "  %-26s %9.3f s %6.1f %%\n", "protocol and the rest", total - known,
             total > 0 ? 100 * (total - known) / total : 0.0);
 }

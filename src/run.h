@@ -3,6 +3,7 @@
 #ifndef TG_RUN_H
 #define TG_RUN_H
 
+#include "entangle.h"
 #include "sim.h"
 #include <signal.h>
 #include <stdio.h>
@@ -71,6 +72,22 @@ struct tg_run {
     int resumed;           /* opened from a checkpoint: cut the time series back */
     int interrupted;       /* stopped by the stop flag, checkpoint written */
     volatile sig_atomic_t *stop;
+
+    /* entanglement (entangle.h), as of step ent_step: the present bodies
+     * in index order are the measured clusters c, ent_body[c] their bodies */
+    tg_ent_shape ent_shape[TG_MAX_SHAPES];
+    tg_ent_work ent_work;
+    int *ent_count;        /* per measured cluster */
+    int *ent_first, *ent_shape_of;
+    double *ent_x;         /* 3 per sphere, bodies in index order */
+    int *ent_body;         /* body index of each measured cluster */
+    int *ent_res;          /* 1 if it is above the outlet plane */
+    int ent_n;             /* clusters measured */
+    size_t ent_cap, ent_xcap;
+    long ent_step;         /* step of the counts, -1: none */
+    double ent_time;       /* wall seconds spent measuring */
+    int *ent_settled;      /* per cluster id: its count when the outlet opened, -1 */
+    int just_opened;       /* the outlet opened in this step: snapshot it */
 };
 
 /* snapshot.c: VTK XML PolyData snapshots with a .pvd collection */
@@ -80,7 +97,7 @@ tg_status tg_snapshot_write(tg_run *run, tg_error *err);  /* outdir/snapshots/..
 /* checkpoint.c */
 tg_status tg_checkpoint_write(tg_run *run, const char *path, tg_error *err);
 tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out, tg_error *err);
-#define TG_CKPT_VERSION 4u /* checkpoint.c writes version 4; reads 1 to 4 */
+#define TG_CKPT_VERSION 5u /* checkpoint.c writes version 5; reads 1 to 5 */
 /* the format version of a checkpoint file, or 0 if it is not one */
 uint32_t tg_checkpoint_version(const char *path);
 
@@ -91,10 +108,13 @@ void tg_rng_seed(uint64_t s[4], uint64_t seed);
 /* bed.c: measurements of the settled bed */
 double tg_bed_height(const tg_run *run);
 double tg_bed_packing(const tg_run *run, double height);
+/* Entanglement counts of the present bodies (run->ent_count) as of this
+ * step, computed once per step; their figures in out (NULL: not wanted). */
+tg_status tg_bed_entangle(tg_run *run, tg_entangle_stats *out, tg_error *err);
 
 /* output.c */
 tg_status tg_output_open(tg_run *run, tg_error *err);
-void tg_output_row(tg_run *run);
+tg_status tg_output_row(tg_run *run, tg_error *err);
 tg_status tg_output_final(tg_run *run, tg_error *err);
 void tg_output_close(tg_run *run);
 int tg_mkdir_p(const char *dir); /* mkdir -p; 0 or -1 (errno set) */

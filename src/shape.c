@@ -335,12 +335,15 @@ tg_status tg_shape_from_spheres(const char *name, int n, const double *centres,
         return tg_error_set(err, TG_ENOMEM, "out of memory");
     s->pos = malloc(3 * (size_t)n * sizeof *s->pos);
     s->rad = malloc((size_t)n * sizeof *s->rad);
-    if (!s->pos || !s->rad) {
+    s->chain = malloc((size_t)n * sizeof *s->chain);
+    if (!s->pos || !s->rad || !s->chain) {
         tg_shape_free(s);
         return tg_error_set(err, TG_ENOMEM, "out of memory");
     }
     snprintf(s->name, sizeof s->name, "%s", name);
     s->n = n;
+    for (int i = 0; i < n; i++)
+        s->chain[i] = i;
     s->density = density;
     s->overlapping = overlap;
 
@@ -398,6 +401,7 @@ void tg_shape_free(tg_shape *s)
         return;
     free(s->pos);
     free(s->rad);
+    free(s->chain);
     free(s);
 }
 
@@ -476,7 +480,7 @@ tg_status tg_shape_create(const char *spec, double radius, double density, tg_sh
 
     char kind[16] = "";
     double c[3 * 64], r[64];
-    int n = 0, consumed = 0;
+    int n = 0, consumed = 0, b_spheres = 0;
     const double s = 2.0 * radius; /* neighbouring spheres touch */
     if (sscanf(spec, " sphere %n", &consumed) >= 0 && consumed > 0 && spec[consumed] == '\0') {
         n = 1;
@@ -506,6 +510,7 @@ tg_status tg_shape_create(const char *spec, double radius, double density, tg_sh
         if (b < 2 && a > 1)
             return tg_error_set(err, TG_EINPUT, "shape %s: the base needs b >= 2 spheres to carry two arms",
                         spec);
+        b_spheres = b;
         double th = ang * M_PI / 180.0;
         if (kind[0] == 'u' && !(ang > 0.0 && ang < 180.0))
             return tg_error_set(err, TG_EINPUT, "shape %s: included angle beta must be in (0, 180) degrees",
@@ -539,7 +544,20 @@ tg_status tg_shape_create(const char *spec, double radius, double density, tg_sh
     }
     for (int i = 0; i < n; i++)
         r[i] = radius;
-    return tg_shape_from_spheres(spec, n, c, r, density, out, err);
+    tg_status st = tg_shape_from_spheres(spec, n, c, r, density, out, err);
+    if (st == TG_OK && kind[0]) {
+        /* u and z: the spheres were made base first, then the arms a sphere
+         * at a time, left and right; the chain runs from the left arm's tip
+         * along the base to the right arm's tip */
+        int a = (n - b_spheres) / 2 + 1, m = 0, *ch = (*out)->chain;
+        for (int k = a - 1; k >= 1; k--)
+            ch[m++] = b_spheres + 2 * (k - 1);
+        for (int i = 0; i < b_spheres; i++)
+            ch[m++] = i;
+        for (int k = 1; k < a; k++)
+            ch[m++] = b_spheres + 2 * (k - 1) + 1;
+    }
+    return st;
 }
 
 tg_status tg_shape_write_vtk(const tg_shape *s, const char *path, tg_error *err)

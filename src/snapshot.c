@@ -397,17 +397,23 @@ tg_status tg_snapshot_write(tg_run *run, tg_error *err)
     int64_t *cid = malloc(m * sizeof *cid), *conn = malloc(m * sizeof *conn);
     int64_t *offs = malloc(m * sizeof *offs);
     int32_t *shp = malloc(m * sizeof *shp), *lay = malloc(m * sizeof *lay);
+    int32_t *ent = malloc(m * sizeof *ent);
     tg_status st = TG_OK;
     tbuf b = {0};
-    if (!pos || !vel || !rad || !cid || !conn || !offs || !shp || !lay) {
+    if (!pos || !vel || !rad || !cid || !conn || !offs || !shp || !lay || !ent) {
         st = tg_error_set(err, TG_ENOMEM, "out of memory");
         goto done;
     }
+    /* the present bodies in index order are the measured clusters */
+    if ((st = tg_bed_entangle(run, NULL, err)) != TG_OK)
+        goto done;
     size_t i = 0;
+    int mc = 0;
     for (int bi = 0; bi < B->n; bi++) {
         if (B->mass[bi] <= 0.0)
             continue; /* removed, gone at the next rebuild */
         const tg_cluster_rec *cr = &run->cl[B->id[bi]];
+        int count = run->ent_count[mc++];
         int ns = sim->shapes[B->shape[bi]]->n;
         for (int k = 0; k < ns; k++, i++) {
             int s = B->sph_of[B->first[bi] + k];
@@ -417,6 +423,7 @@ tg_status tg_snapshot_write(tg_run *run, tg_error *err)
             cid[i] = B->id[bi];
             shp[i] = cr->shape;
             lay[i] = cr->layer;
+            ent[i] = count;
             conn[i] = (int64_t)i;
             offs[i] = (int64_t)i + 1;
         }
@@ -439,6 +446,7 @@ tg_status tg_snapshot_write(tg_run *run, tg_error *err)
     put_array(&b, "Int32", "shape_id", 1, -1, shp, n * sizeof *shp);
     put_array(&b, "Float64", "velocity", 3, -1, vel, 3 * n * sizeof *vel);
     put_array(&b, "Int32", "layer", 1, -1, lay, n * sizeof *lay);
+    put_array(&b, "Int32", "entangled", 1, -1, ent, n * sizeof *ent);
     tb_printf(&b, "</PointData>\n<Verts>\n");
     put_array(&b, "Int64", "connectivity", 1, -1, conn, n * sizeof *conn);
     put_array(&b, "Int64", "offsets", 1, -1, offs, n * sizeof *offs);
@@ -463,6 +471,7 @@ tg_status tg_snapshot_write(tg_run *run, tg_error *err)
 done:
     free(b.s);
     free(pos); free(vel); free(rad); free(cid); free(conn); free(offs); free(shp); free(lay);
+    free(ent);
     return st;
 }
 
@@ -739,6 +748,7 @@ void tg_snap_free(tg_snap *s)
     if (!s)
         return;
     free(s->pos); free(s->vel); free(s->radius); free(s->cluster); free(s->shape); free(s->layer);
+    free(s->entangled);
     memset(s, 0, sizeof *s);
 }
 
@@ -754,6 +764,7 @@ tg_status tg_snap_read(const char *path, tg_snap *out, tg_error *err)
     const varray *c = vfind(&f, "PointData", "cluster_id"), *s = vfind(&f, "PointData", "shape_id");
     const varray *v = vfind(&f, "PointData", "velocity"), *l = vfind(&f, "PointData", "layer");
     const varray *t = vfind(&f, "FieldData", "TimeValue"), *o = vfind(&f, "FieldData", "time_open_s");
+    const varray *e = vfind(&f, "PointData", "entangled"); /* not in older snapshots */
     if (!P)
         for (int k = 0; k < f.n && !P; k++)
             if (!strcmp(f.a[k].section, "Points")) P = &f.a[k];
@@ -780,7 +791,10 @@ tg_status tg_snap_read(const char *path, tg_snap *out, tg_error *err)
         out->cluster = malloc(m * sizeof *out->cluster);
         out->shape = malloc(m * sizeof *out->shape);
         out->layer = malloc(m * sizeof *out->layer);
-        if (!out->pos || !out->vel || !out->radius || !out->cluster || !out->shape || !out->layer) {
+        int has_ent = e && e->ncomp == 1 && e->nv == (size_t)n;
+        out->entangled = has_ent ? malloc(m * sizeof *out->entangled) : NULL;
+        if (!out->pos || !out->vel || !out->radius || !out->cluster || !out->shape || !out->layer ||
+            (has_ent && !out->entangled)) {
             tg_snap_free(out);
             st = tg_error_set(err, TG_ENOMEM, "out of memory");
         } else {
@@ -791,6 +805,8 @@ tg_status tg_snap_read(const char *path, tg_snap *out, tg_error *err)
                 out->cluster[i] = (int64_t)c->v[i];
                 out->shape[i] = (int32_t)s->v[i];
                 out->layer[i] = (int32_t)l->v[i];
+                if (has_ent)
+                    out->entangled[i] = (int32_t)e->v[i];
             }
         }
     }

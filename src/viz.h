@@ -32,6 +32,8 @@ typedef struct tg_snap {
     int64_t *cluster; /* n: body id */
     int32_t *shape;   /* n: index into the case's shapes */
     int32_t *layer;   /* n: settled layer of the cluster, -1 if none */
+    int32_t *entangled; /* n: the cluster's entanglement count; NULL in snapshots
+                           written before it was measured */
 } tg_snap;
 
 /* Reads OUTDIR/snapshots/snap_NNNNN.vtp. */

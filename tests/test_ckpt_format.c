@@ -8,7 +8,7 @@
  * a format-2 file by hand, independently of checkpoint.c: every sphere gets
  * its slots from the near list (or empty ones: key -1, spring 0), the
  * near-wall fields are dropped, the version is set to 2 and the length and
- * checksum are made again. (The file is of version 4, whose pair list is in
+ * checksum are made again. (The file is of version 5, whose pair list is in
  * two parts; the twin keeps the part apart, apart.* and late.*, which the
  * reader takes where it is present: this test is of the wall slots, and
  * tests/test_split.c is of a list whole, as before version 4.) Both files
@@ -38,7 +38,7 @@ typedef struct {
     uint64_t len;
 } fld;
 
-/* The fields of a checkpoint image (magic 8, version 4, 0 4, payload 8,
+/* The fields of a checkpoint image (magic 8, version 5, 0 4, payload 8,
  * fields, checksum 8); returns their number or -1. */
 static int parse(const unsigned char *img, size_t n, fld *f, int max)
 {
@@ -158,7 +158,7 @@ int main(void)
     }
     int ns = run->sim->s.n;
     tg_run_free(run);
-    CHECK_ABS("the file written as version 4", tg_checkpoint_version(p3), 4, 0);
+    CHECK_ABS("the file written as version 5", tg_checkpoint_version(p3), 5, 0);
     CHECK("format 2 twin written by hand", to_format2(p3, p2, ns) == 0);
     CHECK_ABS("format 2 twin has version 2", tg_checkpoint_version(p2), 2, 0);
 

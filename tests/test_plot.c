@@ -229,7 +229,7 @@ int main(void)
     double rad[4] = {0.03, 0.03, 0.03, 0.03};
     int64_t cl[4] = {0, 1, 2, 3};
     int32_t shp[4] = {0, 0, 0, 0}, lay[4] = {0, 3, -1, 1};
-    tg_snap sn = {2.0, 1.0, 4, pos, vel, rad, cl, shp, lay};
+    tg_snap sn = {2.0, 1.0, 4, pos, vel, rad, cl, shp, lay, NULL};
     tg_profile v = {4, {0.0, 0.1, 0.3, 0.3}, {0.0, 0.0, 0.1155, 1.2}, 1};
     tg_render_map rm;
     snprintf(path, sizeof path, "%s/bed.png", base);

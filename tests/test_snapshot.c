@@ -403,6 +403,25 @@ int main(void)
         }
     }
     printf("state: t = %.6f s, %d clusters, %d spheres\n", sim->t, B->n, n);
+    /* each sphere's entangled value: its cluster's count, by every pair
+     * of the written positions tested (entangle.h) */
+    int32_t *xe = malloc((size_t)n * sizeof *xe);
+    {
+        int nc = 0, *first = malloc((size_t)B->n * sizeof *first), *sof = malloc((size_t)B->n * sizeof *sof);
+        int *cnt = malloc((size_t)B->n * sizeof *cnt);
+        for (int b = 0, at = 0; b < B->n; b++) {
+            if (B->mass[b] <= 0.0) continue;
+            first[nc] = at;
+            sof[nc++] = run->cl[B->id[b]].shape;
+            at += sim->shapes[B->shape[b]]->n;
+        }
+        tg_ent_bed bed = {nc, sof, first, xp};
+        tg_ent_count_all_pairs(run->ent_shape, &bed, cnt);
+        for (int c2 = 0, at = 0; c2 < nc; c2++)
+            for (int k = 0; k < run->ent_shape[sof[c2]].n; k++)
+                xe[at++] = cnt[c2];
+        free(first); free(sof); free(cnt);
+    }
     CHECK("some clusters of each shape present", n > 0 && shapes_seen[0] && shapes_seen[1]);
 
     /* (1) the hand-written snapshot, strictly */
@@ -428,11 +447,12 @@ int main(void)
     blob bs = get_array(root, pdat, "shape_id", "Int32", 1, -1, "PointData");
     blob bv = get_array(root, pdat, "velocity", "Float64", 3, -1, "PointData");
     blob bl = get_array(root, pdat, "layer", "Int32", 1, -1, "PointData");
+    blob be = get_array(root, pdat, "entangled", "Int32", 1, -1, "PointData");
     blob bcon = get_array(root, verts, "connectivity", "Int64", 1, -1, "Verts");
     blob boff = get_array(root, verts, "offsets", "Int64", 1, -1, "Verts");
     blob bt = get_array(root, fd, "TimeValue", "Float64", 1, 1, "FieldData");
     blob bo = get_array(root, fd, "time_open_s", "Float64", 1, 1, "FieldData");
-    CHECK("PointData holds exactly those 5 arrays", pdat && pdat->nkid == 5);
+    CHECK("PointData holds exactly those 6 arrays", pdat && pdat->nkid == 6);
     size_t N = (size_t)n;
     CHECK_ABS("Points length (values)", bp.nbytes / 8.0, 3.0 * n, 0);
     CHECK_ABS("radius length", br.nbytes / 8.0, n, 0);
@@ -448,6 +468,8 @@ int main(void)
     CHECK("cluster ids exact", bc.nbytes == 8 * N && !memcmp(bc.bytes, xc, 8 * N));
     CHECK("shape ids exact", bs.nbytes == 4 * N && !memcmp(bs.bytes, xs, 4 * N));
     CHECK("layers exact (id mod 5)", bl.nbytes == 4 * N && !memcmp(bl.bytes, xl, 4 * N));
+    CHECK("entangled: each sphere its cluster's count, as every pair tested gives it",
+          be.nbytes == 4 * N && !memcmp(be.bytes, xe, 4 * N));
     int verts_ok = bcon.nbytes == 8 * N && boff.nbytes == 8 * N;
     for (size_t k = 0; verts_ok && k < N; k++) {
         int64_t cc, oo;
@@ -470,11 +492,12 @@ int main(void)
         int same = sn.n == n && !memcmp(sn.pos, xp, 24 * N) && !memcmp(sn.vel, xv, 24 * N) &&
                    !memcmp(sn.radius, xr, 8 * N) && !memcmp(sn.cluster, xc, 8 * N) &&
                    !memcmp(sn.shape, xs, 4 * N) && !memcmp(sn.layer, xl, 4 * N) &&
+                   sn.entangled && !memcmp(sn.entangled, xe, 4 * N) &&
                    !memcmp(&sn.time, &sim->t, 8) && sn.time_open == -1.0;
         CHECK("tg_snap_read gives the same values bitwise", same);
         tg_snap_free(&sn);
     }
-    blob all[] = {bp, br, bc, bs, bv, bl, bcon, boff, bt, bo};
+    blob all[] = {bp, br, bc, bs, bv, bl, be, bcon, boff, bt, bo};
     for (size_t k = 0; k < sizeof all / sizeof *all; k++) free(all[k].bytes);
     xfree(root);
     free(text);
@@ -598,7 +621,7 @@ int main(void)
           st == TG_OK && prof.npts == w->npts && !memcmp(prof.r, w->r, 8 * (size_t)w->npts) &&
               !memcmp(prof.z, w->z, 8 * (size_t)w->npts) && prof.shutter_segs == 1);
 
-    free(xp); free(xv); free(xr); free(xc); free(xs); free(xl);
+    free(xp); free(xv); free(xr); free(xc); free(xs); free(xl); free(xe);
     tg_run_free(run);
     rm_tree(outdir);
     return check_done();
