@@ -62,7 +62,13 @@ if(TG_OPENMP)
 endif()
 
 file(GLOB TG_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.c)
-add_executable(tangle_cli ${TG_CLI_SOURCES})
+# The commit the program was built from, for the records a study keeps.
+add_custom_target(tg_commit ALL
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/commit.c
+          -P ${CMAKE_SOURCE_DIR}/cmake/commit.cmake
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/commit.c)
+add_executable(tangle_cli ${TG_CLI_SOURCES} ${CMAKE_BINARY_DIR}/commit.c)
+add_dependencies(tangle_cli tg_commit)
 set_target_properties(tangle_cli PROPERTIES OUTPUT_NAME tangle)
 target_link_libraries(tangle_cli PRIVATE tangle)
 

@@ -12,5 +12,6 @@ int cmd_resume(int argc, char **argv);
 int cmd_plot(int argc, char **argv);
 int cmd_render(int argc, char **argv);
 int cmd_entangle(int argc, char **argv);
+int cmd_study(int argc, char **argv);
 int cli_parse_double(const char *opt, const char *s, double *out);
 #endif

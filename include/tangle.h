@@ -219,6 +219,7 @@ typedef struct tg_case {
     double settle_max_time;  /* s after the fill ends */
     /* [discharge] */
     double arch_time;        /* s with nothing leaving before an arch is declared */
+    double discharge_max_time; /* s after opening that end the run, 0: none */
     int layers;              /* horizontal layers of the settled bed, for colouring */
     /* [health] */
     double max_overlap;      /* of the radius */
@@ -240,6 +241,10 @@ const char *tg_case_default_text(void);
  * case). A run writes it as case.ini in its folder. malloc'ed; NULL without
  * memory. */
 char *tg_case_to_text(const tg_case *c);
+/* FNV-1a 64 of that text without the keys that do not change the results
+ * (run.threads, run.progress_interval, run.checkpoint_interval,
+ * run.snapshot_interval): equal hashes, the same physics. 0 without memory. */
+uint64_t tg_case_hash(const tg_case *c);
 
 /* ---- runs: fill -> settle -> discharge (SPEC §1.7) -------------------------- */
 
@@ -281,6 +286,9 @@ typedef struct tg_run_counts {
     double packing_fraction;/* away from the walls, at opening */
 } tg_run_counts;
 void tg_run_get_counts(const tg_run *run, tg_run_counts *out);
+
+/* mkdir -p: 0, or -1 with errno set. */
+int tg_mkdir_p(const char *dir);
 
 /* ---- entanglement (docs/model.md, "Entanglement") ------------------------- */
 

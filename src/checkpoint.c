@@ -14,6 +14,7 @@
  * not restored. What can be rebuilt from the case (shapes, materials, walls'
  * geometry) is rebuilt; the case itself is saved whole.
  */
+#include "hash.h"
 #include "run.h"
 #include <errno.h>
 #include <stdlib.h>
@@ -32,16 +33,6 @@ typedef struct {
     size_t stride;
 } field;
 
-static uint64_t fnv1a(uint64_t h, const void *p, size_t n)
-{
-    const unsigned char *c = p;
-    for (size_t i = 0; i < n; i++) {
-        h ^= c[i];
-        h *= 0x100000001b3ULL;
-    }
-    return h;
-}
-#define FNV_START 0xcbf29ce484222325ULL
 
 /* Run-level scalars saved as one block. */
 typedef struct {
@@ -243,13 +234,13 @@ tg_status tg_checkpoint_write(tg_run *run, const char *path, tg_error *err)
         free(late_xi);
         return io_fail(err, TG_EIO, "cannot write checkpoint %s: %s", tmp, strerror(errno));
     }
-    uint64_t h = FNV_START;
+    uint64_t h = TG_FNV_START;
     uint32_t ver = TG_CKPT_VERSION, zero = 0;
     int bad = 0;
 #define OUT(p, n)                                                                             \
     do {                                                                                      \
         if ((n) && fwrite((p), 1, (n), fp) != (n)) bad = 1;                                    \
-        h = fnv1a(h, (p), (n));                                                               \
+        h = tg_fnv1a(h, (p), (n));                                                               \
     } while (0)
     OUT(magic, sizeof magic);
     OUT(&ver, 4);
@@ -414,7 +405,7 @@ tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out,
         st = refuse(err, path, "truncated or padded (its length does not match its header)");
         goto done;
     }
-    uint64_t h = FNV_START;
+    uint64_t h = TG_FNV_START;
     if (fseek(fp, 0, SEEK_SET) != 0) {
         st = refuse(err, path, "cannot read it (empty or unreadable file)");
         goto done;
@@ -425,7 +416,7 @@ tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out,
             st = refuse(err, path, "cannot read it (empty or unreadable file)");
             goto done;
         }
-        h = fnv1a(h, chunk, n);
+        h = tg_fnv1a(h, chunk, n);
         done_ += (long)n;
     }
     if (fread(&h_file, 1, 8, fp) != 8 || h != h_file) {

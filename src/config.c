@@ -9,6 +9,7 @@
  * is written anywhere: a bad case stops before any work.
  */
 #include "tangle.h"
+#include "hash.h"
 #include <ctype.h>
 #include <errno.h>
 #include <ini.h>
@@ -75,6 +76,7 @@ static const keydef keys[] = {
     {"settle", "hold_time", K_DOUBLE, F(hold_time), 0, INF, 0, 0, "0.2", "s every cluster must stay below rest_speed"},
     {"settle", "max_time", K_DOUBLE, F(settle_max_time), 0, INF, 1, 0, "20", "s after filling ends"},
     {"discharge", "arch_time", K_DOUBLE, F(arch_time), 0, INF, 1, 0, "5", "s with nothing leaving that ends the run as an arch"},
+    {"discharge", "max_time", K_DOUBLE, F(discharge_max_time), 0, INF, 0, 0, "0", "s after opening that end the run, 0: none"},
     {"discharge", "layers", K_INT, F(layers), 1, 1000, 0, 0, "8", "horizontal layers of the settled bed"},
     {"health", "max_overlap", K_DOUBLE, F(max_overlap), 0, 2, 1, 0, "0.9", "largest overlap / radius before the run stops"},
     {"health", "max_speed", K_DOUBLE, F(max_speed), 0, INF, 1, 0, "100", "m/s, largest cluster speed before the run stops"},
@@ -600,4 +602,34 @@ char *tg_case_to_text(const tg_case *c)
         n += (size_t)w;
     }
     return s;
+}
+
+/* Keys that change how a run goes, not what it computes (results are the
+ * same bits at any thread count and with any checkpoint or snapshot
+ * interval: docs/restart.md): left out of the case's hash. */
+static int hashed(const char *line)
+{
+    static const char *skip[] = {"threads = ", "progress_interval = ", "checkpoint_interval = ",
+                                 "snapshot_interval = "};
+    for (size_t k = 0; k < sizeof skip / sizeof *skip; k++)
+        if (!strncmp(line, skip[k], strlen(skip[k])))
+            return 0;
+    return 1;
+}
+
+uint64_t tg_case_hash(const tg_case *c)
+{
+    char *text = tg_case_to_text(c);
+    if (!text)
+        return 0;
+    uint64_t h = TG_FNV_START;
+    for (char *p = text; *p;) {
+        char *e = strchr(p, '\n');
+        size_t n = e ? (size_t)(e - p) + 1 : strlen(p);
+        if (hashed(p))
+            h = tg_fnv1a(h, p, n);
+        p += n;
+    }
+    free(text);
+    return h;
 }

@@ -19,7 +19,7 @@ static const char *ts_header =
     "time_s,phase,resident,inserted,falling,removed,discharged,discharged_mass_kg,"
     "rate_clusters_per_s,rate_kg_per_s,kinetic_energy_J,contacts,wall_contacts,"
     "max_overlap_per_radius,inserted_mass_kg,resident_mass_kg,falling_mass_kg,removed_mass_kg,"
-    "entangled_mean,entangled_fraction\n";
+    "entangled_mean,entangled_fraction,max_speed_m_per_s\n";
 
 tg_status tg_write_atomic(const char *path, const char *text, size_t len, tg_error *err)
 {
@@ -138,11 +138,11 @@ tg_status tg_output_row(tg_run *run, tg_error *err)
     run->last_discharged_mass = run->discharged_mass;
     run->last_output_time = t;
     if (run->ts) {
-        fprintf(run->ts, "%.6f,%s,%d,%d,%d,%d,%d,%.9g,%.9g,%.9g,%.9g,%d,%d,%.6g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g\n", t,
+        fprintf(run->ts, "%.6f,%s,%d,%d,%d,%d,%d,%.9g,%.9g,%.9g,%.9g,%d,%d,%.6g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g\n", t,
                 tg_phase_name(run->phase), k.resident, k.inserted, k.falling, k.removed,
                 k.discharged, k.discharged_mass, rate, rate_kg, ss.kinetic_energy, ss.contacts,
                 ss.wall_contacts, ss.max_overlap, k.inserted_mass, k.resident_mass,
-                k.falling_mass, k.removed_mass, es.mean, es.fraction);
+                k.falling_mass, k.removed_mass, es.mean, es.fraction, tg_run_max_speed(run));
         fflush(run->ts);
         progress(run, &k, run->phase == TG_PHASE_DONE);
     }
@@ -229,7 +229,10 @@ tg_status tg_output_final(tg_run *run, tg_error *err)
     sb_printf(&b, "settle_end %s\n", run->settle_end[0] ? run->settle_end : "-");
     sb_printf(&b, "settled_clusters %d\n", run->settled_count);
     sb_printf(&b, "settled_bed_height_m %.6g\n", run->bed_height);
-    sb_printf(&b, "settled_packing_fraction %.6g\n", run->packing_fraction);
+    if (isfinite(run->packing_fraction))
+        sb_printf(&b, "settled_packing_fraction %.6g\n", run->packing_fraction);
+    else
+        sb_printf(&b, "settled_packing_fraction - (%s)\n", run->settled_count ? "the bed is too shallow for the probe region (docs/model.md 8.4)" : "the outlet never opened");
     {
         /* the settled bed's entanglement (docs/model.md): over the clusters
          * present when the outlet opened */
@@ -249,11 +252,58 @@ tg_status tg_output_final(tg_run *run, tg_error *err)
     }
     sb_printf(&b, "discharged_clusters %d\n", run->discharged);
     sb_printf(&b, "discharged_mass_kg %.9g\n", run->discharged_mass);
-    sb_printf(&b, "mean_discharge_rate_clusters_per_s %.6g\n", rate);
-    sb_printf(&b, "mean_discharge_rate_kg_per_s %.6g\n", rate_kg);
-    sb_printf(&b, "time_to_50pc_s %.6g\n", tf[1]);
-    sb_printf(&b, "time_to_90pc_s %.6g\n", tf[2]);
+    /* a quantity that does not exist is "-", with a line that says why */
+    const char *why_frac = !run->settled_count ? "the outlet never opened"
+                           : run->arched      ? "the bed arched first"
+                                              : "the run ended first";
+    if (isfinite(rate)) {
+        sb_printf(&b, "mean_discharge_rate_clusters_per_s %.6g\n", rate);
+        sb_printf(&b, "mean_discharge_rate_kg_per_s %.6g\n", rate_kg);
+    } else {
+        sb_printf(&b, "mean_discharge_rate_clusters_per_s -\nmean_discharge_rate_kg_per_s -\n");
+        sb_printf(&b, "mean_discharge_rate_why 80%% of the settled bed never left: %s (%s)\n", why_frac,
+                  run->end_reason);
+    }
+    const char *tfn[3] = {NULL, "time_to_50pc_s", "time_to_90pc_s"};
+    for (int k = 1; k < 3; k++) {
+        if (isfinite(tf[k]))
+            sb_printf(&b, "%s %.6g\n", tfn[k], tf[k]);
+        else
+            sb_printf(&b, "%s - (%.0f%% never left: %s)\n", tfn[k], 100 * fr[k], why_frac);
+    }
+    /* what had left at fixed times after opening: defined where the run
+     * lasted that long, or ended for good before (empty, arched) */
+    double t_after = run->t_open >= 0.0 ? run->sim->t - run->t_open : -1.0;
+    int final = run->arched || !strcmp(run->end_reason, "bed empty");
+    static const double at_s[3] = {5.0, 10.0, 20.0};
+    for (int k = 0; k < 4; k++) {
+        char tag[16];
+        double T = k < 3 ? at_s[k] : t_after;
+        if (k < 3) snprintf(tag, sizeof tag, "%.0fs", T);
+        else snprintf(tag, sizeof tag, "end");
+        if (run->t_open < 0.0 || (k < 3 && t_after < T - 0.5 * run->c.dt && !final)) {
+            sb_printf(&b, "discharged_clusters_%s -\ndischarged_fraction_%s -\ndischarged_mass_%s_kg - (%s)\n",
+                      tag, tag, tag, run->t_open < 0.0 ? "the outlet never opened" : "the run ended before");
+            continue;
+        }
+        int nd = 0;
+        double md = 0.0;
+        for (int i = 0; i < run->inserted; i++)
+            if (run->cl[i].exit_time >= 0.0 && (k == 3 || run->cl[i].exit_time <= T)) {
+                nd++;
+                md += run->cl[i].mass;
+            }
+        sb_printf(&b, "discharged_clusters_%s %d\ndischarged_fraction_%s %.6g\ndischarged_mass_%s_kg %.9g\n", tag, nd,
+                  tag, N > 0 ? (double)nd / N : 0.0, tag, md);
+        if (k == 1)
+            sb_printf(&b, "rate_first_10s_clusters_per_s %.6g\nrate_first_10s_kg_per_s %.6g\n", nd / 10.0, md / 10.0);
+    }
+    sb_printf(&b, "time_after_opening_s %.6f\n", t_after > 0.0 ? t_after : 0.0);
     sb_printf(&b, "arched %s\n", run->arched ? "yes" : "no");
+    if (run->arched)
+        sb_printf(&b, "time_arched_s %.6f\n", run->t_last_exit - run->t_open);
+    else
+        sb_printf(&b, "time_arched_s - (no arch)\n");
     sb_printf(&b, "simulated_time_s %.6f\n", run->sim->t);
     sb_printf(&b, "steps %ld\n", run->sim->step);
     sb_printf(&b, "wall_time_s %.3f\n", wall);

@@ -5,8 +5,9 @@
  *             highest sphere (mode follow), until count are in;
  *  settle     until every cluster has been slower than rest_speed for
  *             hold_time (speed = |v| + |omega| * bounding radius), or max_time;
- *  discharge  shutter opened; ends at end_time, when the bed is empty, or
- *             when nothing has left for arch_time (an arch).
+ *  discharge  shutter opened; ends at end_time, when the bed is empty,
+ *             when nothing has left for arch_time (an arch), or max_time
+ *             after opening.
  * Clusters whose centre of mass falls remove_depth below the outlet plane
  * are removed. Geometry: z = 0 at the outlet plane, the vessel's axis on z.
  */
@@ -230,7 +231,7 @@ static void fill_batch(tg_run *run)
 }
 
 /* Largest cluster speed, |v| + |omega| r_bound. */
-static double max_speed(const tg_run *run)
+double tg_run_max_speed(const tg_run *run)
 {
     const tg_bodies *B = &run->sim->b;
     double vmax = 0.0;
@@ -318,7 +319,7 @@ static tg_status advance_phase(tg_run *run, tg_error *err)
         }
         break;
     case TG_PHASE_SETTLE:
-        if (max_speed(run) < c->rest_speed) {
+        if (tg_run_max_speed(run) < c->rest_speed) {
             if (run->rest_since < 0.0)
                 run->rest_since = t;
         } else {
@@ -343,6 +344,9 @@ static tg_status advance_phase(tg_run *run, tg_error *err)
         } else if (resident > 0 && t - run->t_last_exit >= c->arch_time) {
             run->arched = 1;
             run->end_reason = "arch: nothing left the bed for discharge.arch_time";
+            run->phase = TG_PHASE_DONE;
+        } else if (c->discharge_max_time > 0.0 && t - run->t_open >= c->discharge_max_time - 0.5 * c->dt) {
+            run->end_reason = "discharge.max_time after opening";
             run->phase = TG_PHASE_DONE;
         }
         break;

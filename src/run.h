@@ -90,6 +90,9 @@ struct tg_run {
     int just_opened;       /* the outlet opened in this step: snapshot it */
 };
 
+/* The largest cluster speed, |v| + |omega| r_bound (the settle test's). */
+double tg_run_max_speed(const tg_run *run);
+
 /* snapshot.c: VTK XML PolyData snapshots with a .pvd collection */
 tg_status tg_snapshot_walls(tg_run *run, tg_error *err);  /* outdir/vessel.vtp */
 tg_status tg_snapshot_write(tg_run *run, tg_error *err);  /* outdir/snapshots/... */
@@ -117,7 +120,6 @@ tg_status tg_output_open(tg_run *run, tg_error *err);
 tg_status tg_output_row(tg_run *run, tg_error *err);
 tg_status tg_output_final(tg_run *run, tg_error *err);
 void tg_output_close(tg_run *run);
-int tg_mkdir_p(const char *dir); /* mkdir -p; 0 or -1 (errno set) */
 tg_status tg_write_atomic(const char *path, const char *text, size_t len, tg_error *err);
 
 #endif

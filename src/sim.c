@@ -8,6 +8,7 @@
  */
 #include "sim.h"
 #include "contact.h"
+#include "hash.h"
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -358,49 +359,39 @@ void tg_sim_get_stats(const tg_sim *sim, tg_sim_stats *o)
     o->kinetic_energy = ke;
 }
 
-static uint64_t fnv(uint64_t h, const void *p, size_t n)
-{
-    const unsigned char *c = p;
-    for (size_t i = 0; i < n; i++) {
-        h ^= c[i];
-        h *= 0x100000001b3ULL;
-    }
-    return h;
-}
-
 uint64_t tg_sim_state_hash(const tg_sim *sim)
 {
     const tg_bodies *B = &sim->b;
     const tg_spheres *S = &sim->s;
     const tg_pairs *P = &sim->p;
     size_t nb = (size_t)B->n, ns = (size_t)S->n, np = (size_t)P->n;
-    uint64_t h = 0xcbf29ce484222325ULL;
-    h = fnv(h, &sim->t, sizeof sim->t);
-    h = fnv(h, B->id, nb * sizeof *B->id);
-    h = fnv(h, B->pos, nb * sizeof *B->pos);
-    h = fnv(h, B->vel, nb * sizeof *B->vel);
-    h = fnv(h, B->q, nb * sizeof *B->q);
-    h = fnv(h, B->angmom, nb * sizeof *B->angmom);
-    h = fnv(h, B->force, nb * sizeof *B->force);
-    h = fnv(h, B->torque, nb * sizeof *B->torque);
-    h = fnv(h, S->pid, ns * sizeof *S->pid);
+    uint64_t h = TG_FNV_START;
+    h = tg_fnv1a(h, &sim->t, sizeof sim->t);
+    h = tg_fnv1a(h, B->id, nb * sizeof *B->id);
+    h = tg_fnv1a(h, B->pos, nb * sizeof *B->pos);
+    h = tg_fnv1a(h, B->vel, nb * sizeof *B->vel);
+    h = tg_fnv1a(h, B->q, nb * sizeof *B->q);
+    h = tg_fnv1a(h, B->angmom, nb * sizeof *B->angmom);
+    h = tg_fnv1a(h, B->force, nb * sizeof *B->force);
+    h = tg_fnv1a(h, B->torque, nb * sizeof *B->torque);
+    h = tg_fnv1a(h, S->pid, ns * sizeof *S->pid);
     size_t nn = (size_t)S->nnear;
-    h = fnv(h, S->nlist, nn * sizeof *S->nlist);
-    h = fnv(h, S->wkey, nn * TG_WALL_SLOTS * sizeof *S->wkey);
-    h = fnv(h, S->wxi, nn * 3 * TG_WALL_SLOTS * sizeof *S->wxi);
+    h = tg_fnv1a(h, S->nlist, nn * sizeof *S->nlist);
+    h = tg_fnv1a(h, S->wkey, nn * TG_WALL_SLOTS * sizeof *S->wkey);
+    h = tg_fnv1a(h, S->wxi, nn * 3 * TG_WALL_SLOTS * sizeof *S->wxi);
     if (np) {
-        h = fnv(h, P->jpid, np * sizeof *P->jpid);
-        h = fnv(h, P->xi, 3 * np * sizeof *P->xi);
+        h = tg_fnv1a(h, P->jpid, np * sizeof *P->jpid);
+        h = tg_fnv1a(h, P->xi, 3 * np * sizeof *P->xi);
     }
     /* the part apart and its late contacts' springs (tg_late) */
     const tg_pairs *Q = &sim->q;
     if (Q->n > 0)
-        h = fnv(h, Q->jpid, (size_t)Q->n * sizeof *Q->jpid);
+        h = tg_fnv1a(h, Q->jpid, (size_t)Q->n * sizeof *Q->jpid);
     for (int q = 0; q < Q->n && sim->late.n > 0; q++) {
         const double *xi = tg_late_xi(&sim->late, q);
         if (xi) {
-            h = fnv(h, &q, sizeof q);
-            h = fnv(h, xi, 3 * sizeof *xi);
+            h = tg_fnv1a(h, &q, sizeof q);
+            h = tg_fnv1a(h, xi, 3 * sizeof *xi);
         }
     }
     return h;

@@ -447,6 +447,29 @@ static double key_value(const char *text, const char *key)
     return NAN;
 }
 
+/* The value in column `col` (by the header's names) of the first row of
+ * csv that starts with `row`; NAN if absent. */
+static double csv_at(const char *csv, const char *row, const char *col)
+{
+    if (!csv)
+        return NAN;
+    int idx = -1, k = 0;
+    size_t l = strlen(col);
+    for (const char *p = csv; *p && *p != '\n'; k++) {
+        if (!strncmp(p, col, l) && (p[l] == ',' || p[l] == '\n'))
+            idx = k;
+        p += strcspn(p, ",\n");
+        if (*p == ',') p++;
+    }
+    for (const char *p = strchr(csv, '\n'); idx >= 0 && p && *++p; p = strchr(p, '\n'))
+        if (!strncmp(p, row, strlen(row))) {
+            for (int j = 0; j < idx && p; j++)
+                p = strchr(p, ',') ? strchr(p, ',') + 1 : NULL;
+            return p ? atof(p) : NAN;
+        }
+    return NAN;
+}
+
 static void test_command(void)
 {
     char dir[1024], case_path[1200], out[1200], txt[1300];
@@ -499,16 +522,7 @@ static void test_command(void)
     e = tg_read_file(txt, NULL);
     snprintf(path, sizeof path, "%s/timeseries.csv", out);
     char *ts = tg_read_file(path, NULL);
-    double rm = NAN, rf = NAN;
-    for (const char *p = ts; p && *p; p = strchr(p, '\n') ? strchr(p, '\n') + 1 : NULL)
-        if (!strncmp(p, "1.000000,", 9)) {
-            const char *end = strchr(p, '\n'), *c1 = end, *c2 = end;
-            while (c2 > p && *--c2 != ',') {}
-            c1 = c2;
-            while (c1 > p && *--c1 != ',') {}
-            rm = atof(c1 + 1);
-            rf = atof(c2 + 1);
-        }
+    double rm = csv_at(ts, "1.000000,", "entangled_mean"), rf = csv_at(ts, "1.000000,", "entangled_fraction");
     CHECK_ABS("(5) --time 1: the snapshot at 1 s", e ? key_value(e, "time_s") : NAN, 1.0, 1e-6);
     CHECK_ABS("(5) --time 1: mean = the time series' entangled_mean at 1 s", e ? key_value(e, "entangled_mean") : NAN, rm, 1e-5);
     CHECK_ABS("(5) --time 1: fraction = its entangled_fraction", e ? key_value(e, "entangled_fraction") : NAN, rf, 1e-5);
