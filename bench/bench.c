@@ -251,20 +251,20 @@ static int make_threads(void)
 #define BED_KEYS                                                                              \
     "run.end_time=60", "run.seed=1", "run.output_interval=0.02", "run.snapshot_interval=0",       \
         "run.checkpoint_interval=0", TABLE1_KEYS, "vessel.cone_angle=30",                        \
-        "vessel.outlet_diameter=0.36", "particles.radius=0.015", "fill.mode=follow",             \
+        "particles.radius=0.015", "fill.mode=follow",                                            \
         "fill.drop_height=0.1", "fill.region_height=0.8", "fill.interval=0.45",                  \
         "settle.rest_speed=0.02", "settle.hold_time=0.1", "discharge.arch_time=2"
-#define BED_NKEYS 25
+#define BED_NKEYS 24 /* each bed adds its outlet: a key may be overridden once */
 static state_def st_spheres = {
     "bed-spheres",
     {BED_KEYS, "particles.shapes=sphere", "particles.count=24000", "vessel.diameter=0.6",
-     "vessel.height=3.5", "settle.max_time=2"},
-    BED_NKEYS + 5, NULL, 2e-4, 0, 0};
+     "vessel.height=3.5", "settle.max_time=2", "vessel.outlet_diameter=0.36"},
+    BED_NKEYS + 6, NULL, 2e-4, 0, 0};
 static state_def st_clusters = {
     "bed-clusters",
     {BED_KEYS, "particles.shapes=u(2:6,90)", "particles.count=3000", "vessel.diameter=0.6",
-     "vessel.height=3.5", "settle.max_time=2"},
-    BED_NKEYS + 5, NULL, 2e-4, 0, 0};
+     "vessel.height=3.5", "settle.max_time=2", "vessel.outlet_diameter=0.36"},
+    BED_NKEYS + 6, NULL, 2e-4, 0, 0};
 /* The quick case as it is (cases/quick.ini, embedded), made at dt = 1.5e-4 s
  * (0.2 of its Rayleigh time with 10 mm elements), then re-settled at its
  * own dt. */

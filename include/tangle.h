@@ -222,9 +222,12 @@ typedef struct tg_case {
     double max_speed;        /* m/s */
 } tg_case;
 
-/* Reads and validates a case file, then applies overrides "section.key=value".
- * path NULL reads the embedded default case (cases/quick.ini). On error the
- * message names the file, line, key and allowed range. */
+/* Reads and validates a case file, then applies overrides "section.key=value"
+ * (each key at most once; an override wins over the file's line). path NULL
+ * reads the embedded default case (cases/quick.ini). The file may give each
+ * key once, and the file or an override must give [particles] count
+ * (docs/case-files.md). On error the message names the file, line, key and
+ * allowed range. */
 tg_status tg_case_load(const char *path, int noverrides, char **overrides, tg_case *out,
                        tg_error *err);
 /* Lists every case key with its default and range. */

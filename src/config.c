@@ -5,8 +5,10 @@
  * docs/case-files.md all come from it. Cross-key checks (outlet narrower than
  * the bed, dt against the Rayleigh time, shapes that parse and fit, a
  * removal depth below the largest cluster's reach) run after the
- * whole file is read, and still name the line of the key at fault. Nothing
- * is written anywhere: a bad case stops before any work.
+ * whole file is read, and still name the line of the key at fault. A key
+ * given twice, a case without [particles] count and a line too long for
+ * inih are refused too (docs/case-files.md). Nothing is written anywhere:
+ * a bad case stops before any work.
  */
 #include "tangle.h"
 #include <ctype.h>
@@ -18,6 +20,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 typedef enum { K_DOUBLE, K_INT, K_LONG, K_STRING, K_ENUM, K_SHAPES } ktype;
 
@@ -84,8 +87,14 @@ static const keydef keys[] = {
 
 /* ---- line numbers ---------------------------------------------------------- */
 
+/* inih reads a line in pieces of at most INI_MAX_LINE - 2 characters (its
+ * buffer holds the newline and the NUL too): the rest of a longer line would
+ * be read as a line of its own (a comment's tail as a key), and every line
+ * number after it would be off by one. Longer lines are refused instead. */
+#define MAX_LINE (INI_MAX_LINE - 2)
+
 typedef struct {
-    char section[64], key[64];
+    char section[MAX_LINE + 1], key[MAX_LINE + 1];
     int line;
     int section_line;   /* line of its [section] header, 0 if none */
 } keyline;
@@ -101,6 +110,7 @@ typedef struct {
     char **overrides;   /* --set entries, which win over the file's lines */
     int noverrides;
     int section_line;   /* header line of the section of the current key */
+    int given[NKEYS];   /* per key: the file line that gave it, -1: --set, 0: not given */
 } parse_ctx;
 
 static void trim(char *s)
@@ -123,8 +133,8 @@ static int scan_lines(const char *text, keyline **out)
     while (kl && *p) {
         const char *e = strchr(p, '\n');
         size_t len = e ? (size_t)(e - p) : strlen(p);
-        char buf[1024];
-        if (len >= sizeof buf) len = sizeof buf - 1;
+        char buf[MAX_LINE + 1];
+        if (len >= sizeof buf) len = sizeof buf - 1; /* longer lines are refused before */
         memcpy(buf, p, len);
         buf[len] = '\0';
         line++;
@@ -265,6 +275,10 @@ static int parse_shapes(parse_ctx *x, int line, const char *value)
             *sp = '\0';
             trim(tok);
         }
+        if (strlen(tok) >= sizeof c->shape[0]) {
+            fail_at(x, line, "[particles] shapes: '%.40s...' is longer than %zu characters", tok, sizeof c->shape[0] - 1);
+            return 0;
+        }
         snprintf(c->shape[c->nshapes], sizeof c->shape[0], "%s", tok);
         c->fraction[c->nshapes] = frac;
         c->nshapes++;
@@ -291,6 +305,10 @@ static int set_value(parse_ctx *x, const keydef *k, const char *value, int line)
     char *base = (char *)x->c;
     switch (k->type) {
     case K_STRING:
+        if (strlen(v) >= sizeof x->c->name) {
+            fail_at(x, line, "[%s] %s: longer than %zu characters", k->section, k->key, sizeof x->c->name - 1);
+            return 0;
+        }
         snprintf(base + k->off, sizeof x->c->name, "%s", v);
         return 1;
     case K_SHAPES:
@@ -337,11 +355,24 @@ static const keydef *find_key(const char *section, const char *key)
     return NULL;
 }
 
+/* A key from the file (line > 0) or from --set (line -1). Each may give a
+ * key once; --set then wins over the file. */
 static int apply(parse_ctx *x, const char *section, const char *name, const char *value, int line)
 {
     const keydef *k = find_key(section, name);
-    if (k)
+    if (k) {
+        int *given = &x->given[k - keys];
+        if (line < 0 && *given < 0) {
+            fail_at(x, line, "[%s] %s given twice", section, name);
+            return 0;
+        }
+        if (line >= 0 && *given > 0) {
+            fail_at(x, line, "[%s] %s given again (first at line %d)", section, name, *given);
+            return 0;
+        }
+        *given = line;
         return set_value(x, k, value, line);
+    }
     int known_section = 0;
     for (size_t i = 0; i < NKEYS; i++)
         if (!strcmp(keys[i].section, section)) known_section = 1;
@@ -455,9 +486,17 @@ const char *tg_case_default_text(void) { return tg_quick_ini; }
 static char *read_all(const char *path, tg_error *err)
 {
     FILE *f = fopen(path, "rb");
-    if (!f) {
+    struct stat st;
+    if (!f || fstat(fileno(f), &st) != 0) {
         err->code = TG_EINPUT;
         snprintf(err->msg, sizeof err->msg, "%s: cannot open: %s", path, strerror(errno));
+        if (f) fclose(f);
+        return NULL;
+    }
+    if (S_ISDIR(st.st_mode)) {
+        fclose(f);
+        err->code = TG_EINPUT;
+        snprintf(err->msg, sizeof err->msg, "%s: is a folder, not a case file", path);
         return NULL;
     }
     size_t cap = 4096, n = 0;
@@ -471,10 +510,17 @@ static char *read_all(const char *path, tg_error *err)
             else buf = nb;
         }
     }
+    int bad = ferror(f), e = errno;
     fclose(f);
     if (!buf) {
         err->code = TG_ENOMEM;
         snprintf(err->msg, sizeof err->msg, "out of memory");
+        return NULL;
+    }
+    if (bad) {
+        free(buf);
+        err->code = TG_EINPUT;
+        snprintf(err->msg, sizeof err->msg, "%s: cannot read: %s", path, strerror(e));
         return NULL;
     }
     buf[n] = '\0';
@@ -487,53 +533,90 @@ static char *read_all(const char *path, tg_error *err)
     return buf;
 }
 
+/* The first line longer than MAX_LINE characters (as inih reads it, after
+ * normalise), 0 if none; *len: its length. */
+static int long_line(const char *text, size_t *len)
+{
+    int line = 1;
+    for (const char *p = text;; line++) {
+        *len = strcspn(p, "\n");
+        if (*len > MAX_LINE) return line;
+        if (!p[*len]) return 0;
+        p += *len + 1;
+    }
+}
+
+/* In place, keeping every line where it is: drops a UTF-8 byte order mark,
+ * the \r of \r\n line ends, and indentation (inih would read an indented
+ * line as the continuation of the key above; no key takes several lines). */
+static void normalise(char *text)
+{
+    const char *r = text;
+    if (!strncmp(r, "\xEF\xBB\xBF", 3)) r += 3;
+    char *w = text;
+    int bol = 1;
+    for (; *r; r++) {
+        if (bol && (*r == ' ' || *r == '\t')) continue;
+        if (*r == '\r' && r[1] == '\n') continue;
+        bol = *r == '\n';
+        *w++ = *r;
+    }
+    *w = '\0';
+}
+
+/* The one key a case must give: the defaults are the paper's bed, 27,000
+ * clusters and 90 s, so an empty or wrong file would otherwise start that. */
+static void check_required(parse_ctx *x, int nkeys_in_file)
+{
+    const keydef *k = find_key("particles", "count");
+    if (x->failed || x->given[k - keys])
+        return;
+    fail_at(x, 0, "%s; a case needs at least [particles] count (the number of clusters to insert; "
+            "`tangle keys` lists the other keys and their defaults)",
+            nkeys_in_file ? "[particles] count not given" : "no settings");
+}
+
 tg_status tg_case_load(const char *path, int noverrides, char **overrides, tg_case *out, tg_error *err)
 {
     memset(out, 0, sizeof *out);
-    parse_ctx x = {out, "(defaults)", NULL, 0, 0, 0, err, overrides, noverrides, 0};
+    parse_ctx x = {out, "(defaults)", NULL, 0, 0, 0, err, overrides, noverrides, 0, {0}};
     for (size_t i = 0; i < NKEYS; i++)
         set_value(&x, &keys[i], keys[i].def, 0);
     if (x.failed) return TG_EINPUT; /* a bad default is a bug; the message says which */
 
     char *text = path ? read_all(path, err) : strdup(tg_quick_ini);
     if (!text) return err->code ? err->code : TG_ENOMEM;
-    /* inih reads an indented line as the continuation of the key above;
-     * no key takes several lines, so indentation is dropped (line numbers
-     * stay) */
-    {
-        char *w = text;
-        int bol = 1;
-        for (const char *r = text; *r; r++) {
-            if (bol && (*r == ' ' || *r == '\t')) continue;
-            bol = *r == '\n';
-            *w++ = *r;
-        }
-        *w = '\0';
-    }
     snprintf(out->path, sizeof out->path, "%s", path ? path : "(embedded quick.ini)");
     x.file = out->path;
+    normalise(text);
+    size_t len;
+    int ll = long_line(text, &len);
+    if (ll) {
+        free(text);
+        fail_at(&x, ll, "line longer than %d characters (it has %zu)", MAX_LINE, len);
+        return TG_EINPUT;
+    }
     int nl = scan_lines(text, &x.lines);
     if (nl < 0) { free(text); err->code = TG_ENOMEM; snprintf(err->msg, sizeof err->msg, "out of memory"); return TG_ENOMEM; }
     x.nlines = nl;
     int rc = ini_parse_string(text, handler, &x);
     free(text);
     if (rc != 0 && !x.failed)
-        fail_at(&x, rc, "syntax error: expected '[section]' or 'key = value' (lines of at most 200 characters)");
+        fail_at(&x, rc, "syntax error: expected '[section]' or 'key = value'");
+    x.section_line = 0; /* --set has no section header line */
     for (int k = 0; k < noverrides && !x.failed; k++) {
         char buf[2048];
         snprintf(buf, sizeof buf, "%s", overrides[k]);
         char *eq = strchr(buf, '='), *dot = strchr(buf, '.');
-        const char *save = x.file;
-        x.file = "--set";
-        if (!eq || !dot || dot > eq) {
-            fail_at(&x, 0, "'%s': expected section.key=value", overrides[k]);
+        if (!eq || !dot || dot > eq || dot == buf || dot + 1 == eq) {
+            fail_at(&x, -1, "'%s': expected section.key=value", overrides[k]);
         } else {
             *eq = '\0';
             *dot = '\0';
-            apply(&x, buf, dot + 1, eq + 1, 0);
+            apply(&x, buf, dot + 1, eq + 1, -1);
         }
-        x.file = save;
     }
+    check_required(&x, nl);
     cross_checks(&x);
     free(x.lines);
     out->wall.density = out->particle.density;

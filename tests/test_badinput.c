@@ -215,12 +215,60 @@ static void write_sphere_files(void)
     tg_write_file(p, c, strlen(c));
 }
 
+/* Runs `tangle run path -o OUT` into no folder and into a folder with a
+ * sentinel file; checks exit status 2, that the message holds where
+ * ("PATH:LINE:") and each of need[0..nneed), and that nothing was written. */
+static void expect_refused(const char *name, const char *path, const char *where, int nneed,
+                           const char need[][512], const char *shown)
+{
+    char out[4096], errp[4096], what[1024];
+    for (int variant = 0; variant < 2; variant++) {
+        snprintf(out, sizeof out, "%s/out-%s-%d", base, name, variant);
+        if (variant == 1) {
+            mkdir(out, 0777);
+            char s[4200];
+            snprintf(s, sizeof s, "%s/sentinel.txt", out);
+            tg_write_file(s, "keep me\n", 8);
+            tg_sleep(0.01); /* so that a rewrite would show in the mtime */
+        }
+        tg_dirstate before, after;
+        tg_dirstate_take(&before, out);
+        snprintf(errp, sizeof errp, "%s/%s.stderr", base, name);
+        tg_args a = {0};
+        tg_args_run(&a, path, out, 0, NULL);
+        int rc = run_limited(&a, NULL, errp, 30.0);
+        tg_args_free(&a);
+        tg_dirstate_take(&after, out);
+        char *msg = tg_read_file(errp, NULL);
+        const char *v = variant ? "existing folder" : "no folder";
+        if (variant == 0)
+            printf("     %s (%s): %s", name, shown, msg && msg[0] ? msg : "(no stderr)\n");
+        snprintf(what, sizeof what, "%s (%s): exit status", name, v);
+        CHECK_ABS(what, rc, 2, 0);
+        snprintf(what, sizeof what, "%s (%s): message names the file and line '%s'", name, v, where);
+        CHECK(what, msg && strstr(msg, where));
+        for (int k = 0; k < nneed; k++) {
+            snprintf(what, sizeof what, "%s (%s): message says '%s'", name, v, need[k]);
+            CHECK(what, msg && strstr(msg, need[k]));
+        }
+        if (variant == 0) {
+            snprintf(what, sizeof what, "%s (%s): output folder not created", name, v);
+            CHECK(what, !tg_exists(out));
+        } else {
+            snprintf(what, sizeof what, "%s (%s): output folder and its sentinel file untouched", name, v);
+            CHECK(what, tg_dirstate_same(&before, &after));
+        }
+        free(msg);
+    }
+}
+
 static void run_bad(const bad_case *b)
 {
-    char repl[4096], path[4096], out[4096], errp[4096], what[1024], need[4][512];
+    char repl[4096], path[4096], need[4][512];
+    int nneed = 0;
     subst(repl, sizeof repl, b->repl);
-    for (int k = 0; k < 4 && b->need[k]; k++)
-        subst(need[k], sizeof need[k], b->need[k]);
+    for (; nneed < 4 && b->need[nneed]; nneed++)
+        subst(need[nneed], sizeof need[nneed], b->need[nneed]);
     int line;
     char *text = edit(tg_case_default_text(), b->section, b->key, repl, &line);
     if (!line) {
@@ -232,69 +280,162 @@ static void run_bad(const bad_case *b)
     snprintf(path, sizeof path, "%s/%s.ini", base, b->name);
     tg_write_file(path, text, strlen(text));
     free(text);
-    char where[4200];
+    char where[4200], shown[4200];
     snprintf(where, sizeof where, "%s:%d:", path, line);
-
-    for (int variant = 0; variant < 2; variant++) {
-        snprintf(out, sizeof out, "%s/out-%s-%d", base, b->name, variant);
-        if (variant == 1) {
-            mkdir(out, 0777);
-            char s[4200];
-            snprintf(s, sizeof s, "%s/sentinel.txt", out);
-            tg_write_file(s, "keep me\n", 8);
-            tg_sleep(0.01); /* so that a rewrite would show in the mtime */
-        }
-        tg_dirstate before, after;
-        tg_dirstate_take(&before, out);
-        snprintf(errp, sizeof errp, "%s/%s.stderr", base, b->name);
-        tg_args a = {0};
-        tg_args_run(&a, path, out, 0, NULL);
-        int rc = run_limited(&a, NULL, errp, 30.0);
-        tg_args_free(&a);
-        tg_dirstate_take(&after, out);
-        char *msg = tg_read_file(errp, NULL);
-        const char *v = variant ? "existing folder" : "no folder";
-        if (variant == 0)
-            printf("     %s (line %d: '%s'): %s", b->name, line, repl, msg && msg[0] ? msg : "(no stderr)\n");
-        snprintf(what, sizeof what, "%s (%s): exit status", b->name, v);
-        CHECK_ABS(what, rc, 2, 0);
-        snprintf(what, sizeof what, "%s (%s): message names the file and line '%s'", b->name, v, where);
-        CHECK(what, msg && strstr(msg, where));
-        for (int k = 0; k < 4 && b->need[k]; k++) {
-            snprintf(what, sizeof what, "%s (%s): message says '%s'", b->name, v, need[k]);
-            CHECK(what, msg && strstr(msg, need[k]));
-        }
-        if (variant == 0) {
-            snprintf(what, sizeof what, "%s (%s): output folder not created", b->name, v);
-            CHECK(what, !tg_exists(out));
-        } else {
-            snprintf(what, sizeof what, "%s (%s): output folder and its sentinel file untouched", b->name, v);
-            CHECK(what, tg_dirstate_same(&before, &after));
-        }
-        free(msg);
-    }
+    snprintf(shown, sizeof shown, "line %d: '%s'", line, repl);
+    expect_refused(b->name, path, where, nneed, need, shown);
 }
 
-/* A bad value given with --set is blamed on --set, with key and range. */
-static void bad_set(void)
+/* Whole files that are not a case. In text, '@' stands for pad copies of
+ * padc (long lines). line: the line the message must name, 0: it names the
+ * file only ("PATH: "). text NULL: the case path is a folder. */
+typedef struct {
+    const char *name, *text;
+    int pad;
+    char padc;
+    int line;
+    const char *need[3];
+} bad_file;
+
+static const bad_file files[] = {
+    /* the same key twice in one section, and in a section opened again */
+    {"key-twice", "[run]\nname = twice\n[time]\ndt = 5e-5\ndt = 1e-4\n[particles]\ncount = 5\n", 0, 0, 5,
+     {"[time] dt given again (first at line 4)"}},
+    {"section-twice", "[time]\ndt = 5e-5\n[particles]\ncount = 5\n[time]\ndt = 1e-4\n", 0, 0, 6,
+     {"[time] dt given again (first at line 2)"}},
+    /* no settings: the defaults alone are the paper's 27,000 clusters */
+    {"empty", "", 0, 0, 0, {"no settings", "a case needs at least [particles] count"}},
+    {"only-comments", "; my case\n# to be written\n\n[run]\n", 0, 0, 0,
+     {"no settings", "a case needs at least [particles] count"}},
+    {"no-count", "[run]\nname = nocount\n[time]\ndt = 5e-5\n", 0, 0, 0,
+     {"[particles] count not given", "a case needs at least [particles] count"}},
+    {"folder", NULL, 0, 0, 0, {"is a folder, not a case file"}},
+    /* inih reads a long line in pieces: the message named the line after
+     * it ("syntax error" at line 3), and a comment's tail was read as a key */
+    {"long-line", "[run]\nname = @\nseed = 2\n[particles]\ncount = 5\n", 5000, 'x', 2,
+     {"line longer than 198 characters (it has 5007)"}},
+    {"long-comment", "[run]\n;@seed = 3\n[particles]\ncount = 5\n", 250, ' ', 2,
+     {"line longer than 198 characters (it has 259)"}},
+    /* a name that does not fit was cut short */
+    {"long-name", "[run]\nname = @\n[particles]\ncount = 5\n", 150, 'n', 2, {"[run] name: longer than 127 characters"}},
+};
+#define NFILES (sizeof files / sizeof files[0])
+
+static void run_bad_file(const bad_file *f)
 {
-    char path[4096], out[4096], errp[4096];
+    char path[4096], where[4200], need[3][512];
+    int nneed = 0;
+    for (; nneed < 3 && f->need[nneed]; nneed++)
+        snprintf(need[nneed], sizeof need[nneed], "%s", f->need[nneed]);
+    if (f->text) {
+        snprintf(path, sizeof path, "%s/%s.ini", base, f->name);
+        size_t n = strlen(f->text);
+        char *text = malloc(n + (size_t)f->pad + 1), *w = text;
+        for (const char *r = f->text; *r; r++) {
+            if (*r == '@') {
+                memset(w, f->padc, (size_t)f->pad);
+                w += f->pad;
+            } else {
+                *w++ = *r;
+            }
+        }
+        *w = '\0';
+        tg_write_file(path, text, strlen(text));
+        free(text);
+    } else {
+        snprintf(path, sizeof path, "%s/%s.d", base, f->name);
+        mkdir(path, 0777);
+    }
+    if (f->line)
+        snprintf(where, sizeof where, "tangle: %s:%d: ", path, f->line);
+    else
+        snprintf(where, sizeof where, "tangle: %s: ", path);
+    expect_refused(f->name, path, where, nneed, need, f->text ? "whole file" : "a folder");
+}
+
+/* Bad values given with --set are blamed on --set, with key and range; a
+ * key may be given once with --set (it still wins over the file's line). */
+typedef struct {
+    const char *name;
+    const char *sets[2];
+    const char *need[2];
+} bad_set_case;
+
+static const bad_set_case set_cases[] = {
+    {"set-range", {"material.restitution=2"}, {"--set: [material] restitution = 2", "(0, 1]"}},
+    /* it was blamed on the line of the file's last section header */
+    {"set-section", {"fil.mode=top"}, {"tangle: --set: unknown section [fil]; did you mean [fill]?"}},
+    {"set-twice", {"time.dt=5e-5", "time.dt=1e-5"}, {"tangle: --set: [time] dt given twice"}},
+    {"set-no-section", {".dt=1e-5"}, {"tangle: --set: '.dt=1e-5': expected section.key=value"}},
+    {"set-no-key", {"time.=1e-5"}, {"tangle: --set: 'time.=1e-5': expected section.key=value"}},
+};
+#define NSETS (sizeof set_cases / sizeof set_cases[0])
+
+static void bad_set(const bad_set_case *b)
+{
+    char path[4096], out[4096], errp[4096], what[1024];
     snprintf(path, sizeof path, "%s/default.ini", base);
     tg_write_file(path, tg_case_default_text(), strlen(tg_case_default_text()));
-    snprintf(out, sizeof out, "%s/out-bad-set", base);
-    snprintf(errp, sizeof errp, "%s/bad-set.stderr", base);
+    snprintf(out, sizeof out, "%s/out-%s", base, b->name);
+    snprintf(errp, sizeof errp, "%s/%s.stderr", base, b->name);
     tg_args a = {0};
-    const char *bad[] = {"material.restitution=2"};
-    tg_args_run(&a, path, out, 1, bad);
+    tg_args_run(&a, path, out, b->sets[1] ? 2 : 1, b->sets);
     int rc = run_limited(&a, NULL, errp, 30.0);
     tg_args_free(&a);
     char *msg = tg_read_file(errp, NULL);
-    printf("     --set material.restitution=2: %s", msg ? msg : "(no stderr)\n");
-    CHECK_ABS("--set out of range: exit status", rc, 2, 0);
-    CHECK("--set out of range: message names --set, the key and the range",
-          msg && strstr(msg, "--set") && strstr(msg, "restitution = 2") && strstr(msg, "(0, 1]"));
-    CHECK("--set out of range: output folder not created", !tg_exists(out));
+    printf("     --set %s%s%s: %s", b->sets[0], b->sets[1] ? " --set " : "", b->sets[1] ? b->sets[1] : "",
+           msg ? msg : "(no stderr)\n");
+    snprintf(what, sizeof what, "%s: exit status", b->name);
+    CHECK_ABS(what, rc, 2, 0);
+    for (int k = 0; k < 2 && b->need[k]; k++) {
+        snprintf(what, sizeof what, "%s: message says '%s'", b->name, b->need[k]);
+        CHECK(what, msg && strstr(msg, b->need[k]));
+    }
+    snprintf(what, sizeof what, "%s: output folder not created", b->name);
+    CHECK(what, !tg_exists(out));
     free(msg);
+}
+
+/* In this process: the longest line read whole (198 characters), a UTF-8
+ * byte order mark (its first [section] still counts for line numbers) and
+ * \r\n line ends. */
+static void line_ends(void)
+{
+    char path[4096], what[512];
+    struct {
+        const char *name, *text;
+        int pad, ok, line;
+    } t[] = {
+        {"198 characters", "[run]\n;@\n[particles]\ncount = 5\n", 197, 1, 0},
+        {"199 characters", "[run]\n;@\n[particles]\ncount = 5\n", 198, 0, 2},
+        {"byte order mark", "\xEF\xBB\xBF[vessel]\noutlet_diameter = 5\n[particles]\ncount = 5\n", 0, 0, 2},
+        {"\\r\\n line ends", "[run]\r\nname = crlf\r\n[time]\r\ndt = 1\r\n[particles]\r\ncount = 5\r\n", 0, 0, 4},
+    };
+    for (size_t k = 0; k < sizeof t / sizeof t[0]; k++) {
+        char text[1024], *w = text;
+        for (const char *r = t[k].text; *r; r++) {
+            if (*r == '@') {
+                memset(w, 'x', (size_t)t[k].pad);
+                w += t[k].pad;
+            } else {
+                *w++ = *r;
+            }
+        }
+        *w = '\0';
+        snprintf(path, sizeof path, "%s/line-ends-%zu.ini", base, k);
+        tg_write_file(path, text, strlen(text));
+        tg_case c;
+        tg_error err = {0};
+        tg_status st = tg_case_load(path, 0, NULL, &c, &err);
+        printf("     %s: status %d%s%s\n", t[k].name, (int)st, st ? ": " : "", st ? err.msg : "");
+        char where[4200];
+        snprintf(where, sizeof where, "%s:%d: ", path, t[k].line);
+        if (t[k].ok)
+            snprintf(what, sizeof what, "%s: accepted", t[k].name);
+        else
+            snprintf(what, sizeof what, "%s: refused naming line %d", t[k].name, t[k].line);
+        CHECK(what, t[k].ok ? st == TG_OK : (st == TG_EINPUT && !strncmp(err.msg, where, strlen(where))));
+    }
 }
 
 /* An indented key line (common in hand-written INI files) after another
@@ -379,7 +520,11 @@ int main(void)
         return check_done();
     for (size_t k = 0; k < NCASES; k++)
         run_bad(&cases[k]);
-    bad_set();
+    for (size_t k = 0; k < NFILES; k++)
+        run_bad_file(&files[k]);
+    for (size_t k = 0; k < NSETS; k++)
+        bad_set(&set_cases[k]);
+    line_ends();
     indented_key();
 
     const char *src = getenv("TG_SOURCE_DIR");
