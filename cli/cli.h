@@ -11,5 +11,14 @@ int cmd_keys(int argc, char **argv);
 int cmd_resume(int argc, char **argv);
 int cmd_plot(int argc, char **argv);
 int cmd_render(int argc, char **argv);
-int cli_parse_double(const char *opt, const char *s, double *out);
+/* These say what is wrong on stderr, in one line, and return -1 or NULL. */
+int cli_parse_double(const char *opt, const char *s, double *out); /* finite */
+int cli_parse_int(const char *opt, const char *s, int lo, int hi, int *out);
+/* The value after option argv[*i] (*i moves on to it); what: what it should
+ * be, for the message when it is missing. once: NULL for an option that may
+ * be repeated, else where the value is kept, and a second one refused. */
+const char *cli_value(const char *cmd, int argc, char **argv, int *i, const char *what, const char **once);
+/* A picture or file that -o names can be written: not a folder, in a
+ * folder that exists and can be written in. */
+int cli_check_output(const char *cmd, const char *path);
 #endif

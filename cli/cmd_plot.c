@@ -34,37 +34,61 @@ int cmd_plot(int argc, char **argv)
         fprintf(stderr, "tangle: out of memory\n");
         return 1;
     }
+    if (argc == 0) {
+        free(runs);
+        free(labels);
+        return usage_plot();
+    }
+    const char *wv = NULL, *sv = NULL, *v;
     int bad = 0;
     for (int i = 0; i < argc && !bad; i++) {
-        if (!strcmp(argv[i], "-o") && i + 1 < argc) {
-            out = argv[++i];
-        } else if (!strcmp(argv[i], "--window") && i + 1 < argc) {
-            if (cli_parse_double("--window", argv[++i], &window)) bad = 1;
+        if (!strcmp(argv[i], "-o")) {
+            bad = !cli_value("plot", argc, argv, &i, "the picture's file name", &out);
+        } else if (!strcmp(argv[i], "--window")) {
+            if (!(v = cli_value("plot", argc, argv, &i, "a number of seconds", &wv)) ||
+                cli_parse_double("--window", v, &window))
+                bad = 1;
             else if (!(window >= 0.0)) {
-                fprintf(stderr, "tangle plot: --window must be >= 0 s\n");
+                fprintf(stderr, "tangle plot: --window must be >= 0 s, got %s\n", v);
                 bad = 1;
             }
-        } else if (!strcmp(argv[i], "--size") && i + 1 < argc) {
+        } else if (!strcmp(argv[i], "--size")) {
             char tail;
-            if (sscanf(argv[++i], "%dx%d%c", &width, &height, &tail) != 2) {
-                fprintf(stderr, "tangle plot: --size expects WxH in pixels, got '%s'\n", argv[i]);
+            if (!(v = cli_value("plot", argc, argv, &i, "WxH", &sv))) {
+                bad = 1;
+            } else if (sscanf(v, "%dx%d%c", &width, &height, &tail) != 2) {
+                fprintf(stderr, "tangle plot: --size expects WxH in pixels, got '%s'\n", v);
                 bad = 1;
             }
-        } else if (!strcmp(argv[i], "--title") && i + 1 < argc) {
-            title = argv[++i];
-        } else if (!strcmp(argv[i], "--label") && i + 1 < argc) {
-            labels[nlab++] = argv[++i];
+        } else if (!strcmp(argv[i], "--title")) {
+            bad = !cli_value("plot", argc, argv, &i, "a title", &title);
+        } else if (!strcmp(argv[i], "--label")) {
+            bad = !(labels[nlab] = (char *)cli_value("plot", argc, argv, &i, "a label", NULL));
+            nlab++;
         } else if (argv[i][0] == '-') {
-            fprintf(stderr, "tangle plot: unknown option %s\n", argv[i]);
+            fprintf(stderr, "tangle plot: unknown option %s (options: -o, --window, --size, --title, --label)\n",
+                    argv[i]);
             bad = 1;
         } else {
             runs[nrun++] = argv[i];
         }
     }
-    if (bad || nrun == 0 || !out) {
+    if (!bad && nrun == 0) {
+        fprintf(stderr, "tangle plot: no run folder given\n");
+        bad = 1;
+    }
+    if (!bad && !out) {
+        fprintf(stderr, "tangle plot: no picture to write; give -o FILE.png or FILE.svg\n");
+        bad = 1;
+    }
+    if (!bad && nlab > nrun) {
+        fprintf(stderr, "tangle plot: %d labels for %d run%s\n", nlab, nrun, nrun == 1 ? "" : "s");
+        bad = 1;
+    }
+    if (bad || cli_check_output("plot", out)) {
         free(runs);
         free(labels);
-        return usage_plot();
+        return 2;
     }
     tg_series *s = calloc((size_t)nrun, sizeof *s);
     tg_error err = {0};

@@ -99,34 +99,62 @@ static int layers_from_clusters(const char *rundir, tg_snap *s)
 
 int cmd_render(int argc, char **argv)
 {
-    const char *rundir = NULL, *out = NULL, *title = NULL;
-    double t = 0.0, zmax = 0.0, height = 900;
-    int have_t = 0, since_open = 0;
+    const char *rundir = NULL, *out = NULL, *title = NULL, *tv = NULL, *hv = NULL, *zv = NULL, *a;
+    double t = 0.0, zmax = 0.0;
+    int height = 900, since_open = 0;
+    if (argc == 0)
+        return usage_render();
     for (int i = 0; i < argc; i++) {
-        if (!strcmp(argv[i], "-o") && i + 1 < argc) {
-            out = argv[++i];
-        } else if ((!strcmp(argv[i], "--time") || !strcmp(argv[i], "--since-open")) && i + 1 < argc) {
+        if (!strcmp(argv[i], "-o")) {
+            if (!cli_value("render", argc, argv, &i, "the picture's file name", &out)) return 2;
+        } else if (!strcmp(argv[i], "--time") || !strcmp(argv[i], "--since-open")) {
+            if (tv) {
+                fprintf(stderr, "tangle render: give one moment: --time or --since-open, once\n");
+                return 2;
+            }
             since_open = !strcmp(argv[i], "--since-open");
-            if (cli_parse_double(argv[i], argv[i + 1], &t)) return 2;
-            i++;
-            have_t = 1;
-        } else if (!strcmp(argv[i], "--height") && i + 1 < argc) {
-            if (cli_parse_double("--height", argv[++i], &height)) return 2;
-        } else if (!strcmp(argv[i], "--zmax") && i + 1 < argc) {
-            if (cli_parse_double("--zmax", argv[++i], &zmax)) return 2;
-        } else if (!strcmp(argv[i], "--title") && i + 1 < argc) {
-            title = argv[++i];
+            if (!(a = cli_value("render", argc, argv, &i, "a time in seconds", &tv)) ||
+                cli_parse_double(argv[i - 1], a, &t))
+                return 2;
+        } else if (!strcmp(argv[i], "--height")) {
+            if (!(a = cli_value("render", argc, argv, &i, "a height in pixels", &hv)) ||
+                cli_parse_int("--height", a, 64, 20000, &height))
+                return 2;
+        } else if (!strcmp(argv[i], "--zmax")) {
+            if (!(a = cli_value("render", argc, argv, &i, "a height in m", &zv)) ||
+                cli_parse_double("--zmax", a, &zmax))
+                return 2;
+            if (!(zmax > 0.0)) {
+                fprintf(stderr, "tangle render: --zmax must be > 0 m (above the outlet plane), got %s\n", a);
+                return 2;
+            }
+        } else if (!strcmp(argv[i], "--title")) {
+            if (!cli_value("render", argc, argv, &i, "a title", &title)) return 2;
         } else if (argv[i][0] == '-') {
-            fprintf(stderr, "tangle render: unknown option %s\n", argv[i]);
-            return usage_render();
-        } else if (!rundir) {
-            rundir = argv[i];
+            fprintf(stderr, "tangle render: unknown option %s (options: --time, --since-open, -o, --height, "
+                            "--zmax, --title)\n", argv[i]);
+            return 2;
+        } else if (rundir) {
+            fprintf(stderr, "tangle render: one run folder at a time (got %s and %s)\n", rundir, argv[i]);
+            return 2;
         } else {
-            return usage_render();
+            rundir = argv[i];
         }
     }
-    if (!rundir || !out || !have_t)
-        return usage_render();
+    if (!rundir) {
+        fprintf(stderr, "tangle render: no run folder given\n");
+        return 2;
+    }
+    if (!tv) {
+        fprintf(stderr, "tangle render: no moment given; give --time T or --since-open T\n");
+        return 2;
+    }
+    if (!out) {
+        fprintf(stderr, "tangle render: no picture to write; give -o FILE.png or FILE.svg\n");
+        return 2;
+    }
+    if (cli_check_output("render", out))
+        return 2;
     tg_error err = {0};
     tg_snap_entry *e;
     int n;
@@ -178,7 +206,7 @@ int cmd_render(int argc, char **argv)
     if (fabs(got - want) > 1e-9)
         fprintf(stderr, "tangle: nearest snapshot is at simulated t = %.4f s (asked %.4f s)\n", got,
                 want);
-    tg_status st = tg_render_bed(&s, vp, title ? title : head, (int)height, zmax, out, NULL, &err);
+    tg_status st = tg_render_bed(&s, vp, title ? title : head, height, zmax, out, NULL, &err);
     tg_snap_free(&s);
     if (st != TG_OK) {
         fprintf(stderr, "tangle: %s\n", err.msg);

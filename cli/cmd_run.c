@@ -62,18 +62,43 @@ static int usage_run(void)
 int cmd_run(int argc, char **argv)
 {
     const char *path = NULL, *outdir = NULL;
-    int check = 0, nset = 0, profile = 0;
+    int check = 0, nset = 0, profile = 0, bad = 0;
+    if (argc == 0)
+        return usage_run();
     char **sets = calloc((size_t)argc + 1, sizeof *sets);
-    for (int i = 0; i < argc; i++) {
-        if (!strcmp(argv[i], "-o") && i + 1 < argc) outdir = argv[++i];
-        else if (!strcmp(argv[i], "--set") && i + 1 < argc) sets[nset++] = argv[++i];
-        else if (!strcmp(argv[i], "--check")) check = 1;
-        else if (!strcmp(argv[i], "--profile")) profile = 1;
-        else if (argv[i][0] == '-') { fprintf(stderr, "tangle run: unknown option %s\n", argv[i]); free(sets); return usage_run(); }
-        else if (!path) path = argv[i];
-        else { free(sets); return usage_run(); }
+    if (!sets) {
+        fprintf(stderr, "tangle: out of memory\n");
+        return 1;
     }
-    if (!path) { free(sets); return usage_run(); }
+    for (int i = 0; i < argc && !bad; i++) {
+        if (!strcmp(argv[i], "-o")) {
+            bad = !cli_value("run", argc, argv, &i, "the output folder", &outdir);
+        } else if (!strcmp(argv[i], "--set")) {
+            bad = !(sets[nset] = (char *)cli_value("run", argc, argv, &i, "section.key=value", NULL));
+            nset++;
+        } else if (!strcmp(argv[i], "--check")) {
+            check = 1;
+        } else if (!strcmp(argv[i], "--profile")) {
+            profile = 1;
+        } else if (argv[i][0] == '-') {
+            fprintf(stderr, "tangle run: unknown option %s (options: -o, --set, --check, --profile)\n",
+                    argv[i]);
+            bad = 1;
+        } else if (path) {
+            fprintf(stderr, "tangle run: one case at a time (got %s and %s)\n", path, argv[i]);
+            bad = 1;
+        } else {
+            path = argv[i];
+        }
+    }
+    if (!bad && !path) {
+        fprintf(stderr, "tangle run: no case file given (a file, or 'quick')\n");
+        bad = 1;
+    }
+    if (bad) {
+        free(sets);
+        return 2;
+    }
     tg_case c;
     tg_error err = {0};
     tg_status st = tg_case_load(strcmp(path, "quick") ? path : NULL, nset, sets, &c, &err);
@@ -104,18 +129,32 @@ int cmd_run(int argc, char **argv)
 int cmd_resume(int argc, char **argv)
 {
     const char *dir = NULL;
+    const char *tv = NULL;
     int threads = -1, profile = 0;
+    if (argc == 0) {
+        fprintf(stderr, "usage: tangle resume RUN_DIR [--threads N] [--profile]\n");
+        return 2;
+    }
     for (int i = 0; i < argc; i++) {
-        if (!strcmp(argv[i], "--threads") && i + 1 < argc) threads = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--profile")) profile = 1;
-        else if (!dir && argv[i][0] != '-') dir = argv[i];
-        else {
-            fprintf(stderr, "usage: tangle resume RUN_DIR [--threads N] [--profile]\n");
+        const char *v;
+        if (!strcmp(argv[i], "--threads")) {
+            if (!(v = cli_value("resume", argc, argv, &i, "a thread count", &tv)) ||
+                cli_parse_int("--threads", v, 0, 1024, &threads))
+                return 2;
+        } else if (!strcmp(argv[i], "--profile")) {
+            profile = 1;
+        } else if (argv[i][0] == '-') {
+            fprintf(stderr, "tangle resume: unknown option %s (options: --threads, --profile)\n", argv[i]);
             return 2;
+        } else if (dir) {
+            fprintf(stderr, "tangle resume: one run folder at a time (got %s and %s)\n", dir, argv[i]);
+            return 2;
+        } else {
+            dir = argv[i];
         }
     }
     if (!dir) {
-        fprintf(stderr, "usage: tangle resume RUN_DIR [--threads N] [--profile]\n");
+        fprintf(stderr, "tangle resume: no run folder given\n");
         return 2;
     }
     tg_run *run;
@@ -134,8 +173,10 @@ int cmd_resume(int argc, char **argv)
 
 int cmd_keys(int argc, char **argv)
 {
-    (void)argc;
-    (void)argv;
+    if (argc > 0) {
+        fprintf(stderr, "tangle keys: takes no arguments (got %s)\n", argv[0]);
+        return 2;
+    }
     tg_case_print_keys(stdout);
     return 0;
 }

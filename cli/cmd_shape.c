@@ -18,30 +18,46 @@ static int usage_shape(void)
 
 int cmd_shape(int argc, char **argv)
 {
-    const char *spec = NULL, *vtk = NULL, *png = NULL;
-    double radius = 0.015, density = 1760.0, size = 480;
+    const char *spec = NULL, *vtk = NULL, *png = NULL, *rv = NULL, *dv = NULL, *sv = NULL, *a;
+    double radius = 0.015, density = 1760.0;
+    int size = 480;
+    if (argc == 0)
+        return usage_shape();
     for (int i = 0; i < argc; i++) {
-        if (!strcmp(argv[i], "--radius") && i + 1 < argc) {
-            if (cli_parse_double("--radius", argv[++i], &radius)) return 2;
-        } else if (!strcmp(argv[i], "--density") && i + 1 < argc) {
-            if (cli_parse_double("--density", argv[++i], &density)) return 2;
-        } else if (!strcmp(argv[i], "--vtk") && i + 1 < argc) {
-            vtk = argv[++i];
-        } else if (!strcmp(argv[i], "--png") && i + 1 < argc) {
-            png = argv[++i];
-        } else if (!strcmp(argv[i], "--size") && i + 1 < argc) {
-            if (cli_parse_double("--size", argv[++i], &size)) return 2;
-        } else if (argv[i][0] == '-' && argv[i][1] == '-') {
-            fprintf(stderr, "tangle shape: unknown option %s\n", argv[i]);
-            return usage_shape();
-        } else if (!spec) {
-            spec = argv[i];
+        if (!strcmp(argv[i], "--radius")) {
+            if (!(a = cli_value("shape", argc, argv, &i, "a radius in m", &rv)) ||
+                cli_parse_double("--radius", a, &radius))
+                return 2;
+        } else if (!strcmp(argv[i], "--density")) {
+            if (!(a = cli_value("shape", argc, argv, &i, "a density in kg/m^3", &dv)) ||
+                cli_parse_double("--density", a, &density))
+                return 2;
+        } else if (!strcmp(argv[i], "--vtk")) {
+            if (!cli_value("shape", argc, argv, &i, "a file name", &vtk)) return 2;
+        } else if (!strcmp(argv[i], "--png")) {
+            if (!cli_value("shape", argc, argv, &i, "a file name", &png)) return 2;
+        } else if (!strcmp(argv[i], "--size")) {
+            /* the range tg_render_shape draws */
+            if (!(a = cli_value("shape", argc, argv, &i, "a size in pixels", &sv)) ||
+                cli_parse_int("--size", a, 64, 8000, &size))
+                return 2;
+        } else if (argv[i][0] == '-') {
+            fprintf(stderr, "tangle shape: unknown option %s (options: --radius, --density, --vtk, --png, --size)\n",
+                    argv[i]);
+            return 2;
+        } else if (spec) {
+            fprintf(stderr, "tangle shape: one shape at a time (got %s and %s)\n", spec, argv[i]);
+            return 2;
         } else {
-            return usage_shape();
+            spec = argv[i];
         }
     }
-    if (!spec)
-        return usage_shape();
+    if (!spec) {
+        fprintf(stderr, "tangle shape: no shape given\n");
+        return 2;
+    }
+    if ((vtk && cli_check_output("shape", vtk)) || (png && cli_check_output("shape", png)))
+        return 2;
     tg_shape *s;
     tg_error err = {0};
     if (tg_shape_create(spec, radius, density, &s, &err) != TG_OK) {
@@ -71,7 +87,7 @@ int cmd_shape(int argc, char **argv)
         }
     }
     if (png) {
-        tg_status st = tg_render_shape(s, (int)size, png, &err);
+        tg_status st = tg_render_shape(s, size, png, &err);
         if (st != TG_OK) {
             fprintf(stderr, "tangle: %s\n", err.msg);
             rc = st == TG_EINPUT ? 2 : 1;

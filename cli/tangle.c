@@ -1,16 +1,75 @@
 /* tangle: the command-line program. Each command is a row of the table
  * below (name, handler, one-line help) and lives in its own cli/cmd_*.c. */
 #include "cli.h"
+#include <errno.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 int cli_parse_double(const char *opt, const char *s, double *out)
 {
     char *end;
+    errno = 0;
     *out = strtod(s, &end);
-    if (end == s || *end != '\0') {
+    if (end == s || *end != '\0' || errno == ERANGE || !isfinite(*out)) {
         fprintf(stderr, "tangle: %s expects a number, got '%s'\n", opt, s);
+        return -1;
+    }
+    return 0;
+}
+
+int cli_parse_int(const char *opt, const char *s, int lo, int hi, int *out)
+{
+    char *end;
+    errno = 0;
+    long v = strtol(s, &end, 10);
+    if (end == s || *end != '\0' || errno == ERANGE || v < lo || v > hi) {
+        fprintf(stderr, "tangle: %s expects a whole number in [%d, %d], got '%s'\n", opt, lo, hi, s);
+        return -1;
+    }
+    *out = (int)v;
+    return 0;
+}
+
+const char *cli_value(const char *cmd, int argc, char **argv, int *i, const char *what, const char **once)
+{
+    /* no value starts with "--": that is the next option, the value forgotten */
+    if (*i + 1 >= argc || !strncmp(argv[*i + 1], "--", 2)) {
+        fprintf(stderr, "tangle %s: %s needs %s after it\n", cmd, argv[*i], what);
+        return NULL;
+    }
+    if (once && *once) {
+        fprintf(stderr, "tangle %s: %s given twice (%s, then %s)\n", cmd, argv[*i], *once, argv[*i + 1]);
+        return NULL;
+    }
+    const char *v = argv[++*i];
+    if (once)
+        *once = v;
+    return v;
+}
+
+int cli_check_output(const char *cmd, const char *path)
+{
+    struct stat st;
+    if (stat(path, &st) == 0 && S_ISDIR(st.st_mode)) {
+        fprintf(stderr, "tangle %s: %s is a folder; give a file name\n", cmd, path);
+        return -1;
+    }
+    char dir[4096];
+    const char *slash = strrchr(path, '/');
+    if (!slash)
+        snprintf(dir, sizeof dir, ".");
+    else
+        snprintf(dir, sizeof dir, "%.*s", slash == path ? 1 : (int)(slash - path), path);
+    if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode)) {
+        fprintf(stderr, "tangle %s: cannot write %s: there is no folder %s\n", cmd, path, dir);
+        return -1;
+    }
+    if (access(dir, W_OK | X_OK) != 0) {
+        fprintf(stderr, "tangle %s: cannot write %s: %s\n", cmd, path, strerror(errno));
         return -1;
     }
     return 0;
@@ -42,9 +101,12 @@ int main(int argc, char **argv)
         for (size_t k = 0; k < nc; k++)
             if (!strcmp(argv[1], commands[k].name))
                 return commands[k].run(argc - 2, argv + 2);
-    fprintf(stderr, "usage: tangle COMMAND [ARGS]\n\ncommands:\n");
+    int help = argc >= 2 && (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help"));
+    if (argc >= 2 && !help)
+        fprintf(stderr, "tangle: unknown command '%s'\n", argv[1]);
+    fprintf(help ? stdout : stderr, "usage: tangle COMMAND [ARGS]\n\ncommands:\n");
     for (size_t k = 0; k < nc; k++)
-        fprintf(stderr, "  %-8s %s\n", commands[k].name, commands[k].help);
-    return 2;
+        fprintf(help ? stdout : stderr, "  %-8s %s\n", commands[k].name, commands[k].help);
+    return help ? 0 : 2;
 }
 
