@@ -1,5 +1,6 @@
 # tangle: the two commands of the README do all the set-up.
-#   make run    build and run the default case (cases/quick.ini)
+#   make run    build and run the default case (cases/quick.ini), replacing
+#               the run of a previous make run in $(OUT)
 #   make test   build, then run the test suite twice: optimised, and under
 #               AddressSanitizer + UndefinedBehaviorSanitizer
 # Also: make validate (long physics runs), make bench (speed), make
@@ -43,7 +44,7 @@ build: deps $(BUILD)/CMakeCache.txt
 	cmake --build $(BUILD) -j $(JOBS)
 
 run: build
-	./$(BUILD)/tangle run $(CASE) -o $(OUT)
+	./$(BUILD)/tangle run $(CASE) -o $(OUT) --overwrite
 	./$(BUILD)/tangle plot $(OUT) -o $(OUT)/plot.png
 	./$(BUILD)/tangle render $(OUT) --time $$(awk '$$1=="time_open_s"{print $$2}' $(OUT)/summary.txt) -o $(OUT)/render.png
 	@echo "results in $(OUT): summary.txt timeseries.csv clusters.csv snapshots.pvd plot.png render.png"

@@ -1,5 +1,6 @@
 /* tangle run, tangle keys: run or check a case; list the case keys. */
 #include "cli.h"
+#include "../src/rundir.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <signal.h>
@@ -51,18 +52,19 @@ static int execute(tg_run *run, const char *outdir, int profile)
 
 static int usage_run(void)
 {
-    fprintf(stderr, "usage: tangle run CASE.ini [-o DIR] [--set section.key=value]... [--check]\n"
-                    "  CASE.ini: a case file, or 'quick' for the embedded default case\n"
-                    "  -o DIR:   output folder (default out/NAME)\n"
-                    "  --check:  validate the case only, write nothing\n"
-                    "  --profile: print where the time went\n");
+    fprintf(stderr, "usage: tangle run CASE.ini [-o DIR] [--set section.key=value]... [--check] [--overwrite]\n"
+                    "  CASE.ini:    a case file, or 'quick' for the embedded default case\n"
+                    "  -o DIR:      output folder (default out/NAME); one holding a run is refused\n"
+                    "  --overwrite: replace the run in DIR (its files only: docs/restart.md)\n"
+                    "  --check:     validate the case only, write nothing\n"
+                    "  --profile:   print where the time went\n");
     return 2;
 }
 
 int cmd_run(int argc, char **argv)
 {
     const char *path = NULL, *outdir = NULL;
-    int check = 0, nset = 0, profile = 0, bad = 0;
+    int check = 0, nset = 0, profile = 0, overwrite = 0, bad = 0;
     if (argc == 0)
         return usage_run();
     char **sets = calloc((size_t)argc + 1, sizeof *sets);
@@ -80,8 +82,10 @@ int cmd_run(int argc, char **argv)
             check = 1;
         } else if (!strcmp(argv[i], "--profile")) {
             profile = 1;
+        } else if (!strcmp(argv[i], "--overwrite")) {
+            overwrite = 1;
         } else if (argv[i][0] == '-') {
-            fprintf(stderr, "tangle run: unknown option %s (options: -o, --set, --check, --profile)\n",
+            fprintf(stderr, "tangle run: unknown option %s (options: -o, --set, --check, --overwrite, --profile)\n",
                     argv[i]);
             bad = 1;
         } else if (path) {
@@ -116,6 +120,11 @@ int cmd_run(int argc, char **argv)
     if (!outdir) {
         snprintf(def, sizeof def, "out/%s", c.name);
         outdir = def;
+    }
+    /* before anything is written: never over another run unasked */
+    if ((st = tg_rundir_prepare(outdir, overwrite, &err)) != TG_OK) {
+        fprintf(stderr, "tangle: %s\n", err.msg);
+        return st == TG_EINPUT ? 2 : 1;
     }
     tg_run *run;
     catch_signals();
@@ -157,8 +166,19 @@ int cmd_resume(int argc, char **argv)
         fprintf(stderr, "tangle resume: no run folder given\n");
         return 2;
     }
-    tg_run *run;
+    tg_rundir r;
     tg_error err = {0};
+    if (tg_rundir_inspect(dir, &r, &err) != TG_OK) {
+        fprintf(stderr, "tangle: %s\n", err.msg);
+        return 2;
+    }
+    if (r.state == TG_RUNDIR_FINISHED) {
+        /* resuming would only redo its end from the last checkpoint */
+        fprintf(stderr, "tangle: %s holds a finished run%s%s (%s): nothing to resume\n", dir,
+                r.name[0] ? " of " : "", r.name, r.files);
+        return 0;
+    }
+    tg_run *run;
     catch_signals();
     tg_status st = tg_run_resume(dir, &run, &err);
     if (st != TG_OK) {

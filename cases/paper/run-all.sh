@@ -2,7 +2,8 @@
 # Runs a list of paper cases one after another and compares them.
 #   cases/paper/run-all.sh [CASE.ini ...]     (default: every case here)
 # Each case runs into out/paper/NAME; a finished run is skipped, an
-# interrupted one is resumed from its checkpoint. Then one plot per shape
+# interrupted one is resumed from its checkpoint, one killed before its
+# first checkpoint is started again. Then one plot per shape
 # family overlays the runs that are done (out/paper/compare-*.png).
 set -e
 top=$(cd "$(dirname "$0")/../.." && pwd)
@@ -14,7 +15,7 @@ for c in "$@"; do
   dir="$top/out/paper/$name"
   if [ -f "$dir/summary.txt" ]; then echo "$name: done"; continue; fi
   if [ -f "$dir/checkpoint.bin" ]; then "$tangle" resume "$dir"
-  else "$tangle" run "$c" -o "$dir"; fi
+  else "$tangle" run "$c" -o "$dir" --overwrite; fi # no checkpoint: start again
 done
 cd "$top/out/paper"
 for fam in u z; do
