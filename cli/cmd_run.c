@@ -1,5 +1,6 @@
 /* tangle run, tangle keys: run or check a case; list the case keys. */
 #include "cli.h"
+#include "../src/rundir.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <signal.h>
@@ -51,29 +52,57 @@ static int execute(tg_run *run, const char *outdir, int profile)
 
 static int usage_run(void)
 {
-    fprintf(stderr, "usage: tangle run CASE.ini [-o DIR] [--set section.key=value]... [--check]\n"
-                    "  CASE.ini: a case file, or 'quick' for the embedded default case\n"
-                    "  -o DIR:   output folder (default out/NAME)\n"
-                    "  --check:  validate the case only, write nothing\n"
-                    "  --profile: print where the time went\n");
+    fprintf(stderr, "usage: tangle run CASE.ini [-o DIR] [--set section.key=value]... [--check] [--overwrite]\n"
+                    "  CASE.ini:    a case file, or 'quick' for the embedded default case\n"
+                    "  -o DIR:      output folder (default out/NAME); one holding a run is refused\n"
+                    "  --overwrite: replace the run in DIR (its files only: docs/restart.md)\n"
+                    "  --check:     validate the case only, write nothing\n"
+                    "  --profile:   print where the time went\n");
     return 2;
 }
 
 int cmd_run(int argc, char **argv)
 {
     const char *path = NULL, *outdir = NULL;
-    int check = 0, nset = 0, profile = 0;
+    int check = 0, nset = 0, profile = 0, overwrite = 0, bad = 0;
+    if (argc == 0)
+        return usage_run();
     char **sets = calloc((size_t)argc + 1, sizeof *sets);
-    for (int i = 0; i < argc; i++) {
-        if (!strcmp(argv[i], "-o") && i + 1 < argc) outdir = argv[++i];
-        else if (!strcmp(argv[i], "--set") && i + 1 < argc) sets[nset++] = argv[++i];
-        else if (!strcmp(argv[i], "--check")) check = 1;
-        else if (!strcmp(argv[i], "--profile")) profile = 1;
-        else if (argv[i][0] == '-') { fprintf(stderr, "tangle run: unknown option %s\n", argv[i]); free(sets); return usage_run(); }
-        else if (!path) path = argv[i];
-        else { free(sets); return usage_run(); }
+    if (!sets) {
+        fprintf(stderr, "tangle: out of memory\n");
+        return 1;
     }
-    if (!path) { free(sets); return usage_run(); }
+    for (int i = 0; i < argc && !bad; i++) {
+        if (!strcmp(argv[i], "-o")) {
+            bad = !cli_value("run", argc, argv, &i, "the output folder", &outdir);
+        } else if (!strcmp(argv[i], "--set")) {
+            bad = !(sets[nset] = (char *)cli_value("run", argc, argv, &i, "section.key=value", NULL));
+            nset++;
+        } else if (!strcmp(argv[i], "--check")) {
+            check = 1;
+        } else if (!strcmp(argv[i], "--profile")) {
+            profile = 1;
+        } else if (!strcmp(argv[i], "--overwrite")) {
+            overwrite = 1;
+        } else if (argv[i][0] == '-') {
+            fprintf(stderr, "tangle run: unknown option %s (options: -o, --set, --check, --overwrite, --profile)\n",
+                    argv[i]);
+            bad = 1;
+        } else if (path) {
+            fprintf(stderr, "tangle run: one case at a time (got %s and %s)\n", path, argv[i]);
+            bad = 1;
+        } else {
+            path = argv[i];
+        }
+    }
+    if (!bad && !path) {
+        fprintf(stderr, "tangle run: no case file given (a file, or 'quick')\n");
+        bad = 1;
+    }
+    if (bad) {
+        free(sets);
+        return 2;
+    }
     tg_case c;
     tg_error err = {0};
     tg_status st = tg_case_load(strcmp(path, "quick") ? path : NULL, nset, sets, &c, &err);
@@ -92,6 +121,11 @@ int cmd_run(int argc, char **argv)
         snprintf(def, sizeof def, "out/%s", c.name);
         outdir = def;
     }
+    /* before anything is written: never over another run unasked */
+    if ((st = tg_rundir_prepare(outdir, overwrite, &err)) != TG_OK) {
+        fprintf(stderr, "tangle: %s\n", err.msg);
+        return st == TG_EINPUT ? 2 : 1;
+    }
     tg_run *run;
     catch_signals();
     if ((st = tg_run_create(&c, outdir, &run, &err)) != TG_OK) {
@@ -104,22 +138,47 @@ int cmd_run(int argc, char **argv)
 int cmd_resume(int argc, char **argv)
 {
     const char *dir = NULL;
+    const char *tv = NULL;
     int threads = -1, profile = 0;
-    for (int i = 0; i < argc; i++) {
-        if (!strcmp(argv[i], "--threads") && i + 1 < argc) threads = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--profile")) profile = 1;
-        else if (!dir && argv[i][0] != '-') dir = argv[i];
-        else {
-            fprintf(stderr, "usage: tangle resume RUN_DIR [--threads N] [--profile]\n");
-            return 2;
-        }
-    }
-    if (!dir) {
+    if (argc == 0) {
         fprintf(stderr, "usage: tangle resume RUN_DIR [--threads N] [--profile]\n");
         return 2;
     }
-    tg_run *run;
+    for (int i = 0; i < argc; i++) {
+        const char *v;
+        if (!strcmp(argv[i], "--threads")) {
+            if (!(v = cli_value("resume", argc, argv, &i, "a thread count", &tv)) ||
+                cli_parse_int("--threads", v, 0, 1024, &threads))
+                return 2;
+        } else if (!strcmp(argv[i], "--profile")) {
+            profile = 1;
+        } else if (argv[i][0] == '-') {
+            fprintf(stderr, "tangle resume: unknown option %s (options: --threads, --profile)\n", argv[i]);
+            return 2;
+        } else if (dir) {
+            fprintf(stderr, "tangle resume: one run folder at a time (got %s and %s)\n", dir, argv[i]);
+            return 2;
+        } else {
+            dir = argv[i];
+        }
+    }
+    if (!dir) {
+        fprintf(stderr, "tangle resume: no run folder given\n");
+        return 2;
+    }
+    tg_rundir r;
     tg_error err = {0};
+    if (tg_rundir_inspect(dir, &r, &err) != TG_OK) {
+        fprintf(stderr, "tangle: %s\n", err.msg);
+        return 2;
+    }
+    if (r.state == TG_RUNDIR_FINISHED) {
+        /* resuming would only redo its end from the last checkpoint */
+        fprintf(stderr, "tangle: %s holds a finished run%s%s (%s): nothing to resume\n", dir,
+                r.name[0] ? " of " : "", r.name, r.files);
+        return 0;
+    }
+    tg_run *run;
     catch_signals();
     tg_status st = tg_run_resume(dir, &run, &err);
     if (st != TG_OK) {
@@ -134,8 +193,10 @@ int cmd_resume(int argc, char **argv)
 
 int cmd_keys(int argc, char **argv)
 {
-    (void)argc;
-    (void)argv;
+    if (argc > 0) {
+        fprintf(stderr, "tangle keys: takes no arguments (got %s)\n", argv[0]);
+        return 2;
+    }
     tg_case_print_keys(stdout);
     return 0;
 }

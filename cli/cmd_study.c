@@ -3,6 +3,7 @@
  * checkpoints (docs/study-files.md). */
 #include "cli.h"
 #include "study.h"
+#include "../src/rundir.h"
 #include <errno.h>
 #include <fcntl.h>
 #include <sys/file.h>
@@ -261,28 +262,6 @@ static int check_record(const study *s, int r, const tg_case *c, const char *dir
     return 0;
 }
 
-/* Removes what a run cut off before its first checkpoint wrote, keeping
- * study.txt. */
-static void clear_run(const char *dir)
-{
-    static const char *files[] = {"timeseries.csv", "summary.txt", "clusters.csv", "case.ini", "snapshots.pvd",
-                                  "vessel.vtp", "checkpoint.bin.tmp"};
-    char p[2300];
-    for (size_t k = 0; k < sizeof files / sizeof *files; k++) {
-        snprintf(p, sizeof p, "%s/%s", dir, files[k]);
-        remove(p);
-    }
-    /* the snapshot files (snap_00000.vtp, ... in order), then their folder */
-    snprintf(p, sizeof p, "%s/snapshots", dir);
-    for (int i = 0;; i++) {
-        char f[2400];
-        snprintf(f, sizeof f, "%s/snap_%05d.vtp", p, i);
-        if (remove(f) != 0 && errno == ENOENT)
-            break;
-    }
-    rmdir(p);
-}
-
 static int usage(void)
 {
     fprintf(stderr, "usage: tangle study STUDY.ini [--threads N] [--list]\n"
@@ -398,8 +377,14 @@ int cmd_study(int argc, char **argv)
                 snprintf(rec, sizeof rec, "commit %s resumed at t = %.6f s\n", tg_cli_commit,
                          run ? tg_sim_time(tg_run_sim(run)) : 0.0);
             } else {
-                if (st == RUN_RESTART)
-                    clear_run(dir);
+                /* what a run cut off before its first checkpoint left
+                 * (study.txt and the lock are not a run's files: kept) */
+                if (st == RUN_RESTART && tg_rundir_prepare(dir, 1, &err) != TG_OK) {
+                    fprintf(stderr, "tangle study: %s\n", err.msg);
+                    close(lock);
+                    rc = 2;
+                    break;
+                }
                 if (!exists(dir, "study.txt"))
                     snprintf(rec, sizeof rec, "study %s\nrun %s\nseed %ld\ncase %s\ncase_hash %016" PRIx64 "\n",
                              s->name, s->run[r].name, c.seed, s->run[r].case_path, tg_case_hash(&c));
