@@ -194,16 +194,13 @@ static int from_checkpoint(const char *dir)
 
 int cmd_entangle(int argc, char **argv)
 {
-    const char *dir = NULL;
+    const char *dir = NULL, *tv = NULL;
     int have_time = 0, ckpt = 0;
     double time = 0.0;
     for (int i = 0; i < argc; i++) {
         if (!strcmp(argv[i], "--time")) {
-            if (i + 1 >= argc) {
-                fprintf(stderr, "tangle entangle: --time needs a value (seconds)\n");
-                return 2;
-            }
-            if (cli_parse_double("--time", argv[++i], &time))
+            const char *v = cli_value("entangle", argc, argv, &i, "a time in seconds", &tv);
+            if (!v || cli_parse_double("--time", v, &time))
                 return 2;
             have_time = 1;
         } else if (!strcmp(argv[i], "--checkpoint")) {

@@ -274,16 +274,13 @@ static int usage(void)
 
 int cmd_study(int argc, char **argv)
 {
-    const char *path = NULL;
+    const char *path = NULL, *tv = NULL;
     int threads = -1, list = 0;
     for (int i = 0; i < argc; i++) {
         if (!strcmp(argv[i], "--threads")) {
-            char *end;
-            if (i + 1 >= argc || (threads = (int)strtol(argv[i + 1], &end, 10), *end) || threads < 0) {
-                fprintf(stderr, "tangle study: --threads needs a whole number >= 0\n");
+            const char *v = cli_value("study", argc, argv, &i, "a thread count", &tv);
+            if (!v || cli_parse_int("--threads", v, 0, 1024, &threads))
                 return 2;
-            }
-            i++;
         } else if (!strcmp(argv[i], "--list")) {
             list = 1;
         } else if (argv[i][0] == '-') {
