@@ -13,6 +13,7 @@ int cmd_plot(int argc, char **argv);
 int cmd_render(int argc, char **argv);
 int cmd_entangle(int argc, char **argv);
 int cmd_study(int argc, char **argv);
+int cmd_gather(int argc, char **argv);
 /* These say what is wrong on stderr, in one line, and return -1 or NULL. */
 int cli_parse_double(const char *opt, const char *s, double *out); /* finite */
 int cli_parse_int(const char *opt, const char *s, int lo, int hi, int *out);

@@ -90,14 +90,20 @@ static int handler(void *user, const char *section, const char *name, const char
         if (!strcmp(name, "name")) snprintf(s->name, sizeof s->name, "%s", v);
         else if (!strcmp(name, "runs")) snprintf(s->runs_dir, sizeof s->runs_dir, "%s", v);
         else if (!strcmp(name, "results")) snprintf(s->results_dir, sizeof s->results_dir, "%s", v);
-        else if (!strcmp(name, "threads")) {
+        else if (!strcmp(name, "window_start")) {
+            char *end;
+            double w = strtod(v, &end);
+            if (*end || !v[0] || !(w >= 0.0 && w < 1e6))
+                return fail(r, line, "[study] window_start = %s: must be a number of seconds in [0, 1e6)%s", v, "");
+            s->window_start = w;
+        } else if (!strcmp(name, "threads")) {
             char *end;
             long t = strtol(v, &end, 10);
             if (*end || !v[0] || t < 0 || t > 1024)
                 return fail(r, line, "[study] threads = %s: must be a whole number in [0, 1024]%s", v, "");
             s->threads = (int)t;
         } else
-            return fail(r, line, "[study] unknown key '%s' (name, runs, results, threads)%s", name, "");
+            return fail(r, line, "[study] unknown key '%s' (name, runs, results, threads, window_start)%s", name, "");
         return 1;
     }
     /* [all] and the runs: section.key overrides; a run also has case, seeds */
@@ -144,6 +150,7 @@ int study_load(const char *path, study *s)
     memset(s, 0, sizeof *s);
     snprintf(s->path, sizeof s->path, "%s", path);
     s->threads = 1;
+    s->window_start = 1.0;
     reader r = {s, -1, 0, NULL, 0, 0, 0};
     r.nlines = scan(path, &r.lines);
     if (r.nlines < 0) {

@@ -24,6 +24,7 @@ typedef struct study {
     char runs_dir[1024];             /* where the run folders go */
     char results_dir[1024];          /* where tangle gather writes */
     int threads;
+    double window_start;             /* s after opening where the steady window starts */
     char set[STUDY_MAX_SETS][512];   /* [all]: for every run */
     int nsets;
     study_run run[STUDY_MAX_RUNS];

@@ -89,6 +89,7 @@ static const command commands[] = {
     {"plot", cmd_plot, "plot resident clusters and discharge rate of runs (PNG, SVG)"},
     {"render", cmd_render, "picture of the bed's cut at a time, coloured by layer"},
     {"study", cmd_study, "run a study file's runs in turn, resuming where it was cut off"},
+    {"gather", cmd_gather, "gather a study's runs into results.csv, groups.csv and its figures"},
     {"entangle", cmd_entangle, "entanglement of a run's snapshot or checkpoint (docs/model.md)"},
 };
 

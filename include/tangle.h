@@ -292,6 +292,9 @@ void tg_run_get_counts(const tg_run *run, tg_run_counts *out);
 
 /* mkdir -p: 0, or -1 with errno set. */
 int tg_mkdir_p(const char *dir);
+/* Writes len bytes to path whole or not at all: a temporary name, fsync,
+ * rename. */
+tg_status tg_write_atomic(const char *path, const char *text, size_t len, tg_error *err);
 
 /* ---- entanglement (docs/model.md, "Entanglement") ------------------------- */
 

@@ -661,3 +661,120 @@ tg_status tg_plot_draw(const tg_series *runs, int n, const char *title, int widt
         *map = m;
     return tg_viz_finish(cr, surf, path, err);
 }
+
+/* ---- one panel of points -------------------------------------------------------- */
+
+tg_status tg_plot_xy(const tg_xy_series *s, int n, const char *title, const char *xlabel,
+                     const char *ylabel, int width, int height, const char *path, tg_error *err)
+{
+    if (n < 1)
+        return tg_error_set(err, TG_EINPUT, "nothing to plot");
+    cairo_surface_t *surf = tg_viz_surface(path, width, height, err);
+    if (!surf)
+        return err->code;
+    cairo_t *cr = cairo_create(surf);
+    cairo_set_source_rgb(cr, 1, 1, 1);
+    cairo_paint(cr);
+    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+    double W = width, H = height;
+    double fs = fmax(10.0, fmin(H * 0.035, W * 0.025));
+    double top = title && title[0] ? 2.6 * fs : 1.2 * fs, bottom = 3.4 * fs;
+    double left = 5.0 * fs, right = 1.2 * fs;
+    double xmax = 0.0, ymax = 0.0;
+    for (int r = 0; r < n; r++)
+        for (int i = 0; i < s[r].n; i++) {
+            double e = s[r].err && isfinite(s[r].err[i]) ? s[r].err[i] : 0.0;
+            if (isfinite(s[r].x[i]) && s[r].x[i] > xmax) xmax = s[r].x[i];
+            if (isfinite(s[r].y[i]) && s[r].y[i] + e > ymax) ymax = s[r].y[i] + e;
+        }
+    tg_plot_map m;
+    double xstep, ystep;
+    m.x0[0] = m.y0[0] = 0.0;
+    nice_range(xmax * 1.05, &m.x1[0], &xstep);
+    nice_range(ymax * 1.05, &m.y1[0], &ystep);
+    m.px0[0] = floor(left);
+    m.px1[0] = floor(W - right);
+    m.py0[0] = floor(top);
+    m.py1[0] = floor(H - bottom);
+    draw_panel(cr, &m, 0, xstep, ystep, fs, xlabel, ylabel);
+    double lw = fmax(2.0, H / 300.0), mk = 1.6 * lw, cap = 2.5 * lw;
+    cairo_save(cr);
+    cairo_rectangle(cr, m.px0[0], m.py0[0], m.px1[0] - m.px0[0], m.py1[0] - m.py0[0]);
+    cairo_clip(cr);
+    for (int r = 0; r < n; r++) {
+        double rgb[3];
+        tg_plot_colour(r, rgb);
+        cairo_set_source_rgb(cr, rgb[0], rgb[1], rgb[2]);
+        cairo_set_line_width(cr, lw);
+        int pen = 0;
+        for (int i = 0; i < s[r].n; i++) {
+            if (!isfinite(s[r].x[i]) || !isfinite(s[r].y[i])) {
+                pen = 0; /* a missing point breaks the line */
+                continue;
+            }
+            double px, py;
+            tg_plot_to_pixel(&m, 0, s[r].x[i], s[r].y[i], &px, &py);
+            if (pen) cairo_line_to(cr, px, py);
+            else cairo_move_to(cr, px, py);
+            pen = 1;
+        }
+        cairo_stroke(cr);
+        for (int i = 0; i < s[r].n; i++) {
+            if (!isfinite(s[r].x[i]) || !isfinite(s[r].y[i]))
+                continue;
+            double px, py, qx, qy;
+            tg_plot_to_pixel(&m, 0, s[r].x[i], s[r].y[i], &px, &py);
+            cairo_arc(cr, px, py, mk, 0, 2 * M_PI);
+            cairo_fill(cr);
+            double e = s[r].err ? s[r].err[i] : NAN;
+            if (isfinite(e) && e > 0.0) {
+                tg_plot_to_pixel(&m, 0, s[r].x[i], s[r].y[i] + e, &qx, &qy);
+                double dy = py - qy;
+                cairo_set_line_width(cr, 0.6 * lw);
+                cairo_move_to(cr, px, py - dy);
+                cairo_line_to(cr, px, py + dy);
+                cairo_move_to(cr, px - cap, py - dy);
+                cairo_line_to(cr, px + cap, py - dy);
+                cairo_move_to(cr, px - cap, py + dy);
+                cairo_line_to(cr, px + cap, py + dy);
+                cairo_stroke(cr);
+            }
+        }
+    }
+    cairo_restore(cr);
+    /* legend, top right */
+    double lfs = 0.8 * fs;
+    cairo_set_font_size(cr, lfs);
+    double tw = 0.0;
+    for (int r = 0; r < n; r++) {
+        cairo_text_extents_t te;
+        cairo_text_extents(cr, s[r].label, &te);
+        if (te.x_advance > tw) tw = te.x_advance;
+    }
+    double row = 1.35 * lfs, sample = 2.2 * lfs, pad = 0.6 * lfs;
+    double bw = pad + sample + 0.5 * lfs + tw + pad, bh = 2 * pad + n * row - (row - lfs);
+    double bx = m.px1[0] - bw - 0.6 * fs, by = m.py0[0] + 0.6 * fs;
+    cairo_rectangle(cr, bx, by, bw, bh);
+    cairo_set_source_rgba(cr, 1, 1, 1, 0.9);
+    cairo_fill_preserve(cr);
+    cairo_set_source_rgb(cr, 0.6, 0.6, 0.6);
+    cairo_set_line_width(cr, 1.0);
+    cairo_stroke(cr);
+    for (int r = 0; r < n; r++) {
+        double yc = by + pad + r * row + 0.5 * lfs, rgb[3];
+        tg_plot_colour(r, rgb);
+        cairo_set_source_rgb(cr, rgb[0], rgb[1], rgb[2]);
+        cairo_set_line_width(cr, lw);
+        cairo_move_to(cr, bx + pad, yc);
+        cairo_line_to(cr, bx + pad + sample, yc);
+        cairo_stroke(cr);
+        cairo_set_source_rgb(cr, 0, 0, 0);
+        text_at(cr, s[r].label, bx + pad + sample + 0.5 * lfs, yc, 0.0, 0.5);
+    }
+    if (title && title[0]) {
+        cairo_set_source_rgb(cr, 0, 0, 0);
+        cairo_set_font_size(cr, 1.1 * fs);
+        text_at(cr, title, 0.5 * W, 0.6 * fs, 0.5, 0.0);
+    }
+    return tg_viz_finish(cr, surf, path, err);
+}

@@ -120,6 +120,5 @@ tg_status tg_output_open(tg_run *run, tg_error *err);
 tg_status tg_output_row(tg_run *run, tg_error *err);
 tg_status tg_output_final(tg_run *run, tg_error *err);
 void tg_output_close(tg_run *run);
-tg_status tg_write_atomic(const char *path, const char *text, size_t len, tg_error *err);
 
 #endif

@@ -98,6 +98,17 @@ tg_status tg_plot_draw(const tg_series *runs, int n, const char *title, int widt
 /* The colour of the k-th curve, components in [0, 1]. */
 void tg_plot_colour(int k, double rgb[3]);
 
+/* One line of points, with error bars where err[i] is finite and > 0
+ * (err may be NULL); a NAN point is left out and breaks the line. */
+typedef struct tg_xy_series {
+    char label[256];
+    int n;
+    double *x, *y, *err;
+} tg_xy_series;
+/* The lines on one panel, axes from 0; PNG or SVG by the extension. */
+tg_status tg_plot_xy(const tg_xy_series *s, int n, const char *title, const char *xlabel,
+                     const char *ylabel, int width, int height, const char *path, tg_error *err);
+
 /* ---- pictures (render.c) ------------------------------------------------- */
 
 /* Where render.c put the bed: pixel (ox + s x, oy - s z) for the point (x, z)
