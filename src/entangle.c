@@ -55,7 +55,8 @@ tg_status tg_ent_shape_make(const tg_shape *s, tg_ent_shape *e, tg_error *err)
     e->chain = malloc((size_t)n * sizeof *e->chain);
     e->bond = malloc(2 * (size_t)n * sizeof *e->bond);
     e->bond_r = malloc((size_t)n * sizeof *e->bond_r);
-    if (!e->chain || !e->bond || !e->bond_r) {
+    e->bond_len = malloc((size_t)n * sizeof *e->bond_len);
+    if (!e->chain || !e->bond || !e->bond_r || !e->bond_len) {
         tg_ent_shape_free(e);
         return tg_error_set(err, TG_ENOMEM, "out of memory");
     }
@@ -76,6 +77,7 @@ tg_status tg_ent_shape_make(const tg_shape *s, tg_ent_shape *e, tg_error *err)
             continue;
         e->bond[2 * e->nbond] = i;
         e->bond[2 * e->nbond + 1] = j;
+        e->bond_len[e->nbond] = v3_norm(v3_sub(at(s->pos, i), at(s->pos, j)));
         e->bond_r[e->nbond++] = s->rad[i] < s->rad[j] ? s->rad[i] : s->rad[j];
     }
     /* an area: some fan triangle is not flat */
@@ -125,6 +127,7 @@ void tg_ent_shape_free(tg_ent_shape *e)
     free(e->chain);
     free(e->bond);
     free(e->bond_r);
+    free(e->bond_len);
     memset(e, 0, sizeof *e);
 }
 
@@ -171,14 +174,42 @@ static tg_vec3 plane_of(const tg_ent_shape *shapes, const tg_ent_bed *bed, int c
     return v3_scale(nn, 1.0 / v3_norm(nn));
 }
 
+/* 1 if p, a point of the plane through g with unit normal n, lies in one
+ * of the fan triangles (g, c_j, c_j+1) of cluster h's planar polygon (on
+ * an edge counts): crosses() for all of them, with the crossing found once. */
+static int in_fan(const double *x, int f, const tg_ent_shape *H, tg_vec3 g, tg_vec3 n, tg_vec3 p)
+{
+    tg_vec3 q = v3_sub(p, g);
+    for (int j = 0; j < H->n; j++) {
+        tg_vec3 a = at(x, f + H->chain[j]), b = at(x, f + H->chain[(j + 1) % H->n]);
+        tg_vec3 ua = v3_sub(a, g), ub = v3_sub(b, g);
+        double o = v3_dot(v3_cross(ua, ub), n); /* the triangle's turn about n */
+        if (o == 0.0)
+            continue;
+        double s1 = v3_dot(v3_cross(ua, q), n), s2 = v3_dot(v3_cross(v3_sub(b, a), v3_sub(p, a)), n);
+        double s3 = v3_dot(v3_cross(v3_scale(ub, -1.0), v3_sub(p, b)), n);
+        if (o > 0.0 ? (s1 >= 0.0 && s2 >= 0.0 && s3 >= 0.0) : (s1 <= 0.0 && s2 <= 0.0 && s3 <= 0.0))
+            return 1;
+    }
+    return 0;
+}
+
 /* 1 if a bond of cluster t passes through the polygon of cluster h; gh is
- * h's centres' mean and nh its plane's normal (planar h). */
+ * h's centres' mean, nh its plane's normal (planar h), gt t's mean. */
 static int hooks(const tg_ent_shape *shapes, const tg_ent_bed *bed, int h, int t, tg_vec3 gh,
-                 tg_vec3 nh)
+                 tg_vec3 nh, tg_vec3 gt, tg_vec3 nt)
 {
     const tg_ent_shape *H = &shapes[bed->shape[h]], *T = &shapes[bed->shape[t]];
     if (!H->polygon || T->nbond == 0)
         return 0;
+    /* all of t on one side of a planar h's plane: no bond of it crosses.
+     * t's centres lie within its reach of gt, and, for a planar t, in its
+     * plane, so within reach sqrt(1 - (nh.nt)^2) of gt along nh */
+    if (H->planar) {
+        double c = v3_dot(nh, nt), span = T->planar ? T->reach * sqrt(fmax(0.0, 1.0 - c * c)) : T->reach;
+        if (fabs(v3_dot(nh, v3_sub(gt, gh))) > span + 2e-9 * T->reach)
+            return 0;
+    }
     const int fh = bed->first[h], ft = bed->first[t];
     /* a planar polygon: each sphere of t's side of the plane first, so that
      * a bond costs a comparison unless it crosses the plane */
@@ -191,21 +222,25 @@ static int hooks(const tg_ent_shape *shapes, const tg_ent_bed *bed, int h, int t
         if (H->ring && !(H->clearance > T->bond_r[k] * (1.0 + CLEAR_REL)))
             continue;
         const int i0 = T->bond[2 * k], i1 = T->bond[2 * k + 1];
+        const double half = 0.5 * T->bond_len[k], tol = PLANE_REL * T->bond_len[k];
         tg_vec3 e0 = at(bed->x, ft + i0), e1 = at(bed->x, ft + i1);
-        tg_vec3 d = v3_sub(e1, e0);
-        double half = 0.5 * v3_norm(d);
-        double tol = PLANE_REL * 2.0 * half;
+        double d0 = 0.0, d1 = 0.0;
         if (H->planar) {
-            double d0 = useside ? side[i0] : v3_dot(nh, v3_sub(e0, gh));
-            double d1 = useside ? side[i1] : v3_dot(nh, v3_sub(e1, gh));
+            d0 = useside ? side[i0] : v3_dot(nh, v3_sub(e0, gh));
+            d1 = useside ? side[i1] : v3_dot(nh, v3_sub(e1, gh));
             if (!((d0 > tol && d1 < -tol) || (d0 < -tol && d1 > tol)))
                 continue;
         }
-        tg_vec3 mid = v3_axpy(e0, 0.5, d);
+        tg_vec3 d = v3_sub(e1, e0);
+        tg_vec3 dm = v3_sub(v3_axpy(e0, 0.5, d), gh);
         double r = H->reach + half;
-        tg_vec3 dm = v3_sub(mid, gh);
         if (v3_dot(dm, dm) > r * r)
             continue; /* the bond cannot reach the polygon */
+        if (H->planar) {
+            if (in_fan(bed->x, fh, H, gh, nh, v3_axpy(e0, d0 / (d0 - d1), d)))
+                return 1;
+            continue;
+        }
         for (int j = 0; j < H->n; j++) {
             tg_vec3 a = at(bed->x, fh + H->chain[j]), b = at(bed->x, fh + H->chain[(j + 1) % H->n]);
             if (crosses(e0, e1, gh, a, b, tol))
@@ -218,7 +253,7 @@ static int hooks(const tg_ent_shape *shapes, const tg_ent_bed *bed, int h, int t
 static int pair_with_means(const tg_ent_shape *shapes, const tg_ent_bed *bed, int a, int b,
                            tg_vec3 ga, tg_vec3 gb, tg_vec3 na, tg_vec3 nb)
 {
-    return hooks(shapes, bed, a, b, ga, na) || hooks(shapes, bed, b, a, gb, nb);
+    return hooks(shapes, bed, a, b, ga, na, gb, nb) || hooks(shapes, bed, b, a, gb, nb, ga, na);
 }
 
 int tg_ent_pair(const tg_ent_shape *shapes, const tg_ent_bed *bed, int a, int b)
@@ -303,31 +338,37 @@ tg_status tg_ent_count(const tg_ent_shape *shapes, const tg_ent_bed *bed, int *c
     for (size_t k = ncell; k > 0; k--)
         w->cell_start[k] = w->cell_start[k - 1];
     w->cell_start[0] = 0;
+    /* each pair once; the counts are sums of ones, the same whatever order
+     * the threads add them in */
+    TG_PRAGMA(omp parallel for schedule(dynamic, 64) if (nc > TG_OMP_MIN))
     for (int a = 0; a < nc; a++) {
         int ca[3] = {CELL_OF(a, 0), CELL_OF(a, 1), CELL_OF(a, 2)};
         tg_vec3 ga = at(w->g, a);
         double ra = shapes[bed->shape[a]].reach;
-        for (int z = ca[2] - 1; z <= ca[2] + 1; z++)
-            for (int y = ca[1] - 1; y <= ca[1] + 1; y++)
-                for (int x = ca[0] - 1; x <= ca[0] + 1; x++) {
-                    if (x < 0 || y < 0 || z < 0 || x >= dim[0] || y >= dim[1] || z >= dim[2])
-                        continue;
-                    size_t id = ((size_t)z * dim[1] + y) * dim[0] + x;
-                    for (int k = w->cell_start[id]; k < w->cell_start[id + 1]; k++) {
-                        int b = w->order[k];
-                        if (b <= a)
-                            continue; /* each pair once, from its lower index */
-                        tg_vec3 gb = at(w->g, b);
-                        double rr = ra + shapes[bed->shape[b]].reach;
-                        tg_vec3 d = v3_sub(gb, ga);
-                        if (v3_dot(d, d) > rr * rr)
-                            continue;
-                        if (pair_with_means(shapes, bed, a, b, ga, gb, at(w->nrm, a), at(w->nrm, b))) {
-                            count[a]++;
-                            count[b]++;
-                        }
-                    }
+        /* the cell itself (partners of higher index) and the 13 cells
+         * after it in (z, y, x) order: each neighbouring pair of cells once */
+        for (int nb = 13; nb < 27; nb++) {
+            int x = ca[0] + nb % 3 - 1, y = ca[1] + nb / 3 % 3 - 1, z = ca[2] + nb / 9 - 1;
+            if (x < 0 || y < 0 || z < 0 || x >= dim[0] || y >= dim[1] || z >= dim[2])
+                continue;
+            size_t id = ((size_t)z * dim[1] + y) * dim[0] + x;
+            for (int k = w->cell_start[id]; k < w->cell_start[id + 1]; k++) {
+                int b = w->order[k];
+                if (nb == 13 && b <= a)
+                    continue;
+                tg_vec3 gb = at(w->g, b);
+                double rr = ra + shapes[bed->shape[b]].reach;
+                tg_vec3 d = v3_sub(gb, ga);
+                if (v3_dot(d, d) > rr * rr)
+                    continue;
+                if (pair_with_means(shapes, bed, a, b, ga, gb, at(w->nrm, a), at(w->nrm, b))) {
+                    TG_PRAGMA(omp atomic)
+                    count[a]++;
+                    TG_PRAGMA(omp atomic)
+                    count[b]++;
                 }
+            }
+        }
     }
 #undef CELL_OF
     return TG_OK;

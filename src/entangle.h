@@ -26,6 +26,7 @@ typedef struct tg_ent_shape {
     int nbond;
     int *bond;        /* 2 per bond: local indices */
     double *bond_r;   /* per bond: the smaller radius of its two spheres, m */
+    double *bond_len; /* per bond: its length, m (a rigid body's bonds keep it) */
     double reach;     /* largest distance of a sphere centre from the centres' mean, m */
     int planar;       /* 1 if the polygon lies in one plane (u shapes; z at 0 and 180) */
 } tg_ent_shape;
