@@ -264,18 +264,19 @@ static int check_record(const study *s, int r, const tg_case *c, const char *dir
 
 static int usage(void)
 {
-    fprintf(stderr, "usage: tangle study STUDY.ini [--threads N] [--list]\n"
+    fprintf(stderr, "usage: tangle study STUDY.ini [--threads N] [--list] [--only RUN]...\n"
                     "  runs every run of the study in turn: skips the finished ones, resumes the\n"
                     "  interrupted ones from their checkpoints (docs/study-files.md)\n"
                     "  --threads N: threads for each run (default: the study's [study] threads)\n"
-                    "  --list:      print each run's folder and state, run nothing\n");
+                    "  --list:      print each run's folder and state, run nothing\n"
+                    "  --only RUN:  only the run [RUN] (all its seeds); may be given again\n");
     return 2;
 }
 
 int cmd_study(int argc, char **argv)
 {
-    const char *path = NULL, *tv = NULL;
-    int threads = -1, list = 0;
+    const char *path = NULL, *tv = NULL, *only[STUDY_MAX_RUNS];
+    int threads = -1, list = 0, nonly = 0;
     for (int i = 0; i < argc; i++) {
         if (!strcmp(argv[i], "--threads")) {
             const char *v = cli_value("study", argc, argv, &i, "a thread count", &tv);
@@ -283,6 +284,13 @@ int cmd_study(int argc, char **argv)
                 return 2;
         } else if (!strcmp(argv[i], "--list")) {
             list = 1;
+        } else if (!strcmp(argv[i], "--only")) {
+            if (!(only[nonly] = cli_value("study", argc, argv, &i, "a run's name", NULL)))
+                return 2;
+            if (++nonly == STUDY_MAX_RUNS) {
+                fprintf(stderr, "tangle study: more than %d --only\n", STUDY_MAX_RUNS);
+                return 2;
+            }
         } else if (argv[i][0] == '-') {
             fprintf(stderr, "tangle study: unknown option %s\n", argv[i]);
             return usage();
@@ -301,6 +309,28 @@ int cmd_study(int argc, char **argv)
     }
     if (threads < 0)
         threads = s->threads;
+    /* --only: keep the runs named, in the study's order */
+    if (nonly) {
+        int keep = 0;
+        for (int k = 0; k < nonly; k++) {
+            int found = 0;
+            for (int r = 0; r < s->nruns; r++)
+                found |= !strcmp(s->run[r].name, only[k]);
+            if (!found) {
+                fprintf(stderr, "tangle study: --only %s: %s has no run [%s]\n", only[k], path, only[k]);
+                free(s);
+                return 2;
+            }
+        }
+        for (int r = 0; r < s->nruns; r++) {
+            int want = 0;
+            for (int k = 0; k < nonly; k++)
+                want |= !strcmp(s->run[r].name, only[k]);
+            if (want)
+                s->run[keep++] = s->run[r];
+        }
+        s->nruns = keep;
+    }
     /* every folder checked before anything runs: nothing is mixed, nothing
      * half-started */
     int total = 0, rc = 0;
