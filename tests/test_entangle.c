@@ -13,7 +13,8 @@
  * (2) The same pairs moved by 200 random rotations and translations give
  *     the same answer.
  * (3) On 1,500 clusters of four shapes at random in a box, the counts from
- *     the cell grid equal those of every pair tested (tg_ent_count_all_pairs).
+ *     the cell grid equal those of every pair tested (tg_ent_count_all_pairs),
+ *     at 1 thread and at 2.
  * (5) A run of the tests' case (tangle run, snapshots every 0.5 s) has a
  *     snapshot at the moment its outlet opened; `tangle entangle DIR` on it
  *     prints the settled figures of summary.txt, and `--time 1` the
@@ -32,6 +33,9 @@
 #include "viz.h"
 #include <stdlib.h>
 #include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #define R 0.01 /* element radius of the hand-built pairs */
 
@@ -360,17 +364,23 @@ static void test_grid_against_all_pairs(void)
     }
     tg_ent_bed bed = {nc, shape_of, first, x};
     tg_ent_work w = {0};
-    tg_status st = tg_ent_count(es, &bed, c1, &w, &err);
     tg_ent_count_all_pairs(es, &bed, c2);
     long diff = 0, total = 0;
-    for (int c = 0; c < nc; c++) {
-        diff += c1[c] != c2[c];
-        total += c2[c];
+    tg_status st = TG_OK;
+    for (int nt = 1; nt <= 2; nt++) {
+#ifdef _OPENMP
+        omp_set_num_threads(nt);
+#endif
+        st |= tg_ent_count(es, &bed, c1, &w, &err);
+        for (int c = 0; c < nc; c++)
+            diff += c1[c] != c2[c];
     }
+    for (int c = 0; c < nc; c++)
+        total += c2[c];
     CHECK("(3) the grid's count ran", st == TG_OK);
     printf("     %ld entangled pair ends among %d clusters\n", total, nc);
     CHECK("(3) the random bed has entangled pairs to compare (> 200 pair ends)", total > 200);
-    CHECK_ABS("(3) clusters whose grid count differs from all pairs tested", (double)diff, 0, 0);
+    CHECK_ABS("(3) clusters whose grid count (1 and 2 threads) differs from all pairs tested", (double)diff, 0, 0);
     tg_ent_work_free(&w);
     for (int k = 0; k < 4; k++) {
         tg_ent_shape_free(&es[k]);
