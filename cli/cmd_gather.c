@@ -24,6 +24,8 @@ typedef struct {
     double height, packing, t_open, t_after, t50, t90, rate2080, rate10, mass_per;
     double f5, f10, f20, fend, m10, t_arch, ent_mean, ent_frac, wall, ssps;
     double w0, w1, wrate; /* the steady window and its rate, clusters/s */
+    double d_v;           /* volume-equivalent diameter of the shape, m */
+    double rho_b;         /* settled bulk density: packing x particle density, kg/m^3 */
 } row;
 
 static char *slurp(const char *path)
@@ -197,6 +199,20 @@ static int read_row(const char *kd, const char *name, double window_start, row *
     r->ssps = value(s, "sphere_steps_per_s");
     double md = value(s, "discharged_mass_kg");
     r->mass_per = r->discharged > 0 ? md / r->discharged : NAN;
+    /* the shape's volume-equivalent diameter and the bulk density, from
+     * the case the run ran (its case.ini) */
+    r->d_v = r->rho_b = NAN;
+    tg_case c;
+    tg_error err = {0};
+    snprintf(path, sizeof path, "%s/case.ini", kd);
+    if (tg_case_load(path, 0, NULL, &c, &err) == TG_OK) {
+        tg_shape *sh;
+        if (tg_shape_create(c.shape[0], c.radius, c.particle.density, &sh, &err) == TG_OK) {
+            r->d_v = cbrt(6.0 * sh->volume / M_PI);
+            tg_shape_free(sh);
+        }
+        r->rho_b = r->packing * c.particle.density;
+    }
     free(s);
     free(st);
     double *t;
@@ -454,6 +470,104 @@ static int plot_rates(const char *path, const char *title, const char *xlabel, g
     return 0;
 }
 
+/* Two-sided 95 % quantiles of Student's t for 1 .. 30 degrees of freedom. */
+static double t95(int dof)
+{
+    static const double t[30] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
+                                 2.201,  2.179, 2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086,
+                                 2.080,  2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042};
+    return dof < 1 ? NAN : dof <= 30 ? t[dof - 1] : 1.96;
+}
+
+/* Beverloo, W = C rho_b sqrt(g) (D - k d)^(5/2), fitted for each shape
+ * with three outlets or more that flowed (did not arch): W^(2/5) is a
+ * straight line a D + b in D, with a = (C rho_b sqrt(g))^(2/5) and
+ * b = -a k d, fitted by least squares over every run (seeds too), W in
+ * kg/s over the steady window. 95 % intervals: a's from Student's t,
+ * mapped to C; k's by the delta method from a's and b's covariance. d is
+ * the volume-equivalent diameter, rho_b the mean settled bulk density.
+ * Appends a CSV row per shape to out. */
+static void beverloo(const row *rows, int nr, char *out, size_t n)
+{
+    const double g = 9.81;
+    for (int i = 0; i < nr; i++) {
+        int first = 1;
+        for (int j = 0; j < i; j++)
+            if (!strcmp(rows[j].family, rows[i].family) &&
+                ((isnan(rows[j].angle) && isnan(rows[i].angle)) || rows[j].angle == rows[i].angle))
+                first = 0;
+        if (!first)
+            continue;
+        double sx = 0, sy = 0, sxx = 0, sxy = 0, rho = 0, d = NAN, arch_min = INFINITY;
+        int m = 0, nrho = 0, outlets = 0;
+        double seen[64];
+        for (int j = 0; j < nr; j++) {
+            const row *r = &rows[j];
+            if (strcmp(r->family, rows[i].family) ||
+                !((isnan(r->angle) && isnan(rows[i].angle)) || r->angle == rows[i].angle))
+                continue;
+            if (r->arched && r->outlet < arch_min)
+                arch_min = r->outlet;
+            double w = r->wrate * r->mass_per;
+            if (r->arched || !isfinite(w) || w <= 0.0)
+                continue;
+            double x = r->outlet, y = pow(w, 0.4);
+            sx += x; sy += y; sxx += x * x; sxy += x * y;
+            m++;
+            int dup = 0;
+            for (int k = 0; k < outlets; k++)
+                dup |= seen[k] == x;
+            if (!dup && outlets < 64)
+                seen[outlets++] = x;
+            if (isfinite(r->rho_b)) {
+                rho += r->rho_b;
+                nrho++;
+            }
+            d = r->d_v;
+        }
+        if (outlets < 3 || nrho == 0)
+            continue;
+        rho /= nrho;
+        double den = m * sxx - sx * sx, a = (m * sxy - sx * sy) / den, b = (sy - a * sx) / m;
+        double sse = 0.0;
+        for (int j = 0; j < nr; j++) {
+            const row *r = &rows[j];
+            double w = r->wrate * r->mass_per;
+            if (strcmp(r->family, rows[i].family) ||
+                !((isnan(r->angle) && isnan(rows[i].angle)) || r->angle == rows[i].angle) || r->arched ||
+                !isfinite(w) || w <= 0.0)
+                continue;
+            double e = pow(w, 0.4) - (a * r->outlet + b);
+            sse += e * e;
+        }
+        double s2 = m > 2 ? sse / (m - 2) : NAN, mx = sx / m;
+        double var_a = s2 / (sxx - m * mx * mx), var_b = s2 * (1.0 / m + mx * mx / (sxx - m * mx * mx));
+        double cov = -mx * var_a, tq = t95(m - 2);
+        double scale = rho * sqrt(g), C = pow(a, 2.5) / scale, k = -b / (a * d);
+        double C_lo = pow(fmax(0.0, a - tq * sqrt(var_a)), 2.5) / scale, C_hi = pow(a + tq * sqrt(var_a), 2.5) / scale;
+        /* k = -b / (a d): dk/da = b / (a^2 d), dk/db = -1 / (a d) */
+        double ka = b / (a * a * d), kb = -1.0 / (a * d);
+        double sk = sqrt(fmax(0.0, ka * ka * var_a + kb * kb * var_b + 2 * ka * kb * cov));
+        size_t l = strlen(out);
+        char *p = out + l;
+        size_t left = n - l;
+        put_text(&p, &left, rows[i].family);
+        put_num(&p, &left, rows[i].angle, "%.6g");
+        put_num(&p, &left, m, "%.0f");
+        put_num(&p, &left, outlets, "%.0f");
+        put_num(&p, &left, d, "%.6g");
+        put_num(&p, &left, rho, "%.6g");
+        put_num(&p, &left, C, "%.4g");
+        put_num(&p, &left, C_lo, "%.4g");
+        put_num(&p, &left, C_hi, "%.4g");
+        put_num(&p, &left, k, "%.4g");
+        put_num(&p, &left, k - tq * sk, "%.4g");
+        put_num(&p, &left, k + tq * sk, "%.4g");
+        put_num(&p, &left, isfinite(arch_min) ? arch_min : NAN, "%.6g");
+        p[-1] = '\n';
+    }
+}
+
 static int usage(void)
 {
     fprintf(stderr, "usage: tangle gather STUDY.ini\n"
@@ -531,6 +645,14 @@ int cmd_gather(int argc, char **argv)
     }
     snprintf(path, sizeof path, "%s/groups.csv", s->results_dir);
     if (write_text(path, csv)) {
+        rc = 1;
+        goto done;
+    }
+    strcpy(csv, "family,angle_deg,runs,outlets,d_v_m,rho_b_kg_per_m3,C,C_lo95,C_hi95,k,k_lo95,k_hi95,"
+                "smallest_arched_outlet_m\n");
+    beverloo(rows, nr, csv, 600 + (size_t)cap * 1200);
+    snprintf(path, sizeof path, "%s/beverloo.csv", s->results_dir);
+    if (strchr(strchr(csv, '\n') + 1, '\n') && write_text(path, csv)) {
         rc = 1;
         goto done;
     }
