@@ -611,9 +611,11 @@ int cmd_gather(int argc, char **argv)
             if (read_row(kd, name, s->window_start, &rows[nr]) == 0)
                 nr++;
             else
-                fprintf(stderr, "tangle gather: %s: not finished (no %s/summary.txt)%s\n", name, kd,
-                        missing++ ? "" : "; tangle study runs it");
+                fprintf(stderr, "%s%s", missing++ ? ", " : "tangle gather: not finished (tangle study runs them): ",
+                        name);
         }
+    if (missing)
+        fprintf(stderr, "\n");
     strcpy(csv, results_header);
     for (int i = 0; i < nr; i++)
         row_csv(&rows[i], csv + strlen(csv), 1200);
