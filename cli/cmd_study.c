@@ -148,19 +148,22 @@ static int keep_run(const study *s, const char *dir)
     }
     /* the settled bed's cut through the axis (the paper's Figure 3), from
      * the snapshot taken at the opening; a run that never opened has none */
-    char t_open[64] = "";
+    char t_open[64] = "", zmax[64] = "";
     snprintf(from, sizeof from, "%s/summary.txt", dir);
     FILE *f = fopen(from, "r");
     char line[1024];
-    while (f && fgets(line, sizeof line, f))
+    while (f && fgets(line, sizeof line, f)) {
         if (!strncmp(line, "time_open_s ", 12))
             snprintf(t_open, sizeof t_open, "%.*s", (int)strcspn(line + 12, "\n"), line + 12);
+        if (!strncmp(line, "settled_bed_height_m ", 21)) /* the picture to a third above the bed */
+            snprintf(zmax, sizeof zmax, "%.4g", 1.33 * atof(line + 21));
+    }
     if (f)
         fclose(f);
-    if (t_open[0] && t_open[0] != '-') {
+    if (t_open[0] && t_open[0] != '-' && atof(zmax) > 0.0) {
         snprintf(to, sizeof to, "%s/settled.png", kd);
-        char *av[] = {(char *)dir, "--time", t_open, "-o", to, "--height", "600", NULL};
-        if (cmd_render(7, av) != 0)
+        char *av[] = {(char *)dir, "--time", t_open, "-o", to, "--height", "600", "--zmax", zmax, NULL};
+        if (cmd_render(9, av) != 0)
             fprintf(stderr, "tangle study: no picture of %s's settled bed\n", dir);
     }
     return 0;
