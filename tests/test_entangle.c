@@ -23,7 +23,8 @@
  *     and settle of the protocol in a 0.5 m vessel): the triangle's and the
  *     spheres' mean counts are 0 (the spheres by construction, the
  *     triangle because no bond of it can pass through another's hole), and
- *     the U's is above 0.1. The four means are printed.
+ *     the U's is above 0.1. The four means are printed. On each bed the
+ *     run's counts equal those of every pair tested.
  */
 #include "check.h"
 #include "entangle.h"
@@ -426,6 +427,22 @@ static double settled_mean(const char *shape, double *fraction)
         }
     mean = n ? (double)sum / n : NAN;
     *fraction = n ? (double)hooked / n : NAN;
+    /* the run's own counts (its cell grid) against every pair tested, on
+     * the bed as it is now */
+    tg_entangle_stats es;
+    if (tg_run_entanglement(run, &es, &err) == TG_OK) {
+        int *all = malloc((size_t)(run->ent_n > 0 ? run->ent_n : 1) * sizeof *all), diff = 0;
+        tg_ent_bed bed = {run->ent_n, run->ent_shape_of, run->ent_first, run->ent_x};
+        tg_ent_count_all_pairs(run->ent_shape, &bed, all);
+        for (int c2 = 0; c2 < run->ent_n; c2++)
+            diff += all[c2] != run->ent_count[c2];
+        char m[200];
+        snprintf(m, sizeof m, "(4) %s: the run's counts = every pair tested (%d clusters)", shape, run->ent_n);
+        CHECK_ABS(m, diff, 0, 0);
+        free(all);
+    } else {
+        CHECK("(4) tg_run_entanglement", 0);
+    }
     printf("     %s: %d settled clusters, mean count %.4f, fraction entangled %.4f (%s)\n", shape, n,
            mean, *fraction, run->settle_end);
 done:
