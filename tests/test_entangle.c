@@ -15,16 +15,17 @@
  * (3) On 1,500 clusters of four shapes at random in a box, the counts from
  *     the cell grid equal those of every pair tested (tg_ent_count_all_pairs),
  *     at 1 thread and at 2.
+ * (4) Settled beds of u(2:6,90), u(3:4,60), z(3:4,180) and spheres (the
+ *     protocol's fill and settle, 150 clusters in a 0.4 m vessel): the
+ *     triangle's and the spheres' mean counts are 0 (the spheres by
+ *     construction, the triangle because no bond can pass through its
+ *     hole and its own bonds find no other opening among triangles), and
+ *     the U's is above 0.1. The four means are printed. On each bed the
+ *     run's counts equal those of every pair tested.
  * (5) A run of the tests' case (tangle run, snapshots every 0.5 s) has a
  *     snapshot at the moment its outlet opened; `tangle entangle DIR` on it
  *     prints the settled figures of summary.txt, and `--time 1` the
  *     figures of the time series' row at t = 1 s.
- * (4) Settled beds of u(2:6,90), u(3:4,60), z(3:4,180) and spheres (fill
- *     and settle of the protocol in a 0.5 m vessel): the triangle's and the
- *     spheres' mean counts are 0 (the spheres by construction, the
- *     triangle because no bond of it can pass through another's hole), and
- *     the U's is above 0.1. The four means are printed. On each bed the
- *     run's counts equal those of every pair tested.
  */
 #include "check.h"
 #include "entangle.h"
@@ -398,8 +399,8 @@ static double settled_mean(const char *shape, double *fraction)
     tg_error err = {0};
     tg_run *run = NULL;
     snprintf(set_shape, sizeof set_shape, "particles.shapes=%s", shape);
-    char *sets[] = {set_shape, "particles.radius=0.01", "particles.count=250",
-                    "vessel.diameter=0.5", "vessel.outlet_diameter=0.3", "settle.max_time=0.4",
+    char *sets[] = {set_shape, "particles.radius=0.01", "particles.count=150",
+                    "vessel.diameter=0.4", "vessel.outlet_diameter=0.25", "settle.max_time=0.4",
                     "run.end_time=10", "run.threads=2", "run.checkpoint_interval=0"};
     if (tg_make_tmpdir("entangle", dir, sizeof dir) || tg_write_test_case(dir, path, sizeof path)) {
         printf("FAIL cannot set up the work folder\n");

@@ -119,7 +119,7 @@ int main(void)
     path_in(errp, sizeof errp, base, "stderr.txt");
     snprintf(dir_a, sizeof dir_a, "%s/runs/a-s1", base);
     snprintf(kept_a, sizeof kept_a, "%s/results/runs/a-s1", base);
-    write_study(study, case_path, "100");
+    write_study(study, case_path, "50");
 
     /* (1) killed after run a's first checkpoint, then resumed */
     tg_args a = {0};
@@ -143,7 +143,7 @@ int main(void)
     CHECK("(1) ... and the finish", tg_file_contains(p, "finished with commit "));
     char ref[1200];
     snprintf(ref, sizeof ref, "%s/ref", base);
-    const char *sets[] = {"run.checkpoint_interval=0.05", "particles.count=100", "run.name=a", "run.seed=1"};
+    const char *sets[] = {"run.checkpoint_interval=0.05", "particles.count=50", "run.name=a", "run.seed=1"};
     tg_args_run(&a, case_path, ref, 4, sets);
     CHECK("(1) the same case uninterrupted (tangle run)", tg_run_cmd(&a, NULL, NULL) == 0);
     tg_args_free(&a);
@@ -177,13 +177,13 @@ int main(void)
     CHECK("(2) ... and it says so", tg_file_contains(errp, "a-s1: done") && tg_file_contains(errp, "b-s1: done"));
 
     /* (3) another case under the same names */
-    write_study(study, case_path, "90");
+    write_study(study, case_path, "45");
     tg_dirstate_take(&before, base);
     CHECK_ABS("(3) a changed key: exit 2", study_cmd("study", study, NULL, errp), 2, 0);
     tg_print_file("     ", errp);
     CHECK("(3) ... naming the run's folder and the old value",
-          tg_file_contains(errp, "holds results of another case") && tg_file_contains(errp, "[particles] count = 100"));
-    write_study(study, case_path, "100");
+          tg_file_contains(errp, "holds results of another case") && tg_file_contains(errp, "[particles] count = 50"));
+    write_study(study, case_path, "50");
     tg_dirstate_take(&after, base);
     int unchanged = 1;
     for (int k = 0; k < before.n && k < after.n; k++)
