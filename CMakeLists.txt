@@ -39,17 +39,23 @@ add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/quick_ini.c
           -DOUT=${CMAKE_BINARY_DIR}/quick_ini.c -DNAME=tg_quick_ini -P ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
   DEPENDS ${CMAKE_SOURCE_DIR}/cases/quick.ini ${CMAKE_SOURCE_DIR}/cmake/embed.cmake)
 
-file(GLOB TG_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.c)
+# The engine, one folder per layer (docs/architecture.md); it never links cairo.
+set(TG_LAYERS core physics space step bed io)
+set(TG_LIB_SOURCES "")
+foreach(layer ${TG_LAYERS})
+  file(GLOB layer_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${layer}/*.c)
+  list(APPEND TG_LIB_SOURCES ${layer_sources})
+endforeach()
 add_library(tangle STATIC ${TG_LIB_SOURCES} ${CMAKE_BINARY_DIR}/quick_ini.c)
 target_include_directories(tangle PUBLIC include PRIVATE src)
-target_link_libraries(tangle PUBLIC m PkgConfig::INIH PkgConfig::CAIRO)
-# The pair pass at three instruction-set levels (src/pairs.h); contact.c picks
-# the widest the processor has at run time. The icelake-server tuning makes GCC
-# use hardware gathers, which its generic tuning avoids.
+target_link_libraries(tangle PUBLIC m PkgConfig::INIH)
+# The pair pass at three instruction-set levels (src/step/pairs.h); contact.c
+# picks the widest the processor has at run time. The icelake-server tuning
+# makes GCC use hardware gathers, which its generic tuning avoids.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_definitions(tangle PRIVATE TG_SIMD_LEVELS=1)
-  # the same for the bodies' first half step (src/advance.h)
-  foreach(kind pairs advance)
+  # the same for the bodies' first half step (src/physics/advance.h)
+  foreach(kind step/pairs physics/advance)
     set_source_files_properties(${CMAKE_SOURCE_DIR}/src/${kind}_x86v3.c PROPERTIES
       COMPILE_OPTIONS "-march=x86-64-v3;-mtune=skylake")
     set_source_files_properties(${CMAKE_SOURCE_DIR}/src/${kind}_x86v4.c PROPERTIES
@@ -61,6 +67,12 @@ if(TG_OPENMP)
   target_link_libraries(tangle PUBLIC OpenMP::OpenMP_C)
 endif()
 
+# Plots, renders and the snapshot reader: the only code that links cairo.
+file(GLOB TG_VIZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/viz/*.c)
+add_library(tangle_viz STATIC ${TG_VIZ_SOURCES})
+target_include_directories(tangle_viz PUBLIC viz PRIVATE src)
+target_link_libraries(tangle_viz PUBLIC tangle PkgConfig::CAIRO)
+
 file(GLOB TG_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.c)
 # The commit the program was built from, for the records a study keeps.
 add_custom_target(tg_commit ALL
@@ -70,7 +82,8 @@ add_custom_target(tg_commit ALL
 add_executable(tangle_cli ${TG_CLI_SOURCES} ${CMAKE_BINARY_DIR}/commit.c)
 add_dependencies(tangle_cli tg_commit)
 set_target_properties(tangle_cli PROPERTIES OUTPUT_NAME tangle)
-target_link_libraries(tangle_cli PRIVATE tangle)
+target_include_directories(tangle_cli PRIVATE cli src/io)
+target_link_libraries(tangle_cli PRIVATE tangle tangle_viz)
 
 enable_testing()
 file(GLOB TG_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/test_*.c)
@@ -78,10 +91,13 @@ foreach(src ${TG_TESTS})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_include_directories(${name} PRIVATE src tests)
-  target_link_libraries(${name} PRIVATE tangle)
+  target_link_libraries(${name} PRIVATE tangle tangle_viz)
   add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
   set_tests_properties(${name} PROPERTIES TIMEOUT 600 ENVIRONMENT "TG_SOURCE_DIR=${CMAKE_SOURCE_DIR};TG_BINARY_DIR=${CMAKE_BINARY_DIR}")
 endforeach()
 add_executable(tangle_bench bench/bench.c bench/machine.c)
 target_include_directories(tangle_bench PRIVATE src)
 target_link_libraries(tangle_bench PRIVATE tangle)
+
+# The layers of docs/architecture.md: includes, calls, circles and names.
+add_test(NAME layers COMMAND sh ${CMAKE_SOURCE_DIR}/tests/layers.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})

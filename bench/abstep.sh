@@ -26,5 +26,5 @@ awk '{ print $1 " B_" $1 }' "$tmp/syms" > "$tmp/b.map"
 objcopy --redefine-syms="$tmp/a.map" "$old" "$tmp/liba.a"
 objcopy --redefine-syms="$tmp/b.map" "$new" "$tmp/libb.a"
 gcc -std=c11 -O2 -Wall -Wextra -Werror -fopenmp -I"$here/../include" "$here/abstep.c" \
-    "$tmp/liba.a" "$tmp/libb.a" $(pkg-config --libs inih cairo) -lm -o "$tmp/abstep"
+    "$tmp/liba.a" "$tmp/libb.a" $(pkg-config --libs inih) -lm -o "$tmp/abstep"
 "$tmp/abstep" "$state" "$threads" "$seg" "$nseg"

@@ -60,7 +60,9 @@
  * the arrays, and uses tg_checkpoint_read/write (run.h).
  */
 #include "machine.h"
-#include "run.h"
+#include "bed/bed.h"
+#include "io/checkpoint.h"
+#include "step/contact.h"
 #include <dirent.h>
 #include <errno.h>
 #include <stddef.h>

@@ -14,8 +14,8 @@
  * Steps STATE at 1 thread and counts, at each step without a rebuild, the
  * two parts and the late contacts.
  */
-#include "run.h"
-#include "sim.h"
+#include "bed/run.h"
+#include "step/sim.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>

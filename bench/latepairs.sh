@@ -14,6 +14,6 @@ here=$(cd "$(dirname "$0")" && pwd)
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 gcc -std=c11 -O2 -Wall -Wextra -Werror -fopenmp -I"$here/../include" -I"$here/../src" \
-    "$here/latepairs.c" "$here/../build/libtangle.a" $(pkg-config --libs inih cairo) -lm \
+    "$here/latepairs.c" "$here/../build/libtangle.a" $(pkg-config --libs inih) -lm \
     -o "$tmp/latepairs"
 "$tmp/latepairs" "$1" "${2:-300}"

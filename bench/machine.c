@@ -23,7 +23,7 @@
  *    those pipes (48 instructions a step on four), near 2 on two cores.
  */
 #include "machine.h"
-#include "sim.h" /* tg_now */
+#include "step/sim.h" /* tg_now */
 #include <stdint.h>
 #include <stdlib.h>
 #ifdef _OPENMP

@@ -1,7 +1,7 @@
 /* tangle entangle: the entanglement measure (docs/model.md) of a run's
  * snapshot or checkpoint, as "key value" lines. */
 #include "cli.h"
-#include "../src/viz.h"
+#include "viz.h"
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>

@@ -3,7 +3,7 @@
  * figures (docs/study-files.md). */
 #include "cli.h"
 #include "study.h"
-#include "../src/viz.h"
+#include "viz.h"
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>

@@ -2,7 +2,7 @@
  * outlet opened, for one run folder or several overlaid (the paper's
  * Figures 4-7), as a PNG or SVG picture. */
 #include "cli.h"
-#include "../src/viz.h"
+#include "viz.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>

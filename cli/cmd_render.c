@@ -2,7 +2,7 @@
  * axis coloured by settled layer (the paper's Figure 3), from the run's
  * snapshot nearest to that moment. */
 #include "cli.h"
-#include "../src/viz.h"
+#include "viz.h"
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>

@@ -1,6 +1,6 @@
 /* tangle run, tangle keys: run or check a case; list the case keys. */
 #include "cli.h"
-#include "../src/rundir.h"
+#include "rundir.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <signal.h>

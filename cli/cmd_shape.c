@@ -1,6 +1,6 @@
 /* tangle shape: a cluster's mass properties, sphere centres and pictures. */
 #include "cli.h"
-#include "../src/viz.h"
+#include "viz.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>

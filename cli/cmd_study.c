@@ -3,7 +3,7 @@
  * checkpoints (docs/study-files.md). */
 #include "cli.h"
 #include "study.h"
-#include "../src/rundir.h"
+#include "rundir.h"
 #include <errno.h>
 #include <fcntl.h>
 #include <sys/file.h>

@@ -2,7 +2,9 @@
 #ifndef TG_RUN_UTIL_H
 #define TG_RUN_UTIL_H
 
-#include "run.h"
+#include "bed/run.h"
+#include "io/checkpoint.h"
+#include "step/contact.h"
 #include "spawn_util.h"
 
 /* A fresh folder $TMPDIR/NAME_XXXXXX (into dir, n bytes) with the tests'

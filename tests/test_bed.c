@@ -55,7 +55,7 @@
  */
 #include "check.h"
 #include "rng.h"
-#include "run.h"
+#include "bed/bed.h"
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>

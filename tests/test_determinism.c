@@ -66,7 +66,7 @@
  */
 #include "check.h"
 #include "spawn_util.h"
-#include "sim.h"
+#include "step/sim.h"
 #include "tangle.h"
 #include <math.h>
 

@@ -25,9 +25,9 @@
  *     the U's is above 0.1. The four means are printed.
  */
 #include "check.h"
-#include "entangle.h"
+#include "bed/entangle.h"
 #include "rng.h"
-#include "run.h"
+#include "bed/run.h"
 #include "spawn_util.h"
 #include "viz.h"
 #include <stdlib.h>

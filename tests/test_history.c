@@ -41,7 +41,7 @@
  */
 #include "check.h"
 #include "rng.h"
-#include "contact.h"
+#include "step/contact.h"
 #include "tangle.h"
 #include <stdint.h>
 #include <stdlib.h>

@@ -40,8 +40,9 @@
  *     ones.
  */
 #include "check.h"
-#include "run.h"
-#include "sim.h"
+#include "bed/insert.h"
+#include "bed/run.h"
+#include "step/sim.h"
 #include "tangle.h"
 #include <stdlib.h>
 #include <string.h>

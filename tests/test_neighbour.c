@@ -27,7 +27,7 @@
  */
 #include "check.h"
 #include "rng.h"
-#include "sim.h"
+#include "step/sim.h"
 #include "tangle.h"
 #include <stdint.h>
 #include <stdlib.h>

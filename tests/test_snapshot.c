@@ -35,7 +35,7 @@
  *     equal to the vessel wall's.
  */
 #include "check.h"
-#include "run.h"
+#include "io/snapshot.h"
 #include "viz.h"
 #include <ctype.h>
 #include <stdlib.h>

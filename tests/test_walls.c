@@ -77,7 +77,7 @@
  *     a third from a vertex, where a bound too tight would lose a contact.
  */
 #include "check.h"
-#include "sim.h"
+#include "step/sim.h"
 #include <string.h>
 
 #define RV 0.9        /* vessel radius */

@@ -1,0 +1,515 @@
+/* run.c: the paper's protocol (SPEC §1.7) on top of the engine.
+ *
+ *  fill       shutter closed; batches of clusters inserted every fill.interval
+ *             in a region at the top (mode top) or at drop_height above the
+ *             highest sphere (mode follow), until count are in;
+ *  settle     until every cluster has been slower than rest_speed for
+ *             hold_time (speed = |v| + |omega| * bounding radius), or max_time;
+ *  discharge  shutter opened; ends at end_time, when the bed is empty,
+ *             when nothing has left for arch_time (an arch), or max_time
+ *             after opening.
+ * Clusters whose centre of mass falls remove_depth below the outlet plane
+ * are removed. Geometry: z = 0 at the outlet plane, the vessel's axis on z.
+ */
+#include "run.h"
+#include "bed.h"
+#include "insert.h"
+#include "io/checkpoint.h"
+#include "io/output.h"
+#include "io/snapshot.h"
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+const char *tg_phase_name(tg_phase p)
+{
+    static const char *names[] = {"fill", "settle", "discharge", "done"};
+    return p <= TG_PHASE_DONE ? names[p] : "?";
+}
+
+static double wall_clock(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+tg_status tg_run_create(const tg_case *c, const char *outdir, tg_run **out, tg_error *err)
+{
+    *out = NULL;
+    tg_run *run = calloc(1, sizeof *run);
+    if (!run) {
+        err->code = TG_ENOMEM;
+        snprintf(err->msg, sizeof err->msg, "out of memory");
+        return TG_ENOMEM;
+    }
+    run->c = *c;
+    snprintf(run->outdir, sizeof run->outdir, "%s", outdir ? outdir : "");
+    run->cl = calloc((size_t)c->count, sizeof *run->cl);
+    run->ent_settled = malloc((size_t)c->count * sizeof *run->ent_settled);
+    run->ent_step = -1;
+    tg_sim_params p = tg_sim_params_default();
+    p.dt = c->dt;
+    p.skin = c->skin_factor * c->radius;
+    p.threads = c->threads;
+    tg_status st = run->cl && run->ent_settled ? tg_sim_create(&p, &run->sim, err)
+                                               : tg_error_set(err, TG_ENOMEM, "out of memory");
+    if (st != TG_OK) {
+        free(run->cl);
+        free(run->ent_settled);
+        free(run);
+        return st;
+    }
+    for (int i = 0; i < c->count; i++)
+        run->ent_settled[i] = -1;
+    tg_sim *sim = run->sim;
+    tg_material wm = c->wall;
+    wm.density = c->particle.density;
+    run->mat_p = tg_sim_add_material(sim, &c->particle);
+    run->mat_w = tg_sim_add_material(sim, &wm);
+    for (int k = 0; k < c->nshapes; k++) {
+        tg_shape *s;
+        if ((st = tg_shape_create(c->shape[k], c->radius, c->particle.density, &s, err)) != TG_OK) {
+            tg_run_free(run);
+            return st;
+        }
+        if (s->bound_radius > run->bound)
+            run->bound = s->bound_radius;
+        st = tg_ent_shape_make(s, &run->ent_shape[k], err);
+        run->shape_id[k] = tg_sim_add_shape(sim, s);
+        if (st != TG_OK) {
+            tg_run_free(run);
+            return st;
+        }
+    }
+    /* the vessel: shutter, cone, cylinder as one profile, so the corner
+     * between shutter and cone is one wall's concave vertex */
+    run->R = 0.5 * c->bed_diameter;
+    run->r_out = 0.5 * c->outlet_diameter;
+    run->tan_cone = tan(c->cone_angle_deg * M_PI / 180.0);
+    run->z_cone = (run->R - run->r_out) * run->tan_cone;
+    run->z_top = run->z_cone + c->bed_height;
+    double pr[4] = {0.0, run->r_out, run->R, run->R};
+    double pz[4] = {0.0, 0.0, run->z_cone, run->z_top};
+    run->vessel = tg_sim_add_profile(sim, 4, pr, pz, run->mat_w);
+    tg_rng_seed(run->rng, (uint64_t)c->seed);
+    run->phase = TG_PHASE_FILL;
+    run->rest_since = -1.0;
+    run->t_fill_end = run->t_open = run->t_last_exit = -1.0;
+    run->next_batch = 0.0;
+    run->next_output = 0.0;
+    run->end_reason = "";
+    run->settle_end = "";
+    *out = run;
+    return TG_OK;
+}
+
+void tg_run_free(tg_run *run)
+{
+    if (!run)
+        return;
+    tg_output_close(run);
+    tg_sim_free(run->sim);
+    free(run->cl);
+    for (int k = 0; k < TG_MAX_SHAPES; k++)
+        tg_ent_shape_free(&run->ent_shape[k]);
+    tg_ent_work_free(&run->ent_work);
+    free(run->ent_count);
+    free(run->ent_first);
+    free(run->ent_shape_of);
+    free(run->ent_body);
+    free(run->ent_res);
+    free(run->ent_x);
+    free(run->ent_settled);
+    free(run);
+}
+
+tg_sim *tg_run_sim(tg_run *run) { return run->sim; }
+void tg_run_set_stop_flag(tg_run *run, volatile sig_atomic_t *flag) { run->stop = flag; }
+int tg_run_interrupted(const tg_run *run) { return run->interrupted; }
+void tg_run_set_threads(tg_run *run, int threads) { run->sim->par.threads = threads; }
+
+tg_status tg_run_resume(const char *outdir, tg_run **out, tg_error *err)
+{
+    char path[2048];
+    snprintf(path, sizeof path, "%s/checkpoint.bin", outdir);
+    tg_status st = tg_checkpoint_read(path, outdir, out, err);
+    if (st != TG_OK)
+        return st;
+    /* the rows before the checkpoint must all be there: never pad the time
+     * series with zeros up to the recorded length */
+    snprintf(path, sizeof path, "%s/timeseries.csv", outdir);
+    struct stat sts;
+    long have = stat(path, &sts) == 0 ? (long)sts.st_size : -1;
+    if (have < (*out)->ts_offset) {
+        err->code = TG_EINPUT;
+        snprintf(err->msg, sizeof err->msg,
+                 "%s is shorter than checkpoint.bin expects (%ld < %ld bytes): rows before the "
+                 "checkpoint were lost (a power cut?); the run cannot be resumed",
+                 path, have, (*out)->ts_offset);
+        tg_run_free(*out);
+        *out = NULL;
+        return TG_EINPUT;
+    }
+    (*out)->resumed = 1;
+    return st;
+}
+
+static tg_status write_checkpoint(tg_run *run, tg_error *err)
+{
+    if (run->ts) {
+        fflush(run->ts);
+        fsync(fileno(run->ts)); /* the rows the checkpoint counts are on disk */
+        run->ts_offset = ftell(run->ts);
+    }
+    char path[2048];
+    snprintf(path, sizeof path, "%s/checkpoint.bin", run->outdir);
+    return tg_checkpoint_write(run, path, err);
+}
+tg_phase tg_run_phase(const tg_run *run) { return run->phase; }
+
+void tg_run_get_counts(const tg_run *run, tg_run_counts *o)
+{
+    memset(o, 0, sizeof *o);
+    const tg_bodies *B = &run->sim->b;
+    for (int b = 0; b < B->n; b++) {
+        if (B->mass[b] <= 0.0)
+            continue; /* removed, gone at the next rebuild */
+        double m = run->cl[B->id[b]].mass;
+        if (B->pos[b].z > 0.0) {
+            o->resident++;
+            o->resident_mass += m;
+        } else {
+            o->falling++;
+            o->falling_mass += m;
+        }
+    }
+    o->inserted = run->inserted;
+    o->inserted_mass = run->inserted_mass;
+    o->removed = run->removed;
+    o->removed_mass = run->removed_mass;
+    o->discharged = run->discharged;
+    o->discharged_mass = run->discharged_mass;
+    o->t_open = run->t_open;
+    o->arched = run->arched;
+    o->max_overlap_fill = run->max_overlap_fill;
+    o->bed_height = run->bed_height;
+    o->packing_fraction = run->packing_fraction;
+}
+
+static double highest_top(const tg_run *run)
+{
+    const tg_spheres *S = &run->sim->s;
+    double top = 0.0;
+    for (int i = 0; i < S->n; i++)
+        if (S->kin[i].z + S->rad[i] > top)
+            top = S->kin[i].z + S->rad[i];
+    return top;
+}
+
+static void fill_batch(tg_run *run)
+{
+    const tg_case *c = &run->c;
+    double z_lo, z_hi;
+    if (c->fill_follow) {
+        z_lo = highest_top(run) + c->drop_height;
+        z_hi = z_lo + c->region_height;
+        if (z_hi > run->z_top) {
+            z_hi = run->z_top;
+            z_lo = z_hi - c->region_height;
+        }
+    } else {
+        z_hi = run->z_top;
+        z_lo = z_hi - c->region_height;
+    }
+    if (z_lo < 0.0)
+        z_lo = 0.0;
+    char why[512];
+    int want = c->batch > 0 ? c->batch : 0;
+    int placed = tg_run_insert(run, want, z_lo, z_hi, why, sizeof why);
+    /* With batch = 0 a batch is "as many as fit": falling short is normal.
+     * A stated batch that does not fit is reported. */
+    if (why[0] && (c->batch > 0 || placed == 0))
+        fprintf(stderr, "tangle: t = %.3f s: %s\n", run->sim->t, why);
+}
+
+/* Largest cluster speed, |v| + |omega| r_bound. */
+double tg_run_max_speed(const tg_run *run)
+{
+    const tg_bodies *B = &run->sim->b;
+    double vmax = 0.0;
+    for (int b = 0; b < B->n; b++) {
+        const tg_shape *sh = run->sim->shapes[B->shape[b]];
+        tg_vec3 w = tg_body_omega(run->sim, b);
+        double v = v3_norm(B->vel[b]) + v3_norm(w) * sh->bound_radius;
+        if (v > vmax)
+            vmax = v;
+    }
+    return vmax;
+}
+
+static tg_status open_outlet(tg_run *run, tg_error *err)
+{
+    tg_sim *sim = run->sim;
+    run->bed_height = tg_bed_height(run);
+    run->packing_fraction = tg_bed_packing(run, run->bed_height);
+    tg_status st = tg_bed_entangle(run, NULL, err);
+    if (st != TG_OK)
+        return st;
+    for (int c = 0; c < run->ent_n; c++)
+        run->ent_settled[sim->b.id[run->ent_body[c]]] = run->ent_count[c];
+    const tg_bodies *B = &sim->b;
+    run->settled_count = B->n;
+    for (int b = 0; b < B->n; b++) {
+        tg_cluster_rec *cr = &run->cl[B->id[b]];
+        cr->settled[0] = B->pos[b].x;
+        cr->settled[1] = B->pos[b].y;
+        cr->settled[2] = B->pos[b].z;
+        int L = (int)(B->pos[b].z / run->bed_height * run->c.layers);
+        cr->layer = L < 0 ? 0 : (L >= run->c.layers ? run->c.layers - 1 : L);
+    }
+    /* the shutter is segment 0 of the vessel profile: drop it, the outlet's
+     * rim becomes a free edge */
+    sim->walls[run->vessel].first_seg = 1;
+    run->t_open = sim->t;
+    run->t_last_exit = sim->t;
+    run->phase = TG_PHASE_DISCHARGE;
+    run->just_opened = 1;
+    return TG_OK;
+}
+
+/* Exits and removals after a step. */
+static void account(tg_run *run)
+{
+    tg_sim *sim = run->sim;
+    const tg_bodies *B = &sim->b;
+    for (int b = 0; b < B->n; b++) {
+        if (B->mass[b] <= 0.0)
+            continue;
+        tg_cluster_rec *cr = &run->cl[B->id[b]];
+        double z = B->pos[b].z;
+        if (z <= 0.0 && cr->exit_time < 0.0 && run->phase == TG_PHASE_DISCHARGE) {
+            cr->exit_time = sim->t - run->t_open;
+            run->discharged++;
+            run->discharged_mass += cr->mass;
+            run->t_last_exit = sim->t;
+        }
+        if (z < -run->c.remove_depth) {
+            run->removed++;
+            run->removed_mass += cr->mass;
+            tg_sim_remove_body(sim, b);
+        }
+    }
+}
+
+static tg_status advance_phase(tg_run *run, tg_error *err)
+{
+    tg_status st = TG_OK;
+    tg_sim *sim = run->sim;
+    const tg_case *c = &run->c;
+    double t = sim->t;
+    switch (run->phase) {
+    case TG_PHASE_FILL:
+        if (sim->max_overlap > run->max_overlap_fill)
+            run->max_overlap_fill = sim->max_overlap;
+        if (run->inserted < c->count && t >= run->next_batch - 0.5 * c->dt) {
+            fill_batch(run);
+            run->next_batch += c->fill_interval;
+        }
+        if (run->inserted >= c->count) {
+            run->phase = TG_PHASE_SETTLE;
+            run->t_fill_end = t;
+        }
+        break;
+    case TG_PHASE_SETTLE:
+        if (tg_run_max_speed(run) < c->rest_speed) {
+            if (run->rest_since < 0.0)
+                run->rest_since = t;
+        } else {
+            run->rest_since = -1.0;
+        }
+        if (run->rest_since >= 0.0 && t - run->rest_since >= c->hold_time) {
+            run->settle_end = TG_SETTLE_REST;
+            st = open_outlet(run, err);
+        } else if (t - run->t_fill_end >= c->settle_max_time) {
+            run->settle_end = TG_SETTLE_TIMEOUT;
+            st = open_outlet(run, err);
+        }
+        break;
+    case TG_PHASE_DISCHARGE: {
+        int present = sim->b.n;
+        int resident = 0;
+        for (int b = 0; b < present; b++)
+            if (sim->b.pos[b].z > 0.0) resident++;
+        if (resident == 0 && present == 0) {
+            run->end_reason = "bed empty";
+            run->phase = TG_PHASE_DONE;
+        } else if (resident > 0 && t - run->t_last_exit >= c->arch_time) {
+            run->arched = 1;
+            run->end_reason = "arch: nothing left the bed for discharge.arch_time";
+            run->phase = TG_PHASE_DONE;
+        } else if (c->discharge_max_time > 0.0 && t - run->t_open >= c->discharge_max_time - 0.5 * c->dt) {
+            run->end_reason = "discharge.max_time after opening";
+            run->phase = TG_PHASE_DONE;
+        }
+        break;
+    }
+    case TG_PHASE_DONE:
+        break;
+    }
+    if (run->phase != TG_PHASE_DONE && t >= c->end_time - 0.5 * c->dt) {
+        run->end_reason = "end time";
+        run->phase = TG_PHASE_DONE;
+    }
+    return st;
+}
+
+static tg_status health(tg_run *run, tg_error *err)
+{
+    tg_sim *sim = run->sim;
+    if (sim->max_overlap > run->c.max_overlap) {
+        /* rare: find the culprit by a second look at the contacts */
+        const tg_spheres *S = &sim->s;
+        double worst = -1.0;
+        long long a = -1, b = -1;
+        /* both parts of the list (sim.h, tg_late) */
+        for (int part = 0; part < 2; part++) {
+            const tg_pairs *P = part ? &sim->q : &sim->p;
+            const int ns = P->start && P->ns == S->n ? S->n : 0;
+            for (int i = 0; i < ns; i++)
+                for (int p = P->start[i]; p < P->start[i + 1]; p++) {
+                    int j = P->j[p];
+                    double dx = S->kin[j].x - S->kin[i].x, dy = S->kin[j].y - S->kin[i].y, dz = S->kin[j].z - S->kin[i].z;
+                    double ov = (S->rad[i] + S->rad[j] - sqrt(dx * dx + dy * dy + dz * dz)) /
+                                fmin(S->rad[i], S->rad[j]);
+                    if (ov > worst) {
+                        worst = ov;
+                        a = sim->b.id[S->body[i]];
+                        b = sim->b.id[S->body[j]];
+                    }
+                }
+        }
+        err->code = TG_EHEALTH;
+        if (worst >= sim->max_overlap * (1.0 - 1e-9))
+            snprintf(err->msg, sizeof err->msg,
+                     "runaway overlap at t = %.6f s: clusters %lld and %lld overlap by %.3g of the "
+                     "radius, above health.max_overlap = %g (dt too large, or clusters dropped "
+                     "too fast?)",
+                     sim->t, a, b, sim->max_overlap, run->c.max_overlap);
+        else
+            snprintf(err->msg, sizeof err->msg,
+                     "runaway overlap at t = %.6f s: a cluster overlaps a wall by %.3g of the "
+                     "radius, above health.max_overlap = %g (dt too large?)",
+                     sim->t, sim->max_overlap, run->c.max_overlap);
+        return TG_EHEALTH;
+    }
+    const tg_bodies *B = &sim->b;
+    for (int b = 0; b < B->n; b++) {
+        double v = v3_norm(B->vel[b]);
+        if (v > run->c.max_speed) {
+            err->code = TG_EHEALTH;
+            snprintf(err->msg, sizeof err->msg,
+                     "runaway speed at t = %.6f s: cluster %lld moves at %.3g m/s, above "
+                     "health.max_speed = %g",
+                     sim->t, (long long)B->id[b], v, run->c.max_speed);
+            return TG_EHEALTH;
+        }
+    }
+    return TG_OK;
+}
+
+tg_status tg_run_execute(tg_run *run, double t_stop, tg_error *err)
+{
+    tg_status st = TG_OK;
+    tg_sim *sim = run->sim;
+    if (run->outdir[0] && !run->ts) {
+        if ((st = tg_output_open(run, err)) != TG_OK)
+            return st;
+        if (!run->resumed && (st = tg_snapshot_walls(run, err)) != TG_OK)
+            return st;
+    }
+    double w0 = wall_clock();
+    run->wall_start = w0;
+    run->interrupted = 0;
+    while (run->phase != TG_PHASE_DONE) {
+        if (t_stop > 0.0 && sim->t >= t_stop - 0.5 * run->c.dt)
+            break;
+        /* Checkpoints are taken here, at the top of the loop, so that a
+         * resumed run re-enters the loop exactly where this one is. */
+        int due = run->c.checkpoint_interval > 0.0 &&
+                  sim->t >= run->next_checkpoint - 0.5 * run->c.dt;
+        int stop = run->stop && *run->stop;
+        if (due)
+            run->next_checkpoint += run->c.checkpoint_interval;
+        if ((due || stop) && run->outdir[0]) {
+            run->wall_time += wall_clock() - w0;
+            w0 = wall_clock();
+            if ((st = write_checkpoint(run, err)) != TG_OK)
+                break;
+        }
+        if (stop) {
+            run->interrupted = 1;
+            break;
+        }
+        if ((st = advance_phase(run, err)) != TG_OK || run->phase == TG_PHASE_DONE)
+            break;
+        double to = tg_now(), e0 = run->ent_time;
+        if (sim->t >= run->next_output - 0.5 * run->c.dt) {
+            if ((st = tg_output_row(run, err)) != TG_OK)
+                break;
+            run->next_output += run->c.output_interval;
+        }
+        /* snapshots at their interval, and always the settled bed */
+        int snap = run->c.snapshot_interval > 0.0 && sim->t >= run->next_snapshot - 0.5 * run->c.dt;
+        if (snap)
+            run->next_snapshot += run->c.snapshot_interval;
+        if ((snap || run->just_opened) && run->outdir[0] &&
+            (st = tg_snapshot_write(run, err)) != TG_OK)
+            break;
+        run->just_opened = 0;
+        run->output_time += tg_now() - to - (run->ent_time - e0);
+        run->sphere_steps += sim->s.n;
+        if ((st = tg_sim_step(sim, 1, err)) != TG_OK)
+            break;
+        account(run);
+        if ((st = health(run, err)) != TG_OK)
+            break;
+    }
+    run->wall_time += wall_clock() - w0;
+    run->wall_start = 0.0;
+    if (st == TG_OK && run->phase == TG_PHASE_DONE)
+        st = tg_output_row(run, err);
+    if (st == TG_OK && run->phase == TG_PHASE_DONE) {
+        if (run->outdir[0])
+            st = tg_output_final(run, err);
+    }
+    return st;
+}
+
+void tg_run_print_profile(const tg_run *run, FILE *f)
+{
+    double sec[8];
+    const char *names[8];
+    int n = tg_sim_get_profile(run->sim, sec, names, 8);
+    /* this process's part of the run: its timers started at zero here */
+    double total = run->wall_time - run->prof_wall0, known = run->output_time;
+    long steps = run->sim->step - run->prof_step0, ss = run->sphere_steps - run->prof_ss0;
+    for (int k = 0; k < n; k++)
+        known += sec[k];
+    fprintf(f, "profile: %.3f s wall, %ld steps, %.4g sphere-steps/s", total, steps,
+            total > 0 ? ss / total : 0.0);
+    if (run->prof_step0 > 0)
+        fprintf(f, " (since the resume at step %ld)", run->prof_step0);
+    fprintf(f, "\n");
+    for (int k = 0; k < n; k++)
+        fprintf(f, "  %-26s %9.3f s %6.1f %%\n", names[k], sec[k], total > 0 ? 100 * sec[k] / total : 0.0);
+    fprintf(f, "  %-26s %9.3f s %6.1f %%\n", "output (rows, snapshots)", run->output_time,
+            total > 0 ? 100 * run->output_time / total : 0.0);
+    fprintf(f, "  %-26s %9.3f s %6.1f %%\n", "entanglement", run->ent_time,
+            total > 0 ? 100 * run->ent_time / total : 0.0);
+    known += run->ent_time;
+    fprintf(f, "  %-26s %9.3f s %6.1f %%\n", "protocol and the rest", total - known,
+            total > 0 ? 100 * (total - known) / total : 0.0);
+}

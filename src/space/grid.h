@@ -1,0 +1,54 @@
+/* grid.h: the cell grid and the Verlet neighbour list with its contact
+ * history carried over at each rebuild (grid.c). */
+#ifndef TG_GRID_H
+#define TG_GRID_H
+
+#include "tangle.h"
+#include "core/pace.h"
+#include <stddef.h>
+#include <stdint.h>
+
+/* The Verlet half list with per-pair history. The history (start, jpid,
+ * xi, touch: capacity cap, xcap, cap_s) is what the previous list keeps for the
+ * merge at a rebuild; the work arrays (i, j, rstart, rlist: capacity wcap,
+ * wcap_s) exist in the current list only. */
+typedef struct tg_pairs {
+    int n, cap, wcap;
+    int ns;            /* spheres the list was built for */
+    int32_t *start;    /* n_spheres + 1 offsets */
+    int32_t *i;        /* owner's current index (for the flat force pass) */
+    int32_t *j;        /* partner's current index */
+    uint32_t *jpid;    /* partner's pid (history lookup at rebuild) */
+    double *xi;        /* 3 per pair: tangential spring of i relative to j */
+    uint8_t *touch;    /* 1 while in contact */
+    int32_t *rstart;   /* reverse index: pairs in which a sphere is j */
+    int32_t *rlist;
+    int cap_s, wcap_s; /* entries of start, of rstart */
+    int xcap;          /* pairs' worth of xi and touch (the part in contact's only: tg_late) */
+} tg_pairs;
+
+typedef struct tg_grid {
+    double lo[3], cell;
+    int dim[3];
+    long ncells;
+    int32_t *head;        /* ncells + 1 offsets into csph */
+    int32_t *csph;        /* the spheres by cell (cell lists, at the last rebuild) */
+    size_t head_cap;      /* entries */
+    int32_t *cellof;      /* per sphere: its cell */
+    int32_t *perm;        /* new index -> old index */
+    int32_t *bmap;        /* old body index -> new, -1 if removed */
+    size_t sph_cap, body_cap; /* entries of cellof/perm/csph (csph: TG_ROW_COPY more), of bmap */
+    int32_t *bperm;       /* bodies: new index -> old, at the reordering */
+    size_t bperm_cap;
+    void *scratch;        /* reorder buffer */
+    size_t scratch_bytes;
+    int32_t **buf;        /* per thread: partners found by the neighbour scan */
+    size_t *buf_cap;      /* entries of buf[t] */
+    int nbuf;
+    tg_pace pace;         /* the neighbour scan's threads, per sphere */
+} tg_grid;
+
+int tg_grid_needs_rebuild(const tg_sim *sim);
+int tg_grid_rebuild(tg_sim *sim);
+
+#endif
