@@ -24,4 +24,8 @@ const char *cli_value(const char *cmd, int argc, char **argv, int *i, const char
 /* A picture or file that -o names can be written: not a folder, in a
  * folder that exists and can be written in. */
 int cli_check_output(const char *cmd, const char *path);
+/* Before a run is executed: its progress lines and notes go to stderr, and
+ * the variables TG_SIMD, TG_BLOCK_PAIRS, TG_CUTS and TG_LANES of the
+ * environment tune it (tg_sim_params_tune). */
+void cli_attach(tg_run *run);
 #endif

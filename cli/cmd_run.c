@@ -32,6 +32,7 @@ static void catch_signals(void)
 static int execute(tg_run *run, const char *outdir, int profile)
 {
     tg_run_set_stop_flag(run, &stop_requested);
+    cli_attach(run);
     tg_error err = {0};
     tg_status st = tg_run_execute(run, 0.0, &err);
     int rc = 0;

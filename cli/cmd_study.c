@@ -408,6 +408,7 @@ int cmd_study(int argc, char **argv)
                     st == RUN_RESUME ? "resuming" : "starting");
             tg_run_set_threads(run, threads);
             tg_run_set_stop_flag(run, &stop_requested);
+            cli_attach(run);
             ts = tg_run_execute(run, 0.0, &err);
             if (ts != TG_OK) {
                 fprintf(stderr, "tangle study: %s: %s\n", dir, err.msg);

@@ -93,9 +93,31 @@ typedef struct tg_sim_params {
     double skin;        /* Verlet skin, m; 0 picks 0.2 * largest radius */
     int threads;        /* OpenMP threads; 0 leaves the OpenMP default */
     int no_pull;        /* 1 (default): normal force clamped at zero */
+    /* Tuning: how the step computes, never what. Results are the same bits
+     * whatever these say (tests/test_determinism.c checks it); 0, the
+     * default, is the fastest. */
+    int simd_cap;       /* the pair pass's and the advance lanes' widest
+                           instruction set: 0 what the processor has, 1 the
+                           baseline, 3 x86-64-v3 (AVX2) at most, 4 x86-64-v4 */
+    int block_pairs;    /* pairs per block of the force pass at most: 0 for
+                           2048; 8 to 2047 (small blocks put even a small
+                           bed's records in rings) */
+    int cuts;           /* the force pass's ranges cut among the threads: 0 by
+                           their pace, 1 evenly, 2 at random at every step */
+    int scalar_advance; /* 1: every body's first half step the scalar way,
+                           none in vector lanes */
 } tg_sim_params;
 
 tg_sim_params tg_sim_params_default(void);
+/* Sets the tuning field that a variable of the environment names from its
+ * value: TG_SIMD = 0, 3 or 4 (simd_cap: the baseline, or at most that
+ * level), TG_BLOCK_PAIRS = n (block_pairs), TG_CUTS = even or jitter (cuts),
+ * TG_LANES = 0 (scalar_advance). The library reads no environment: the
+ * tangle program and the tests hand these on. Returns 1 if name is one of
+ * them, else 0 (p unchanged). */
+int tg_sim_params_tune(tg_sim_params *p, const char *name, const char *value);
+/* Gives sim p's tuning fields, before its first step or between steps. */
+void tg_sim_tune(tg_sim *sim, const tg_sim_params *p);
 
 tg_status tg_sim_create(const tg_sim_params *p, tg_sim **out, tg_error *err);
 void tg_sim_free(tg_sim *sim);
@@ -275,6 +297,15 @@ int tg_run_interrupted(const tg_run *run);
 void tg_run_print_profile(const tg_run *run, FILE *f);
 /* Sets the OpenMP thread count for the rest of the run (0: default). */
 void tg_run_set_threads(tg_run *run, int threads);
+/* What a run has to say while it goes, as one line of text without its
+ * newline: TG_LOG_PROGRESS, where it stands (every `every` seconds of wall
+ * time; every <= 0: the case's run.progress_interval); TG_LOG_LAST, the same
+ * line once more at the end; TG_LOG_NOTE, something to know (an insertion
+ * batch that fell short). Without a receiver (the default) a run says
+ * nothing. */
+typedef enum { TG_LOG_PROGRESS, TG_LOG_LAST, TG_LOG_NOTE } tg_log_kind;
+typedef void (*tg_log_fn)(void *user, tg_log_kind kind, const char *line);
+void tg_run_set_log(tg_run *run, tg_log_fn fn, void *user, double every);
 tg_sim *tg_run_sim(tg_run *run);
 tg_phase tg_run_phase(const tg_run *run);
 const char *tg_phase_name(tg_phase p);

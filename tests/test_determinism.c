@@ -2,7 +2,10 @@
  * and the health guard stops a blow-up, leaving the last good checkpoint.
  *
  * All runs use the tests' own case (tg_test_case_text, spawn_util.h) with
- * a few keys overridden.
+ * a few keys overridden. TG_SIMD, TG_BLOCK_PAIRS, TG_CUTS and TG_LANES
+ * below are the tuning fields of tg_sim_params by the names of the
+ * environment variables that the tangle program reads them from
+ * (tg_sim_params_tune).
  * (1) Two runs of a small case that fills, settles and discharges (100
  *     clusters, 0.4 m vessel, 1.6 s, 2 threads), one by the tangle program
  *     in its own process and one here through the library, give bitwise
@@ -145,15 +148,24 @@ static void two_runs(void)
           same_file(d1, d2, "summary.txt", 1));
 }
 
-/* A run of case c at that many threads, with the environment variable var
- * set to val (or unset: val NULL); NULL, counted as a failure, if it cannot
- * be made. */
+/* The tuning of the runs below, set as the tangle program sets it from the
+ * environment variables of the same names (tg_sim_params_tune): each knob
+ * keeps its value until it is set again. */
+static tg_sim_params knobs;
+static void knob(const char *var, const char *val)
+{
+    if (tg_sim_params_tune(&knobs, var, val) != 1) {
+        printf("FAIL %s is not a tuning variable\n", var);
+        tg_check_failures++;
+    }
+}
+
+/* A run of case c at that many threads, with the tuning variable var set
+ * to val (or unset: val NULL); NULL, counted as a failure, if it cannot be
+ * made. */
 static tg_run *start_run(const tg_case *c, const char *var, const char *val, int threads)
 {
-    if (val)
-        setenv(var, val, 1);
-    else
-        unsetenv(var);
+    knob(var, val);
     tg_run *run;
     tg_error err = {0};
     if (tg_run_create(c, NULL, &run, &err) != TG_OK) {
@@ -162,6 +174,7 @@ static tg_run *start_run(const tg_case *c, const char *var, const char *val, int
         return NULL;
     }
     tg_run_set_threads(run, threads);
+    tg_sim_tune(tg_run_sim(run), &knobs);
     return run;
 }
 
@@ -208,7 +221,7 @@ static void threads(void)
         }
         tg_run_free(run);
     }
-    unsetenv("TG_SIMD");
+    knob("TG_SIMD", NULL);
     CHECK("state hash: 2 threads == 1 thread", h[1] == h[0]);
     CHECK("state hash: 3 threads == 1 thread", h[2] == h[0]);
     CHECK("state hash: pair pass at x86-64-v3 (or less), 2 threads == widest, 1 thread", h[3] == h[0]);
@@ -252,7 +265,7 @@ static void rings(void)
     /* ranges cut at random at every step */
     const int jit_threads[2] = {2, 3};
     const int njit = tg_sanitized() ? 1 : 2;
-    setenv("TG_CUTS", "jitter", 1);
+    knob("TG_CUTS", "jitter");
     for (int k = 0; k < njit; k++) {
         tg_run *run = start_run(&c, "TG_BLOCK_PAIRS", "16", jit_threads[k]);
         if (!run)
@@ -293,8 +306,8 @@ static void rings(void)
         CHECK(what, late_far > 0);
         tg_run_free(run);
     }
-    unsetenv("TG_CUTS");
-    unsetenv("TG_BLOCK_PAIRS");
+    knob("TG_CUTS", NULL);
+    knob("TG_BLOCK_PAIRS", NULL);
     CHECK("rings: blocks of 16 pairs, 1 thread == default blocks", h[1] == h[0]);
     CHECK("rings: blocks of 16 pairs, 2 threads == default blocks", h[2] == h[0]);
     CHECK("rings: the 2-thread run's records were in rings", ring[2] > 0);
@@ -355,8 +368,8 @@ static void lanes_case(const char *shape, int count)
         CHECK_ABS(what, st, TG_OK, 0);
         tg_run_free(run);
     }
-    unsetenv("TG_LANES");
-    unsetenv("TG_SIMD");
+    knob("TG_LANES", NULL);
+    knob("TG_SIMD", NULL);
     char what[200];
     snprintf(what, sizeof what, "lanes, %s bed: lanes == every body the scalar way, 1 thread", shape);
     CHECK(what, h[0] == h[1]);

@@ -17,6 +17,8 @@
 #include "io/checkpoint.h"
 #include "io/output.h"
 #include "io/snapshot.h"
+#include <stdarg.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -131,6 +133,25 @@ void tg_run_set_stop_flag(tg_run *run, volatile sig_atomic_t *flag) { run->stop 
 int tg_run_interrupted(const tg_run *run) { return run->interrupted; }
 void tg_run_set_threads(tg_run *run, int threads) { run->sim->par.threads = threads; }
 
+void tg_run_set_log(tg_run *run, tg_log_fn fn, void *user, double every)
+{
+    run->log = fn;
+    run->log_user = user;
+    run->log_every = every;
+}
+
+void tg_run_log(const tg_run *run, tg_log_kind kind, const char *fmt, ...)
+{
+    if (!run->log)
+        return;
+    char line[1024];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(line, sizeof line, fmt, ap);
+    va_end(ap);
+    run->log(run->log_user, kind, line);
+}
+
 tg_status tg_run_resume(const char *outdir, tg_run **out, tg_error *err)
 {
     char path[2048];
@@ -232,7 +253,7 @@ static void fill_batch(tg_run *run)
     /* With batch = 0 a batch is "as many as fit": falling short is normal.
      * A stated batch that does not fit is reported. */
     if (why[0] && (c->batch > 0 || placed == 0))
-        fprintf(stderr, "tangle: t = %.3f s: %s\n", run->sim->t, why);
+        tg_run_log(run, TG_LOG_NOTE, "t = %.3f s: %s", run->sim->t, why);
 }
 
 /* Largest cluster speed, |v| + |omega| r_bound. */

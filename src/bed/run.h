@@ -62,7 +62,9 @@ struct tg_run {
     long prof_step0, prof_ss0;
     double output_time;    /* wall seconds spent writing outputs */
     double next_progress;  /* wall-clock time of the next progress line */
-    int tty;
+    tg_log_fn log;         /* what the run has to say goes here (tg_run_set_log) */
+    void *log_user;
+    double log_every;      /* s of wall time between progress lines; <= 0: the case's */
 
     /* checkpoints and snapshots */
     double next_checkpoint;
@@ -89,6 +91,10 @@ struct tg_run {
     int *ent_settled;      /* per cluster id: its count when the outlet opened, -1 */
     int just_opened;       /* the outlet opened in this step: snapshot it */
 };
+
+/* Hands a line to the run's receiver, if it has one. */
+void tg_run_log(const tg_run *run, tg_log_kind kind, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
 
 /* The largest cluster speed, |v| + |omega| r_bound (the settle test's). */
 double tg_run_max_speed(const tg_run *run);

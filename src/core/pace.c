@@ -8,7 +8,7 @@
  * thread. Each such loop keeps a tg_pace: every thread's seconds per item in
  * a running mean, from which the next cuts are made. Where a loop is cut
  * changes nothing it computes (each caller's results are independent of
- * the cut: tests/test_determinism.c cuts at random with TG_CUTS=jitter).
+ * the cut: tests/test_determinism.c cuts at random with TG_CUTS_JITTER).
  */
 #include "pace.h"
 #include <stdint.h>

@@ -19,6 +19,7 @@
 #include "bed/insert.h"
 #include "step/contact.h"
 #include <errno.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -81,7 +82,9 @@ static int fields(tg_run *run, sim_block *sb, run_block *rb, apart_counts *ab, i
 #define KIN(nm, c) f[k++] = (field){nm, S->kin ? &S->kin->c : NULL, ns * sizeof(double), sizeof(tg_sphkin)}
     FLD("case", &run->c, 1);
     FLD("sim", sb, 1);
-    FLD("params", &sim->par, 1);
+    /* the tuning fields from simd_cap on change nothing that is computed:
+     * not state, not stored (a checkpoint resumes under the new process's) */
+    f[k++] = (field){"params", &sim->par, offsetof(tg_sim_params, simd_cap), 0};
     FLD("run", rb, 1);
     FLD("clusters", run->cl, (size_t)run->c.count);
     if (ver >= 5) /* before: none measured, -1 */

@@ -90,7 +90,6 @@ tg_status tg_output_open(tg_run *run, tg_error *err)
         snprintf(err->msg, sizeof err->msg, "cannot write %s: %s", path, strerror(errno));
         return TG_EIO;
     }
-    run->tty = isatty(STDERR_FILENO);
     return TG_OK;
 }
 
@@ -106,17 +105,16 @@ static void progress(tg_run *run, const tg_run_counts *k, int final)
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     double now = (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-    if (!final && now < run->next_progress)
+    if (!run->log || (!final && now < run->next_progress))
         return;
-    run->next_progress = now + (run->tty ? 0.5 : run->c.progress_interval);
+    run->next_progress = now + (run->log_every > 0 ? run->log_every : run->c.progress_interval);
     double wall = run->wall_time + (run->wall_start > 0 ? now - run->wall_start : 0.0);
     double rate = wall > 0 ? (double)run->sphere_steps / wall : 0.0;
     double t = run->sim->t, left = run->c.end_time - t;
     double eta = t > 0 && wall > 0 ? left * wall / t : 0.0;
-    fprintf(stderr, "%s%-9s t = %7.3f s  clusters in bed %6d  %.3g sphere-steps/s  ~%.0f s left%s",
-            run->tty ? "\r" : "", tg_phase_name(run->phase), t, k->resident, rate, eta,
-            run->tty && !final ? "   " : "\n");
-    fflush(stderr);
+    tg_run_log(run, final ? TG_LOG_LAST : TG_LOG_PROGRESS,
+               "%-9s t = %7.3f s  clusters in bed %6d  %.3g sphere-steps/s  ~%.0f s left",
+               tg_phase_name(run->phase), t, k->resident, rate, eta);
 }
 
 tg_status tg_output_row(tg_run *run, tg_error *err)

@@ -30,12 +30,6 @@ int tg_simd_level(void)
     __builtin_cpu_init();
     level = __builtin_cpu_supports("x86-64-v4") ? 4 : __builtin_cpu_supports("x86-64-v3") ? 3 : 0;
 #endif
-    const char *cap = getenv("TG_SIMD");
-    if (cap && *cap) {
-        int c = atoi(cap);
-        if (c < level)
-            level = c >= 4 ? 4 : c >= 3 ? 3 : 0;
-    }
     return level;
 }
 
@@ -89,8 +83,8 @@ static int pass_threads(const tg_sim *sim)
 
 /* The ranges' cuts (tg_sched): each range as many blocks as its thread gets
  * through in the time the others get through theirs (their pace), evenly
- * before any pass is measured (or with TG_CUTS=even), at random with
- * TG_CUTS=jitter. Where the records are in rings, every range but the last
+ * before any pass is measured (or with cuts = TG_CUTS_EVEN), at random with
+ * TG_CUTS_JITTER. Where the records are in rings, every range but the last
  * is at least 2 span blocks long: a deferred body of range t + 1 reads up to
  * span - 1 blocks at the end of range t, which must lie in its ring, past
  * its head of span blocks (schedule made nblk >= 2 span nt then). The last

@@ -33,7 +33,7 @@ int tg_contact_stale(const tg_sim *sim);
  * (tg_late) found no memory. */
 #define TG_CONTACT_OOM (-2)
 int tg_contact_forces(tg_sim *sim, double h);
-int tg_simd_level(void); /* what the processor and TG_SIMD allow */
+int tg_simd_level(void); /* the widest instruction set the processor has: 0, 3 or 4 */
 
 /* Pair p's force and contact point (or torque: tg_spheres_force), where m
  * says they are (tg_recmap): a select, not a branch, since both places are

@@ -56,14 +56,8 @@ tg_status tg_sim_create(const tg_sim_params *p, tg_sim **out, tg_error *err)
     }
     sim->par = *p;
     sim->need_rebuild = 1;
-    sim->simd = tg_simd_level();
-    const char *bp = getenv("TG_BLOCK_PAIRS");
-    sim->block = bp && atoi(bp) >= 8 && atoi(bp) < TG_BLOCK ? atoi(bp) : TG_BLOCK;
     sim->mat1 = -1; /* the first step's rebuild sets it */
-    const char *cu = getenv("TG_CUTS");
-    sim->cuts = cu && !strcmp(cu, "even") ? 1 : cu && !strcmp(cu, "jitter") ? 2 : 0;
-    const char *ln = getenv("TG_LANES");
-    sim->lanes = !(ln && ln[0] == '0');
+    tg_sim_tune(sim, p);
     *out = sim;
     return TG_OK;
 }
@@ -72,6 +66,37 @@ static void free_pairs(tg_pairs *P)
 {
     free(P->start); free(P->i); free(P->j); free(P->jpid); free(P->xi);
     free(P->touch); free(P->rstart); free(P->rlist);
+}
+
+int tg_sim_params_tune(tg_sim_params *p, const char *name, const char *value)
+{
+    if (!strcmp(name, "TG_SIMD")) {
+        const int c = value && *value ? atoi(value) : -1;
+        p->simd_cap = c >= 4 ? 4 : c >= 3 ? 3 : c >= 0 ? 1 : 0;
+    } else if (!strcmp(name, "TG_BLOCK_PAIRS")) {
+        p->block_pairs = value ? atoi(value) : 0;
+    } else if (!strcmp(name, "TG_CUTS")) {
+        p->cuts = value && !strcmp(value, "even") ? TG_CUTS_EVEN
+                : value && !strcmp(value, "jitter") ? TG_CUTS_JITTER : TG_CUTS_PACE;
+    } else if (!strcmp(name, "TG_LANES")) {
+        p->scalar_advance = value && value[0] == '0';
+    } else {
+        return 0;
+    }
+    return 1;
+}
+
+void tg_sim_tune(tg_sim *sim, const tg_sim_params *p)
+{
+    sim->par.simd_cap = p->simd_cap;
+    sim->par.block_pairs = p->block_pairs;
+    sim->par.cuts = p->cuts;
+    sim->par.scalar_advance = p->scalar_advance;
+    const int level = tg_simd_level(), cap = p->simd_cap == 1 ? 0 : p->simd_cap;
+    sim->simd = p->simd_cap && cap < level ? cap : level;
+    sim->block = p->block_pairs >= 8 && p->block_pairs < TG_BLOCK ? p->block_pairs : TG_BLOCK;
+    sim->cuts = p->cuts == TG_CUTS_EVEN || p->cuts == TG_CUTS_JITTER ? p->cuts : TG_CUTS_PACE;
+    sim->lanes = !p->scalar_advance;
 }
 
 void tg_sim_free(tg_sim *sim)

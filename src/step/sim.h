@@ -169,17 +169,13 @@ struct tg_sim {
     int contacts, wall_contacts;
     double max_overlap;
     double prof[TG_PROF_N]; /* seconds */
-    int simd;             /* 0, 3 or 4: the pair pass's lane width (above) */
-    int lanes;            /* 1: bodies advanced in vector lanes (advance.h); the
-                             environment variable TG_LANES=0 says none (tests) */
+    /* the tuning of par (tangle.h) as the step uses it (tg_sim_tune) */
+    int simd;             /* 0, 3 or 4: the kernels' instruction set (core/loop.h) */
+    int lanes;            /* 1: bodies advanced in vector lanes (advance.h) */
     long advanced_scalar; /* body advances the lanes left to the scalar way */
-    int block;            /* pairs per block at most: TG_BLOCK, or less where the
-                             environment variable TG_BLOCK_PAIRS says so (tests:
-                             small blocks put a small bed's records in rings) */
-    int cuts;             /* how the force pass's ranges are cut (tg_sched): 0 by
-                             the threads' pace; 1 evenly (TG_CUTS=even); 2 at
-                             random every step (TG_CUTS=jitter; tests: the
-                             results must not depend on it) */
+    int block;            /* pairs per block at most: TG_BLOCK, or par.block_pairs */
+    int cuts;             /* how the force pass's ranges are cut (tg_sched):
+                             TG_CUTS_PACE, _EVEN or _JITTER (core/pace.h) */
     /* what every sphere shares, set at each rebuild (tg_contact_prepare):
      * the pair pass takes these once instead of per pair */
     int mat1;             /* their one material, or -1 */
