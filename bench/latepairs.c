@@ -15,6 +15,7 @@
  * two parts and the late contacts.
  */
 #include "bed/run.h"
+#include "io/checkpoint.h"
 #include "step/sim.h"
 #include <stdio.h>
 #include <stdlib.h>

@@ -15,8 +15,9 @@
  * The LAMMPS atom ids are the spheres' pids + 1 and the molecule ids the
  * bodies' ids + 1 (LAMMPS ids start at 1).
  */
-#include "run.h"
-#include "sim.h"
+#include "bed/run.h"
+#include "io/checkpoint.h"
+#include "step/sim.h"
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>

@@ -34,7 +34,7 @@ command -v lmp >/dev/null || {
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 gcc -std=c11 -O2 -Wall -Wextra -Werror -fopenmp -I"$root/include" -I"$root/src" \
-    "$here/data.c" "$build/libtangle.a" $(pkg-config --libs inih cairo) -lm -o "$tmp/data"
+    "$here/data.c" "$build/libtangle.a" $(pkg-config --libs inih) -lm -o "$tmp/data"
 mpi="mpirun -np 2"
 [ "$(id -u)" -eq 0 ] && mpi="$mpi --allow-run-as-root"
 
