@@ -17,7 +17,7 @@
 #include <time.h>
 
 #define DECLARE(P)                                                                            \
-    tg_status P##tg_checkpoint_read(const char *path, const char *outdir, tg_run **out,       \
+    tg_status P##tg_run_load(const char *path, const char *outdir, tg_run **out,             \
                                     tg_error *err);                                           \
     void P##tg_run_set_threads(tg_run *run, int threads);                                     \
     tg_sim *P##tg_run_sim(tg_run *run);                                                       \
@@ -56,8 +56,8 @@ int main(int argc, char **argv)
     }
     tg_run *ra = NULL, *rb = NULL;
     tg_error err = {0};
-    if (A_tg_checkpoint_read(argv[1], NULL, &ra, &err) != TG_OK ||
-        B_tg_checkpoint_read(argv[1], NULL, &rb, &err) != TG_OK) {
+    if (A_tg_run_load(argv[1], NULL, &ra, &err) != TG_OK ||
+        B_tg_run_load(argv[1], NULL, &rb, &err) != TG_OK) {
         fprintf(stderr, "abstep: %s\n", err.msg);
         return 1;
     }

@@ -21,8 +21,16 @@ trap 'rm -rf "$tmp"' EXIT
 # Rename each library's own symbols (every one is tg_*) so that both link
 # into one program: A_tg_* for the old, B_tg_* for the new.
 nm --defined-only -g "$old" "$new" | awk 'NF == 3 && $3 ~ /^tg_/ { print $3 }' | sort -u > "$tmp/syms"
-awk '{ print $1 " A_" $1 }' "$tmp/syms" > "$tmp/a.map"
-awk '{ print $1 " B_" $1 }' "$tmp/syms" > "$tmp/b.map"
+# the state is read by tg_run_load, which builds before it was split out of
+# the checkpoint (tg_checkpoint_read, the same arguments) do not have
+map() { # map LIB PREFIX
+    nm --defined-only -g "$1" | awk -v P="$2" -v S="$tmp/syms" '
+        NF == 3 { have[$3] = 1 }
+        END { while ((getline s < S) > 0) if (s in have) print s " " P s
+              if (!("tg_run_load" in have)) print "tg_checkpoint_read " P "tg_run_load" }'
+}
+map "$old" A_ > "$tmp/a.map"
+map "$new" B_ > "$tmp/b.map"
 objcopy --redefine-syms="$tmp/a.map" "$old" "$tmp/liba.a"
 objcopy --redefine-syms="$tmp/b.map" "$new" "$tmp/libb.a"
 gcc -std=c11 -O2 -Wall -Wextra -Werror -fopenmp -I"$here/../include" "$here/abstep.c" \

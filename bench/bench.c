@@ -57,11 +57,12 @@
  * largest of its timings'. Making a missing state runs in a
  * child of its own before, so it does not count in the timed scene's peak.
  * Internal headers: the benchmark reads the profile timers and the sizes of
- * the arrays, and uses tg_checkpoint_read/write (run.h).
+ * the arrays, and uses tg_run_load and tg_checkpoint_write (io/run_files.h, io/checkpoint.h).
  */
 #include "machine.h"
 #include "bed/bed.h"
 #include "io/checkpoint.h"
+#include "io/run_files.h"
 #include "step/contact.h"
 #include <dirent.h>
 #include <errno.h>
@@ -489,7 +490,7 @@ static tg_run *load_state(const char *path, const char *outdir, int quiet)
 {
     tg_run *run = NULL;
     tg_error err = {0};
-    if (tg_checkpoint_read(path, outdir, &run, &err) != TG_OK) {
+    if (tg_run_load(path, outdir, &run, &err) != TG_OK) {
         if (!quiet)
             fprintf(stderr, "tangle_bench: %s\n", err.msg);
         return NULL;

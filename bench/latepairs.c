@@ -15,7 +15,7 @@
  * two parts and the late contacts.
  */
 #include "bed/run.h"
-#include "io/checkpoint.h"
+#include "io/run_files.h"
 #include "step/sim.h"
 #include <stdio.h>
 #include <stdlib.h>
@@ -29,7 +29,7 @@ int main(int argc, char **argv)
     }
     tg_run *run;
     tg_error err;
-    if (tg_checkpoint_read(argv[1], NULL, &run, &err) != TG_OK) {
+    if (tg_run_load(argv[1], NULL, &run, &err) != TG_OK) {
         fprintf(stderr, "latepairs: %s\n", err.msg);
         return 1;
     }

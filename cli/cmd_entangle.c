@@ -96,7 +96,7 @@ static int from_snapshot(const char *dir, int have_time, double time)
             if (pick < 0 || fabs(list[k].time - time) < fabs(list[pick].time - time))
                 pick = k;
     } else {
-        double t_open = tg_run_time_open(dir);
+        double t_open = tg_plot_time_open(dir);
         for (int k = 0; k < ns && pick < 0 && t_open >= 0.0; k++)
             if (list[k].time >= t_open - 1e-9)
                 pick = k;

@@ -162,7 +162,7 @@ int cmd_render(int argc, char **argv)
         fprintf(stderr, "tangle: %s\n", err.msg);
         return 2;
     }
-    double t_open = tg_run_time_open(rundir);
+    double t_open = tg_plot_time_open(rundir);
     if (t_open < 0.0)
         t_open = open_from_snapshots(rundir, e, n);
     double want = t;
@@ -194,7 +194,7 @@ int cmd_render(int argc, char **argv)
         vp = NULL;
     }
     char label[256], head[512];
-    tg_run_label(rundir, label, sizeof label);
+    tg_plot_run_label(rundir, label, sizeof label);
     if (s.time_open >= 0.0) {
         snprintf(head, sizeof head, "%s   t = %.2f s after opening", label, s.time - s.time_open);
     } else {

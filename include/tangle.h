@@ -352,7 +352,7 @@ tg_status tg_run_entanglement(tg_run *run, tg_entangle_stats *out, tg_error *err
 /* Inserts up to n clusters in the box region [z_lo, z_hi] of the vessel
  * (n <= 0: as many as fit). Returns the number placed; when fewer than asked,
  * *why says why. */
-int tg_run_insert(tg_run *run, int n, double z_lo, double z_hi, char *why, size_t whylen);
+int tg_insert_batch(tg_run *run, int n, double z_lo, double z_hi, char *why, size_t whylen);
 
 #ifdef __cplusplus
 }

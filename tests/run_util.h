@@ -4,6 +4,7 @@
 
 #include "bed/run.h"
 #include "io/checkpoint.h"
+#include "io/run_files.h"
 #include "step/contact.h"
 #include "spawn_util.h"
 

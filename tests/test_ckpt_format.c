@@ -163,8 +163,8 @@ int main(void)
     CHECK_ABS("format 2 twin has version 2", tg_checkpoint_version(p2), 2, 0);
 
     tg_run *a = NULL, *b = NULL;
-    tg_status sa = tg_checkpoint_read(p3, NULL, &a, &err);
-    tg_status sb = tg_checkpoint_read(p2, NULL, &b, &err);
+    tg_status sa = tg_run_load(p3, NULL, &a, &err);
+    tg_status sb = tg_run_load(p2, NULL, &b, &err);
     CHECK("(1) format 3 file loads", sa == TG_OK);
     CHECK("(1) format 2 file loads", sb == TG_OK);
     if (sa != TG_OK || sb != TG_OK) {
@@ -195,7 +195,7 @@ int main(void)
     tg_run_free(b);
 
     tg_run *r = NULL;
-    if (tg_checkpoint_read(p3, NULL, &r, &err) != TG_OK) {
+    if (tg_run_load(p3, NULL, &r, &err) != TG_OK) {
         printf("FAIL (4) reloading: %s\n", err.msg);
         return tg_check_failures + 1;
     }

@@ -22,7 +22,7 @@
  *     The runs follow one another in this process, each on a heap that the
  *     one before left full of stale data, so that a read of memory the
  *     state does not own shows as a difference (or a crash).
- * (2b) The force pass's record rings (tg_sched in src/sim.h): a deep
+ * (2b) The force pass's record rings (tg_sched in src/step/sim.h): a deep
  *     narrow bed of 1,500 spheres (0.2 m vessel) filling for 1 s (0.8 s
  *     under sanitizers), with the blocks cut to 16 pairs (TG_BLOCK_PAIRS)
  *     so that a small bed's records go to rings, deferred bodies included:
@@ -31,7 +31,7 @@
  *     the last schedule of the 2- and 3-thread runs (2 only, sanitized) did
  *     use rings: the test exercises what it checks. The force pass's ranges
  *     and the neighbour scan's shares are cut by each thread's measured pace
- *     (src/pace.c: so differently in every run); with TG_CUTS=jitter they are
+ *     (src/core/pace.c: so differently in every run); with TG_CUTS=jitter they are
  *     cut at random at every step instead, and
  *     the hash at 2 and 3 threads (2 only, sanitized) must again equal the
  *     1-thread one; the cuts are sampled every 0.05 s of the run and must
@@ -40,7 +40,7 @@
  *     at a rebuild that touch before the next: sim.h, tg_late), which each
  *     range keeps in a list of its own: the samples must find some past the
  *     first range.
- * (2c) The bodies' first half step in vector lanes (src/advance.h): a
+ * (2c) The bodies' first half step in vector lanes (src/physics/advance.h): a
  *     cluster bed (the NO_SQUISH rotation), a sphere bed (the spherical
  *     top's) and a bed of both (lanes of either kind in one chunk: the lanes
  *     compute only the kinds a chunk holds) after 0.3 s of filling (0.2 s sanitized), every fourth body then
@@ -349,7 +349,7 @@ static void lanes_case(const char *shape, int count)
         }
         /* and every fourth body from the third off unit length by 2e-3 in
          * |q|^2, so that its renormalisation takes the rare arm, which the
-         * lanes also leave to the scalar way (src/rotation.h) */
+         * lanes also leave to the scalar way (src/core/rotation.h) */
         for (int b = 2; b < nb; b += 4) {
             tg_quat *q = &sim->b.q[b];
             *q = (tg_quat){1.001 * q->w, 1.001 * q->x, 1.001 * q->y, 1.001 * q->z};

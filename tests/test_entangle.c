@@ -1,4 +1,4 @@
-/* The entanglement measure (docs/model.md, "Entanglement"; src/entangle.h).
+/* The entanglement measure (docs/model.md, "Entanglement"; src/bed/entangle.h).
  *
  * (1) Hand-built pairs, each placed by its own geometry here (the sphere
  *     centres of u(a:b,beta) and rods as shape.c's rules describe them,

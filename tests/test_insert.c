@@ -1,4 +1,4 @@
-/* Random insertion of clusters (src/insert.c, tg_run_insert).
+/* Random insertion of clusters (src/bed/insert.c, tg_insert_batch).
  *
  * (1) No overlap at placement, in the default vessel (D = 0.6 m, 30 degree
  *     cone to a 0.36 m outlet, shutter at z = 0). Every element sphere's
@@ -379,7 +379,7 @@ static void test_no_overlap(void)
     /* (a) the region filled until 200 tries in a row fail */
     char *ov[] = {"particles.shapes=u(2:6,90) 0.5, z(3:4,45) 0.5", "particles.count=3000"};
     tg_run *run = make_run(2, ov);
-    int placed = tg_run_insert(run, 0, z_lo, z_hi, why, sizeof why);
+    int placed = tg_insert_batch(run, 0, z_lo, z_hi, why, sizeof why);
     printf("     dense u/z fill: why: %s\n", why);
     snprintf(want, sizeof want, "placed %d of 3000 clusters", placed);
     CHECK("dense u/z fill: stops when full and says so", placed > 0 && strstr(why, want));
@@ -390,7 +390,7 @@ static void test_no_overlap(void)
 
     /* (b) a second batch into the same region straight away, no step
      * between: it must see the first batch's spheres */
-    int placed2 = tg_run_insert(run, 200, z_lo, z_hi, why, sizeof why);
+    int placed2 = tg_insert_batch(run, 200, z_lo, z_hi, why, sizeof why);
     printf("     second batch without a step: placed %d more\n", placed2);
     CHECK_ABS("second batch: bodies in the sim", tg_sim_body_count(run->sim), placed + placed2, 0);
     CHECK_ABS("second batch: centres of mass outside the region",
@@ -402,7 +402,7 @@ static void test_no_overlap(void)
      * follow the case fractions (by number) */
     char *ov3[] = {"particles.shapes=sphere 0.5, u(2:6,90) 0.5", "particles.count=20000"};
     run = make_run(2, ov3);
-    placed = tg_run_insert(run, 0, z_lo, z_hi, why, sizeof why);
+    placed = tg_insert_batch(run, 0, z_lo, z_hi, why, sizeof why);
     printf("     dense sphere/u fill: placed %d\n", placed);
     CHECK("dense sphere/u fill: stops when full", placed > 0 && placed < 20000);
     check_run_geometry("dense sphere/u fill", run);
@@ -414,7 +414,7 @@ static void test_no_overlap(void)
     char *ov2[] = {"particles.shapes=u(2:6,90) 0.3, z(3:4,45) 0.7", "particles.count=2000",
                    "vessel.diameter=3", "vessel.height=4"};
     run = make_run(4, ov2);
-    placed = tg_run_insert(run, 2000, 1.0, 4.0, why, sizeof why);
+    placed = tg_insert_batch(run, 2000, 1.0, 4.0, why, sizeof why);
     CHECK_ABS("sparse fill: places all 2000", placed, 2000, 0);
     CHECK_ABS("sparse fill: centres of mass outside the region", com_outside(run, 0, placed, 1.0, 4.0), 0, 0);
     check_run_geometry("sparse fill", run);
@@ -432,7 +432,7 @@ static void test_orientation(void)
     tg_run *run = make_run(4, ov);
     tg_sim *sim = tg_run_sim(run);
     char why[512];
-    int placed = tg_run_insert(run, N, 0.6, 2.4, why, sizeof why);
+    int placed = tg_insert_batch(run, N, 0.6, 2.4, why, sizeof why);
     CHECK_ABS("orientation sample: all 20000 placed", placed, N, 0);
     double *q = malloc(4 * (size_t)N * sizeof *q);
     for (int b = 0; b < placed; b++) {
@@ -492,7 +492,7 @@ static void test_too_small(void)
     char *ov[] = {"particles.count=3000"};
     tg_run *run = make_run(1, ov);
     char why[512] = "x";
-    int placed = tg_run_insert(run, 5, 0.0, 0.01, why, sizeof why);
+    int placed = tg_insert_batch(run, 5, 0.0, 0.01, why, sizeof why);
     printf("     why: %s\n", why);
     CHECK_ABS("region z 0..0.01 m (below an element radius) places 0", placed, 0, 0);
     CHECK_ABS("and adds no body", tg_sim_body_count(tg_run_sim(run)), 0, 0);
@@ -502,7 +502,7 @@ static void test_too_small(void)
     CHECK("message says why (\"too small or too full\")", strstr(why, "too small") != NULL);
 
     /* over-full: 3000 into a 0.1 m slab fits only some */
-    placed = tg_run_insert(run, 3000, 0.3, 0.4, why, sizeof why);
+    placed = tg_insert_batch(run, 3000, 0.3, 0.4, why, sizeof why);
     printf("     why: %s\n", why);
     char want[64];
     snprintf(want, sizeof want, "placed %d of 3000 clusters", placed);
@@ -512,7 +512,7 @@ static void test_too_small(void)
 
     run = make_run(0, NULL);
     strcpy(why, "stale");
-    placed = tg_run_insert(run, 10, 0.3, 0.9, why, sizeof why);
+    placed = tg_insert_batch(run, 10, 0.3, 0.9, why, sizeof why);
     CHECK_ABS("a batch that fits places all 10", placed, 10, 0);
     CHECK("and leaves why empty", why[0] == '\0');
     tg_run_free(run);
@@ -527,7 +527,7 @@ static int placements(long seed, int n, double *out)
     char *ov[] = {s, "particles.shapes=u(2:6,90) 0.5, z(3:4,45) 0.5"};
     tg_run *run = make_run(2, ov);
     char why[512];
-    int placed = tg_run_insert(run, n, 0.1, 1.2, why, sizeof why);
+    int placed = tg_insert_batch(run, n, 0.1, 1.2, why, sizeof why);
     for (int b = 0; b < placed; b++) {
         tg_body_state st;
         tg_sim_body_get(tg_run_sim(run), b, &st);

@@ -1,4 +1,4 @@
-/* Plots and pictures (src/plot.c, src/render.c), drawn from known inputs
+/* Plots and pictures (viz/plot.c, viz/render.c), drawn from known inputs
  * and read back as PNG pixels.
  *
  * (1) Two synthetic run folders with a known linear discharge: the outlet

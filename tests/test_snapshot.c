@@ -1,4 +1,4 @@
-/* VTK snapshots (src/snapshot.c) read back by a strict reader of their own.
+/* VTK snapshots (src/io/snapshot.c) read back by a strict reader of their own.
  *
  * A tiny run of the default case (20 clusters of a 50/50 u(2:6,90) /
  * z(3:4,45) mix in a 0.4 m vessel, snapshots every 0.05 s) is stopped at

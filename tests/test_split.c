@@ -195,7 +195,7 @@ int main(void)
     tg_run_free(run);
 
     tg_run *a = NULL, *b = NULL;
-    if (tg_checkpoint_read(p4, NULL, &a, &err) != TG_OK || tg_checkpoint_read(p4, NULL, &b, &err) != TG_OK) {
+    if (tg_run_load(p4, NULL, &a, &err) != TG_OK || tg_run_load(p4, NULL, &b, &err) != TG_OK) {
         printf("FAIL loading: %s\n", err.msg);
         return 1;
     }
@@ -232,7 +232,7 @@ int main(void)
     CHECK("(3) made a version-3 file", to_version3(pb, p3) == 0);
     CHECK_ABS("(3) its version", tg_checkpoint_version(p3), 3, 0);
     tg_run *d = NULL;
-    tg_status sd = tg_checkpoint_read(p3, NULL, &d, &err);
+    tg_status sd = tg_run_load(p3, NULL, &d, &err);
     CHECK("(3) the version-3 file loads", sd == TG_OK);
     if (sd != TG_OK) {
         printf("     %s\n", err.msg);

@@ -11,9 +11,6 @@
  */
 #include "core/error.h"
 #include "viz.h"
-#ifdef CAIRO_HAS_SVG_SURFACE
-#include <cairo-svg.h>
-#endif
 #include <ctype.h>
 #include <errno.h>
 #include <math.h>
@@ -26,76 +23,6 @@
 #define U_BETA "\xce\xb2"
 #define U_THETA "\xce\xb8"
 #define U_DEG "\xc2\xb0"
-
-/* ---- surfaces -------------------------------------------------------------- */
-
-static const char *extension(const char *path)
-{
-    const char *dot = strrchr(path, '.'), *slash = strrchr(path, '/');
-    return dot && (!slash || dot > slash) ? dot + 1 : "";
-}
-
-static int ext_is(const char *path, const char *ext)
-{
-    const char *e = extension(path);
-    if (strlen(e) != strlen(ext))
-        return 0;
-    for (; *e; e++, ext++)
-        if (tolower((unsigned char)*e) != *ext)
-            return 0;
-    return 1;
-}
-
-cairo_surface_t *tg_viz_surface(const char *path, int width, int height, tg_error *err)
-{
-    if (width < 16 || height < 16 || width > 20000 || height > 20000) {
-        tg_error_set(err, TG_EINPUT, "%s: picture size %d x %d must be 16..20000 on each side", path,
-             width, height);
-        return NULL;
-    }
-    cairo_surface_t *s;
-    if (ext_is(path, "png")) {
-        s = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, width, height);
-    } else if (ext_is(path, "svg")) {
-#ifdef CAIRO_HAS_SVG_SURFACE
-        s = cairo_svg_surface_create(path, width, height);
-#else
-        tg_error_set(err, TG_EINPUT, "%s: this cairo has no SVG surface; write a .png", path);
-        return NULL;
-#endif
-    } else {
-        tg_error_set(err, TG_EINPUT, "%s: the picture's name must end in .png or .svg", path);
-        return NULL;
-    }
-    if (cairo_surface_status(s) != CAIRO_STATUS_SUCCESS) {
-        tg_error_set(err, TG_EIO, "cannot write %s: %s", path,
-             cairo_status_to_string(cairo_surface_status(s)));
-        cairo_surface_destroy(s);
-        return NULL;
-    }
-    return s;
-}
-
-tg_status tg_viz_finish(cairo_t *cr, cairo_surface_t *surf, const char *path, tg_error *err)
-{
-    cairo_status_t cs = cairo_status(cr);
-    cairo_destroy(cr);
-    if (cs != CAIRO_STATUS_SUCCESS) {
-        cairo_surface_destroy(surf);
-        return tg_error_set(err, TG_EIO, "drawing %s: %s", path, cairo_status_to_string(cs));
-    }
-    if (cairo_surface_get_type(surf) == CAIRO_SURFACE_TYPE_IMAGE) {
-        cairo_surface_flush(surf);
-        cs = cairo_surface_write_to_png(surf, path);
-    } else {
-        cairo_surface_finish(surf);
-        cs = cairo_surface_status(surf);
-    }
-    cairo_surface_destroy(surf);
-    if (cs != CAIRO_STATUS_SUCCESS)
-        return tg_error_set(err, TG_EIO, "cannot write %s: %s", path, cairo_status_to_string(cs));
-    return TG_OK;
-}
 
 /* ---- reading a run ------------------------------------------------------------ */
 
@@ -119,7 +46,7 @@ static const char *summary_value(const char *text, const char *key, char *out, s
     return NULL;
 }
 
-void tg_shape_label(const char *spec, char *out, size_t len)
+void tg_plot_shape_label(const char *spec, char *out, size_t len)
 {
     char kind[16];
     int a, b, used = 0;
@@ -180,7 +107,7 @@ static int make_label(const char *summary, char *out, size_t len)
                 }
             }
             char desc[256];
-            tg_shape_label(s, desc, sizeof desc);
+            tg_plot_shape_label(s, desc, sizeof desc);
             if (entries > 1 && frac >= 0.0)
                 n += (size_t)snprintf(out + n, n < len ? len - n : 0, "%s%s %.0f%%",
                                       first ? "" : " + ", desc, 100.0 * frac);
@@ -246,7 +173,7 @@ static double interp(const double *t, const double *d, int n, double x)
     return d[lo] + w * (d[hi] - d[lo]);
 }
 
-void tg_run_label(const char *rundir, char *out, size_t len)
+void tg_plot_run_label(const char *rundir, char *out, size_t len)
 {
     char path[2048];
     snprintf(path, sizeof path, "%s/summary.txt", rundir);
@@ -263,7 +190,7 @@ void tg_run_label(const char *rundir, char *out, size_t len)
     free(summary);
 }
 
-double tg_run_time_open(const char *rundir)
+double tg_plot_time_open(const char *rundir)
 {
     char path[2048], val[256];
     snprintf(path, sizeof path, "%s/summary.txt", rundir);
@@ -282,8 +209,8 @@ tg_status tg_series_load(const char *rundir, double window, tg_series *out, tg_e
 {
     memset(out, 0, sizeof *out);
     char path[2048];
-    double t_open = tg_run_time_open(rundir);
-    tg_run_label(rundir, out->label, sizeof out->label);
+    double t_open = tg_plot_time_open(rundir);
+    tg_plot_run_label(rundir, out->label, sizeof out->label);
 
     snprintf(path, sizeof path, "%s/timeseries.csv", rundir);
     char *text = slurp(path);

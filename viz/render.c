@@ -259,7 +259,7 @@ tg_status tg_render_shape(const tg_shape *sh, int size, const char *path, tg_err
     }
     free(d);
     char label[256];
-    tg_shape_label(sh->name, label, sizeof label);
+    tg_plot_shape_label(sh->name, label, sizeof label);
     cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
     cairo_set_font_size(cr, fs);
     cairo_set_source_rgb(cr, 0, 0, 0);

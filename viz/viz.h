@@ -78,9 +78,9 @@ void tg_series_free(tg_series *s);
 
 /* The legend text for a run folder: its shapes and outlet from summary.txt
  * ("shapes", "outlet_diameter_m"), else the folder's name. */
-void tg_run_label(const char *rundir, char *out, size_t len);
+void tg_plot_run_label(const char *rundir, char *out, size_t len);
 /* time_open_s of RUN_DIR/summary.txt; -1 if there is none. */
-double tg_run_time_open(const char *rundir);
+double tg_plot_time_open(const char *rundir);
 
 /* Where plot.c put things: panel p (0: resident, 1: rate) spans pixels
  * [px0, px1] x [py0, py1] (py0 at the top) and shows [x0, x1] x [y0, y1]. */
@@ -130,7 +130,7 @@ void tg_layer_colour(int layer, double rgb[3]);
 
 /* A shape spec for people: "u(2:6,90)" -> "u δ=2:6 β=90°" (UTF-8); other
  * specs as they are. */
-void tg_shape_label(const char *spec, char *out, size_t len);
+void tg_plot_shape_label(const char *spec, char *out, size_t len);
 
 /* An oblique view of a cluster with shaded spheres, size x size pixels. */
 tg_status tg_render_shape(const tg_shape *s, int size, const char *path, tg_error *err);

@@ -16,7 +16,7 @@
  * bodies' ids + 1 (LAMMPS ids start at 1).
  */
 #include "bed/run.h"
-#include "io/checkpoint.h"
+#include "io/run_files.h"
 #include "step/sim.h"
 #include <math.h>
 #include <stdio.h>
@@ -30,7 +30,7 @@ int main(int argc, char **argv)
     }
     tg_run *run;
     tg_error err;
-    if (tg_checkpoint_read(argv[1], NULL, &run, &err) != TG_OK) {
+    if (tg_run_load(argv[1], NULL, &run, &err) != TG_OK) {
         fprintf(stderr, "data: %s\n", err.msg);
         return 1;
     }

@@ -78,7 +78,7 @@ static int inside_any(const tg_sim *sim, double px, double py, double pz)
 double tg_bed_packing(const tg_run *run, double height)
 {
     tg_sim *sim = run->sim;
-    if (sim->s.n == 0 || tg_grid_rebuild(sim)) /* the cell lists must hold every sphere */
+    if (sim->s.n == 0 || tg_sim_rebuild(sim)) /* the cell lists must hold every sphere */
         return NAN;
     double m = 6.0 * sim->rmax;
     double rp = run->R - m, z0 = run->z_cone + m, z1 = height - m;
@@ -145,9 +145,4 @@ tg_status tg_bed_entangle(tg_run *run, tg_entangle_stats *out, tg_error *err)
     }
     run->ent_time += tg_now() - t0;
     return TG_OK;
-}
-
-tg_status tg_run_entanglement(tg_run *run, tg_entangle_stats *out, tg_error *err)
-{
-    return tg_bed_entangle(run, out, err);
 }

@@ -2,7 +2,7 @@
 #ifndef TG_BED_H
 #define TG_BED_H
 
-#include "run.h"
+#include "run_state.h"
 
 double tg_bed_height(const tg_run *run);
 double tg_bed_packing(const tg_run *run, double height);

@@ -10,7 +10,7 @@
  */
 #include "space/hgrid.h"
 #include "insert.h"
-#include "run.h"
+#include "run_state.h"
 #include <stdlib.h>
 #include <string.h>
 
@@ -80,7 +80,7 @@ static int pick_shape(tg_run *run)
     return run->c.nshapes - 1;
 }
 
-int tg_run_insert(tg_run *run, int n, double z_lo, double z_hi, char *why, size_t whylen)
+int tg_insert_batch(tg_run *run, int n, double z_lo, double z_hi, char *why, size_t whylen)
 {
     tg_sim *sim = run->sim;
     const tg_spheres *S = &sim->s;

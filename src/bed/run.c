@@ -14,9 +14,6 @@
 #include "run.h"
 #include "bed.h"
 #include "insert.h"
-#include "io/checkpoint.h"
-#include "io/output.h"
-#include "io/snapshot.h"
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -31,12 +28,6 @@ const char *tg_phase_name(tg_phase p)
     return p <= TG_PHASE_DONE ? names[p] : "?";
 }
 
-static double wall_clock(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 tg_status tg_run_create(const tg_case *c, const char *outdir, tg_run **out, tg_error *err)
 {
@@ -112,7 +103,8 @@ void tg_run_free(tg_run *run)
 {
     if (!run)
         return;
-    tg_output_close(run);
+    if (run->ts) /* the time series that io/output.c opened */
+        fclose(run->ts);
     tg_sim_free(run->sim);
     free(run->cl);
     for (int k = 0; k < TG_MAX_SHAPES; k++)
@@ -152,43 +144,7 @@ void tg_run_log(const tg_run *run, tg_log_kind kind, const char *fmt, ...)
     run->log(run->log_user, kind, line);
 }
 
-tg_status tg_run_resume(const char *outdir, tg_run **out, tg_error *err)
-{
-    char path[2048];
-    snprintf(path, sizeof path, "%s/checkpoint.bin", outdir);
-    tg_status st = tg_checkpoint_read(path, outdir, out, err);
-    if (st != TG_OK)
-        return st;
-    /* the rows before the checkpoint must all be there: never pad the time
-     * series with zeros up to the recorded length */
-    snprintf(path, sizeof path, "%s/timeseries.csv", outdir);
-    struct stat sts;
-    long have = stat(path, &sts) == 0 ? (long)sts.st_size : -1;
-    if (have < (*out)->ts_offset) {
-        err->code = TG_EINPUT;
-        snprintf(err->msg, sizeof err->msg,
-                 "%s is shorter than checkpoint.bin expects (%ld < %ld bytes): rows before the "
-                 "checkpoint were lost (a power cut?); the run cannot be resumed",
-                 path, have, (*out)->ts_offset);
-        tg_run_free(*out);
-        *out = NULL;
-        return TG_EINPUT;
-    }
-    (*out)->resumed = 1;
-    return st;
-}
 
-static tg_status write_checkpoint(tg_run *run, tg_error *err)
-{
-    if (run->ts) {
-        fflush(run->ts);
-        fsync(fileno(run->ts)); /* the rows the checkpoint counts are on disk */
-        run->ts_offset = ftell(run->ts);
-    }
-    char path[2048];
-    snprintf(path, sizeof path, "%s/checkpoint.bin", run->outdir);
-    return tg_checkpoint_write(run, path, err);
-}
 tg_phase tg_run_phase(const tg_run *run) { return run->phase; }
 
 void tg_run_get_counts(const tg_run *run, tg_run_counts *o)
@@ -249,7 +205,7 @@ static void fill_batch(tg_run *run)
         z_lo = 0.0;
     char why[512];
     int want = c->batch > 0 ? c->batch : 0;
-    int placed = tg_run_insert(run, want, z_lo, z_hi, why, sizeof why);
+    int placed = tg_insert_batch(run, want, z_lo, z_hi, why, sizeof why);
     /* With batch = 0 a batch is "as many as fit": falling short is normal.
      * A stated batch that does not fit is reported. */
     if (why[0] && (c->batch > 0 || placed == 0))
@@ -325,7 +281,7 @@ static void account(tg_run *run)
     }
 }
 
-static tg_status advance_phase(tg_run *run, tg_error *err)
+tg_status tg_run_advance_phase(tg_run *run, tg_error *err)
 {
     tg_status st = TG_OK;
     tg_sim *sim = run->sim;
@@ -441,73 +397,6 @@ static tg_status health(tg_run *run, tg_error *err)
     return TG_OK;
 }
 
-tg_status tg_run_execute(tg_run *run, double t_stop, tg_error *err)
-{
-    tg_status st = TG_OK;
-    tg_sim *sim = run->sim;
-    if (run->outdir[0] && !run->ts) {
-        if ((st = tg_output_open(run, err)) != TG_OK)
-            return st;
-        if (!run->resumed && (st = tg_snapshot_walls(run, err)) != TG_OK)
-            return st;
-    }
-    double w0 = wall_clock();
-    run->wall_start = w0;
-    run->interrupted = 0;
-    while (run->phase != TG_PHASE_DONE) {
-        if (t_stop > 0.0 && sim->t >= t_stop - 0.5 * run->c.dt)
-            break;
-        /* Checkpoints are taken here, at the top of the loop, so that a
-         * resumed run re-enters the loop exactly where this one is. */
-        int due = run->c.checkpoint_interval > 0.0 &&
-                  sim->t >= run->next_checkpoint - 0.5 * run->c.dt;
-        int stop = run->stop && *run->stop;
-        if (due)
-            run->next_checkpoint += run->c.checkpoint_interval;
-        if ((due || stop) && run->outdir[0]) {
-            run->wall_time += wall_clock() - w0;
-            w0 = wall_clock();
-            if ((st = write_checkpoint(run, err)) != TG_OK)
-                break;
-        }
-        if (stop) {
-            run->interrupted = 1;
-            break;
-        }
-        if ((st = advance_phase(run, err)) != TG_OK || run->phase == TG_PHASE_DONE)
-            break;
-        double to = tg_now(), e0 = run->ent_time;
-        if (sim->t >= run->next_output - 0.5 * run->c.dt) {
-            if ((st = tg_output_row(run, err)) != TG_OK)
-                break;
-            run->next_output += run->c.output_interval;
-        }
-        /* snapshots at their interval, and always the settled bed */
-        int snap = run->c.snapshot_interval > 0.0 && sim->t >= run->next_snapshot - 0.5 * run->c.dt;
-        if (snap)
-            run->next_snapshot += run->c.snapshot_interval;
-        if ((snap || run->just_opened) && run->outdir[0] &&
-            (st = tg_snapshot_write(run, err)) != TG_OK)
-            break;
-        run->just_opened = 0;
-        run->output_time += tg_now() - to - (run->ent_time - e0);
-        run->sphere_steps += sim->s.n;
-        if ((st = tg_sim_step(sim, 1, err)) != TG_OK)
-            break;
-        account(run);
-        if ((st = health(run, err)) != TG_OK)
-            break;
-    }
-    run->wall_time += wall_clock() - w0;
-    run->wall_start = 0.0;
-    if (st == TG_OK && run->phase == TG_PHASE_DONE)
-        st = tg_output_row(run, err);
-    if (st == TG_OK && run->phase == TG_PHASE_DONE) {
-        if (run->outdir[0])
-            st = tg_output_final(run, err);
-    }
-    return st;
-}
 
 void tg_run_print_profile(const tg_run *run, FILE *f)
 {
@@ -533,4 +422,19 @@ void tg_run_print_profile(const tg_run *run, FILE *f)
     known += run->ent_time;
     fprintf(f, "  %-26s %9.3f s %6.1f %%\n", "protocol and the rest", total - known,
             total > 0 ? 100 * (total - known) / total : 0.0);
+}
+
+tg_status tg_run_step(tg_run *run, tg_error *err)
+{
+    run->sphere_steps += run->sim->s.n;
+    tg_status st = tg_sim_step(run->sim, 1, err);
+    if (st != TG_OK)
+        return st;
+    account(run);
+    return health(run, err);
+}
+
+tg_status tg_run_entanglement(tg_run *run, tg_entangle_stats *out, tg_error *err)
+{
+    return tg_bed_entangle(run, out, err);
 }

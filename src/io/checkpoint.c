@@ -367,19 +367,28 @@ static int read_strided(FILE *fp, long off, const field *f)
     return 0;
 }
 
+/* An open checkpoint, its checksum checked and its field table read. */
+struct tg_ckpt {
+    FILE *fp;
+    char path[2048];
+    uint32_t ver;
+    rawfield rf[MAX_FIELDS + 8];
+    int nrf;
+    tg_case c;
+    sim_block sb;
+};
+
 /* The file is read twice from disk rather than held in memory: once for the
  * checksum, then field by field straight into the new run's arrays, so that
  * loading a state costs no more memory than the state itself. Nothing is
  * taken from a file before its checksum has been checked. */
-tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out, tg_error *err)
+tg_status tg_checkpoint_open(const char *path, tg_ckpt **out, tg_error *err)
 {
     *out = NULL;
     FILE *fp = fopen(path, "rb");
     if (!fp)
         return io_fail(err, TG_EINPUT, "cannot open checkpoint %s: %s", path, strerror(errno));
     tg_status st = TG_OK;
-    int32_t *late_q = NULL; /* the late contacts as read (tg_late_set) */
-    double *late_xi = NULL;
     rawfield rf[MAX_FIELDS + 8];
     int nrf = 0;
     uint32_t ver;
@@ -452,16 +461,52 @@ tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out,
         st = refuse(err, path, "the case or simulation record is missing or of another size");
         goto done;
     }
-    tg_run *run;
-    if ((st = tg_run_create(&c, outdir, &run, err)) != TG_OK)
+    tg_ckpt *ck = malloc(sizeof *ck);
+    if (!ck) {
+        st = io_fail(err, TG_ENOMEM, "out of memory reading %s%s", path, "");
         goto done;
+    }
+    ck->fp = fp;
+    snprintf(ck->path, sizeof ck->path, "%s", path);
+    ck->ver = ver;
+    memcpy(ck->rf, rf, (size_t)nrf * sizeof *rf);
+    ck->nrf = nrf;
+    ck->c = c;
+    ck->sb = sb;
+    *out = ck;
+    return TG_OK;
+done:
+    fclose(fp);
+    return st;
+}
+
+const tg_case *tg_checkpoint_case(const tg_ckpt *ck) { return &ck->c; }
+
+void tg_checkpoint_close(tg_ckpt *ck)
+{
+    if (ck) {
+        fclose(ck->fp);
+        free(ck);
+    }
+}
+
+tg_status tg_checkpoint_load(tg_ckpt *ck, tg_run *run, tg_error *err)
+{
+    FILE *fp = ck->fp;
+    const rawfield *rf = ck->rf;
+    const int nrf = ck->nrf;
+    const uint32_t ver = ck->ver;
+    const char *path = ck->path;
+    sim_block sb = ck->sb;
+    tg_status st = TG_OK;
+    int32_t *late_q = NULL; /* the late contacts as read (tg_late_set) */
+    double *late_xi = NULL;
     tg_sim *sim = run->sim;
     if (sb.nwalls != sim->nwalls || sb.nb < 0 || sb.ns < 0 || sb.np < 0 ||
         tg_body_reserve(&sim->b, sb.nb + 1) || tg_spheres_reserve(&sim->s, sb.ns + 1) ||
         sb.pair_ns < 0 || reserve_pairs(&sim->p, sb.ns > sb.pair_ns ? sb.ns : sb.pair_ns, sb.np, 1) ||
         (ver >= 3 && (sb.nnear < 0 || sb.nnear > sb.ns)) ||
         tg_wall_history_reserve(&sim->s, ver >= 3 ? sb.nnear : sb.ns, 0)) {
-        tg_run_free(run);
         st = refuse(err, path, "its sizes do not fit this case (or out of memory)");
         goto done;
     }
@@ -472,7 +517,6 @@ tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out,
         (fa && (fa->len != sizeof ab || read_at(fp, fa->off, &ab, sizeof ab) || ab.nq < 0 ||
                 ab.qns < 0 || ab.qns > sb.ns || ab.nlate < 0 || ab.nlate > ab.nq ||
                 reserve_pairs(&sim->q, ab.qns, ab.nq, 0)))) {
-        tg_run_free(run);
         st = refuse(err, path, "its part of the list apart is missing or does not fit (or out of memory)");
         goto done;
     }
@@ -483,7 +527,6 @@ tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out,
     late_q = malloc((nlate + 1) * sizeof *late_q);
     late_xi = malloc((3 * nlate + 1) * sizeof *late_xi);
     if (!late_q || !late_xi) {
-        tg_run_free(run);
         st = io_fail(err, TG_ENOMEM, "out of memory reading %s%s", path, "");
         goto done;
     }
@@ -495,13 +538,11 @@ tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out,
         if (!r || r->len != f[k].bytes) {
             char why[200];
             snprintf(why, sizeof why, "field '%s' is %s", f[k].name, r ? "of the wrong size" : "missing");
-            tg_run_free(run);
             st = refuse(err, path, why);
             goto done;
         }
         if (f[k].bytes && (f[k].stride ? read_strided(fp, r->off, &f[k])
                                        : read_at(fp, r->off, f[k].ptr, f[k].bytes))) {
-            tg_run_free(run);
             st = refuse(err, path, "cannot read it (empty or unreadable file)");
             goto done;
         }
@@ -509,12 +550,10 @@ tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out,
     unpack_blocks(run, &sb, &rb, &ab, ws);
     for (size_t k = 0; k < nlate; k++)
         if (late_q[k] < 0 || late_q[k] >= sim->q.n || (k > 0 && late_q[k] <= late_q[k - 1])) {
-            tg_run_free(run);
             st = refuse(err, path, "its late contacts are not pairs of its part of the list apart");
             goto done;
         }
     if (tg_late_set(sim, (int)nlate, late_q, late_xi) || tg_body_map_spheres(sim)) {
-        tg_run_free(run);
         st = io_fail(err, TG_ENOMEM, "out of memory reading %s%s", path, "");
         goto done;
     }
@@ -525,8 +564,7 @@ tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out,
         for (int s = 0; s < sim->s.n; s++)
             sim->s.near[s] = s;
     tg_wall_history_retire(&sim->s);
-    if (tg_wall_mark_near(sim)) {
-        tg_run_free(run);
+    if (tg_wall_mark_near(&sim->s, sim->walls, sim->nwalls, sim->par.skin)) {
         st = io_fail(err, TG_ENOMEM, "out of memory reading %s%s", path, "");
         goto done;
     }
@@ -538,15 +576,12 @@ tg_status tg_checkpoint_read(const char *path, const char *outdir, tg_run **out,
     sim->s.oxi = NULL;
     sim->s.old_cap = 0;
     if (tg_contact_prepare(sim)) {
-        tg_run_free(run);
         st = io_fail(err, TG_ENOMEM, "out of memory reading %s%s", path, "");
         goto done;
     }
     sim->forces_valid = 1;
-    *out = run;
 done:
     free(late_q);
     free(late_xi);
-    fclose(fp);
     return st;
 }

@@ -566,7 +566,6 @@ static int scan_all(tg_sim *sim, int m)
 
 int tg_grid_rebuild(tg_sim *sim)
 {
-    double t_start = tg_now(), hist0 = sim->prof[TG_PROF_HISTORY];
     tg_spheres *S = &sim->s;
     int m = sort_spheres(sim);
     if (m < 0)
@@ -653,13 +652,5 @@ int tg_grid_rebuild(tg_sim *sim)
      * in ascending pair order */
     tg_bucket(P->j, P->n, m, P->rstart, P->rlist);
     tg_bucket(sim->q.j, sim->q.n, m, sim->q.rstart, sim->q.rlist);
-
-    if (tg_wall_mark_near(sim))
-        return -1;
-    if (tg_contact_prepare(sim))
-        return -1;
-    sim->rebuilds++;
-    sim->need_rebuild = 0;
-    sim->prof[TG_PROF_NEIGH] += tg_now() - t_start - (sim->prof[TG_PROF_HISTORY] - hist0);
     return 0;
 }

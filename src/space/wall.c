@@ -17,7 +17,6 @@
  */
 #include "wall.h"
 #include "core/loop.h"
-#include "step/sim.h"
 #include <stdlib.h>
 #include <string.h>
 
@@ -203,18 +202,6 @@ int tg_wall_hits(const tg_wall *w, int wall_index, tg_vec3 c, double rad, tg_wal
     return 0;
 }
 
-static tg_wall *new_wall(tg_sim *sim)
-{
-    tg_wall *nw = realloc(sim->walls, (size_t)(sim->nwalls + 1) * sizeof *nw);
-    if (!nw)
-        return NULL;
-    sim->walls = nw;
-    tg_wall *w = &nw[sim->nwalls];
-    memset(w, 0, sizeof *w);
-    w->enabled = 1;
-    return w;
-}
-
 /* Room for n near spheres' wall slots (wf may be NULL, or point at NULL:
  * not kept). */
 static int grow_hist(int32_t **key, double **xi, double **wf, int *cap, int n)
@@ -265,19 +252,17 @@ int tg_wall_history_reserve(tg_spheres *S, int n, int old)
  * segment (opening the shutter) only moves walls away, so the marks stay
  * safe; enabling a wall forces a rebuild. Only these spheres keep wall
  * slots: a sphere away from every wall has no wall contact to remember. */
-int tg_wall_mark_near(tg_sim *sim)
+int tg_wall_mark_near(tg_spheres *S, const tg_wall *walls, int nwalls, double skin)
 {
-    tg_spheres *S = &sim->s;
-    const double skin = sim->par.skin;
     /* near[s] = o (the old history's index, or -1) becomes o + 2 if the
      * sphere is near, -(o + 2) if not, until the list below is made */
     TG_FOR(S->n, s,
         tg_wallhit h[TG_WALL_SLOTS];
         tg_vec3 c = v3(S->x0[s], S->y0[s], S->z0[s]);
         int near = 0;
-        for (int w = 0; w < sim->nwalls && !near; w++)
-            if (sim->walls[w].enabled && tg_wall_may_touch(&sim->walls[w], c, S->rad[s] + skin))
-                near = tg_wall_hits(&sim->walls[w], w, c, S->rad[s] + skin, h, TG_WALL_SLOTS) > 0;
+        for (int w = 0; w < nwalls && !near; w++)
+            if (walls[w].enabled && tg_wall_may_touch(&walls[w], c, S->rad[s] + skin))
+                near = tg_wall_hits(&walls[w], w, c, S->rad[s] + skin, h, TG_WALL_SLOTS) > 0;
         S->near[s] = near ? S->near[s] + 2 : -(S->near[s] + 2);
     );
     int k = 0;
@@ -325,25 +310,23 @@ int tg_wall_mark_near(tg_sim *sim)
     return 0;
 }
 
-int tg_sim_add_plane(tg_sim *sim, const double point[3], const double normal[3], int material)
+int tg_wall_plane(tg_wall *w, const double point[3], const double normal[3], int material)
 {
     double n = sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
-    if (!(n > 0.0) || sim->nwalls >= 255 || material < 0 || material >= sim->nmat)
+    if (!(n > 0.0))
         return -1;
-    tg_wall *w = new_wall(sim);
-    if (!w)
-        return -1;
-    sim->need_rebuild = 1;
+    memset(w, 0, sizeof *w);
+    w->enabled = 1;
     w->type = TG_WALL_PLANE;
     w->mat = material;
     w->point = v3(point[0], point[1], point[2]);
     w->normal = v3(normal[0] / n, normal[1] / n, normal[2] / n);
-    return sim->nwalls++;
+    return 0;
 }
 
-int tg_sim_add_profile(tg_sim *sim, int npts, const double *r, const double *z, int material)
+int tg_wall_profile(tg_wall *w, int npts, const double *r, const double *z, int material)
 {
-    if (npts < 2 || npts > 128 || sim->nwalls >= 255 || material < 0 || material >= sim->nmat)
+    if (npts < 2 || npts > 128)
         return -1;
     for (int k = 0; k < npts; k++)
         if (!(r[k] >= 0.0))
@@ -353,8 +336,7 @@ int tg_sim_add_profile(tg_sim *sim, int npts, const double *r, const double *z, 
             return -1;
     double *rr = malloc((size_t)npts * sizeof *rr), *zz = malloc((size_t)npts * sizeof *zz);
     double *geo = malloc((size_t)npts * TG_GEO * sizeof *geo);
-    tg_wall *w = rr && zz && geo ? new_wall(sim) : NULL;
-    if (!w) {
+    if (!rr || !zz || !geo) {
         free(rr);
         free(zz);
         free(geo);
@@ -362,7 +344,8 @@ int tg_sim_add_profile(tg_sim *sim, int npts, const double *r, const double *z, 
     }
     memcpy(rr, r, (size_t)npts * sizeof *rr);
     memcpy(zz, z, (size_t)npts * sizeof *zz);
-    sim->need_rebuild = 1;
+    memset(w, 0, sizeof *w);
+    w->enabled = 1;
     w->type = TG_WALL_PROFILE;
     w->mat = material;
     w->npts = npts;
@@ -370,13 +353,12 @@ int tg_sim_add_profile(tg_sim *sim, int npts, const double *r, const double *z, 
     w->z = zz;
     w->geo = geo;
     profile_geometry(w);
-    return sim->nwalls++;
+    return 0;
 }
 
-void tg_sim_wall_enable(tg_sim *sim, int wall, int on)
+void tg_wall_free(tg_wall *w)
 {
-    if (wall >= 0 && wall < sim->nwalls) {
-        sim->walls[wall].enabled = on != 0;
-        sim->need_rebuild = 1; /* the near-wall marks must be redone */
-    }
+    free(w->r);
+    free(w->z);
+    free(w->geo);
 }

@@ -34,10 +34,18 @@ typedef struct tg_wallhit {
 
 int tg_wall_hits(const tg_wall *w, int wall_index, tg_vec3 c, double rad, tg_wallhit *out, int max);
 int tg_wall_may_touch(const tg_wall *w, tg_vec3 c, double rad); /* 0: certainly no hit */
-/* the near-wall spheres and their wall histories from the positions at the
+/* A plane through point with that normal (not of zero length), or the
+ * surface that the profile (r, z) of npts points (2 to 128, r >= 0, no two
+ * in a row the same) makes about the z axis: *w made anew, switched on;
+ * -1 if the geometry is refused or memory ran out. tg_wall_free frees what
+ * a profile holds. */
+int tg_wall_plane(tg_wall *w, const double point[3], const double normal[3], int material);
+int tg_wall_profile(tg_wall *w, int npts, const double *r, const double *z, int material);
+void tg_wall_free(tg_wall *w);
+/* the near-wall spheres (within skin of one of the walls that are on) and their wall histories from the positions at the
  * last rebuild; on entry near[s] indexes sphere s's history in okey/oxi (or
  * is -1); -1: out of memory */
-int tg_wall_mark_near(tg_sim *sim);
+int tg_wall_mark_near(tg_spheres *S, const tg_wall *walls, int nwalls, double skin);
 int tg_wall_history_reserve(tg_spheres *S, int n, int old); /* n near spheres' worth */
 void tg_wall_history_retire(tg_spheres *S); /* the current histories become the old */
 

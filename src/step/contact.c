@@ -33,11 +33,6 @@ int tg_simd_level(void)
     return level;
 }
 
-const char *tg_sim_simd_name(const tg_sim *sim)
-{
-    return sim->simd >= 4 ? "x86-64-v4" : sim->simd >= 3 ? "x86-64-v3" : "baseline";
-}
-
 /* The pair pass (pairs.h) in pieces of PF_CHUNK pairs, each after a prefetch of the
  * packed values of the spheres K->ahead past its owners. A pair's partner
  * can lie that far ahead of its owner in the rebuild's order (the spheres
@@ -864,20 +859,3 @@ static int walls_range(tg_sim *sim, int q0, int q1, double *maxov)
     return total;
 }
 
-void tg_sim_wall_forces(const tg_sim *sim, double *out)
-{
-    const tg_spheres *S = &sim->s;
-    memset(out, 0, 3 * (size_t)sim->nwalls * sizeof *out);
-    if (!S->wf)
-        return;
-    /* in sphere order (the near list is ascending): a fixed-order sum */
-    for (int q = 0; q < S->nnear; q++)
-        for (int k = 0; k < TG_WALL_SLOTS; k++) {
-            int32_t key = S->wkey[(size_t)q * TG_WALL_SLOTS + k];
-            if (key < 0)
-                continue;
-            const double *f = S->wf + ((size_t)q * TG_WALL_SLOTS + k) * 3;
-            for (int d = 0; d < 3; d++)
-                out[3 * (key / 256) + d] -= f[d]; /* the wall feels the opposite */
-        }
-}

@@ -135,9 +135,7 @@ void tg_sim_free(tg_sim *sim)
     free(sim->g.buf);
     free(sim->g.buf_cap);
     for (int w = 0; w < sim->nwalls; w++) {
-        free(sim->walls[w].r);
-        free(sim->walls[w].z);
-        free(sim->walls[w].geo);
+        tg_wall_free(&sim->walls[w]);
     }
     free(sim->walls);
     for (int k = 0; k < sim->nshapes; k++)
@@ -244,6 +242,45 @@ int64_t tg_sim_add_body(tg_sim *sim, int shape, int material, const double pos[3
     return B->id[b];
 }
 
+/* Room for one wall more: the new last entry, not yet counted; NULL if the
+ * table is full or memory ran out. */
+static tg_wall *new_wall(tg_sim *sim, int material)
+{
+    if (sim->nwalls >= 255 || material < 0 || material >= sim->nmat)
+        return NULL;
+    tg_wall *nw = realloc(sim->walls, (size_t)(sim->nwalls + 1) * sizeof *nw);
+    if (!nw)
+        return NULL;
+    sim->walls = nw;
+    return &nw[sim->nwalls];
+}
+
+int tg_sim_add_plane(tg_sim *sim, const double point[3], const double normal[3], int material)
+{
+    tg_wall *w = new_wall(sim, material);
+    if (!w || tg_wall_plane(w, point, normal, material))
+        return -1;
+    sim->need_rebuild = 1;
+    return sim->nwalls++;
+}
+
+int tg_sim_add_profile(tg_sim *sim, int npts, const double *r, const double *z, int material)
+{
+    tg_wall *w = new_wall(sim, material);
+    if (!w || tg_wall_profile(w, npts, r, z, material))
+        return -1;
+    sim->need_rebuild = 1;
+    return sim->nwalls++;
+}
+
+void tg_sim_wall_enable(tg_sim *sim, int wall, int on)
+{
+    if (wall >= 0 && wall < sim->nwalls) {
+        sim->walls[wall].enabled = on != 0;
+        sim->need_rebuild = 1; /* the near-wall marks must be redone */
+    }
+}
+
 void tg_sim_request_rebuild(tg_sim *sim) { sim->need_rebuild = 1; }
 
 int tg_sim_record_wall_forces(tg_sim *sim)
@@ -277,10 +314,22 @@ static tg_status blow_up(const tg_sim *sim, int bad, tg_error *err)
 
 /* Contact forces of the current state, summed onto the bodies, then the
  * closing half kick by h (none when h = 0). */
+int tg_sim_rebuild(tg_sim *sim)
+{
+    const double t0 = tg_now(), hist0 = sim->prof[TG_PROF_HISTORY];
+    if (tg_grid_rebuild(sim) || tg_wall_mark_near(&sim->s, sim->walls, sim->nwalls, sim->par.skin) ||
+        tg_contact_prepare(sim))
+        return -1;
+    sim->rebuilds++;
+    sim->need_rebuild = 0;
+    sim->prof[TG_PROF_NEIGH] += tg_now() - t0 - (sim->prof[TG_PROF_HISTORY] - hist0);
+    return 0;
+}
+
 static tg_status forces(tg_sim *sim, int moved, double h, int *bad, tg_error *err)
 {
     if (sim->need_rebuild || moved) {
-        if (tg_grid_rebuild(sim)) {
+        if (tg_sim_rebuild(sim)) {
             if (err) {
                 err->code = TG_ENOMEM;
                 snprintf(err->msg, sizeof err->msg, "out of memory in the neighbour rebuild");
@@ -434,4 +483,27 @@ int tg_sim_get_profile(const tg_sim *sim, double *seconds, const char **names, i
         names[k] = nm[k];
     }
     return n;
+}
+
+const char *tg_sim_simd_name(const tg_sim *sim)
+{
+    return sim->simd >= 4 ? "x86-64-v4" : sim->simd >= 3 ? "x86-64-v3" : "baseline";
+}
+
+void tg_sim_wall_forces(const tg_sim *sim, double *out)
+{
+    const tg_spheres *S = &sim->s;
+    memset(out, 0, 3 * (size_t)sim->nwalls * sizeof *out);
+    if (!S->wf)
+        return;
+    /* in sphere order (the near list is ascending): a fixed-order sum */
+    for (int q = 0; q < S->nnear; q++)
+        for (int k = 0; k < TG_WALL_SLOTS; k++) {
+            int32_t key = S->wkey[(size_t)q * TG_WALL_SLOTS + k];
+            if (key < 0)
+                continue;
+            const double *f = S->wf + ((size_t)q * TG_WALL_SLOTS + k) * 3;
+            for (int d = 0; d < 3; d++)
+                out[3 * (key / 256) + d] -= f[d]; /* the wall feels the opposite */
+        }
 }

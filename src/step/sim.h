@@ -185,5 +185,10 @@ struct tg_sim {
                              centre: the pair records hold torques (pairs.h) */
 };
 
+/* A neighbour rebuild: the list in cell order with its histories carried
+ * over (space/grid.c), the spheres near a wall with theirs (space/wall.c),
+ * then the force pass's schedule for the new list (contact.c). -1: out of
+ * memory. */
+int tg_sim_rebuild(tg_sim *sim);
 
 #endif
