@@ -120,7 +120,7 @@ int tg_insert_batch(tg_run *run, int n, double z_lo, double z_hi, char *why, siz
         double pos[64][3];
         int ok = sh->n <= 64;
         for (int s = 0; ok && s < sh->n; s++) {
-            tg_vec3 r = mat3_mul(m, v3(sh->pos[3 * s], sh->pos[3 * s + 1], sh->pos[3 * s + 2]));
+            const tg_vec3 r = tg_body_sphere_offset(sh, m, s);
             pos[s][0] = com[0] + r.x; pos[s][1] = com[1] + r.y; pos[s][2] = com[2] + r.z;
             ok = clear_of_walls(run, pos[s], sh->rad[s]) &&
                  !tg_hgrid_overlaps(&g, pos[s], sh->rad[s]);

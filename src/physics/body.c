@@ -134,11 +134,9 @@ static inline __attribute__((always_inline)) int place_with(tg_sim *sim, int b, 
                            v3_scale(B->angmom[b], B->inv_inertia[b].x), lim2);
     for (int k = 0; k < sh->n; k++) {
         int s = sph[k];
-        tg_vec3 r = mat3_mul(m, v3(sh->pos[3 * k], sh->pos[3 * k + 1], sh->pos[3 * k + 2]));
-        tg_vec3 v = v3_add(V, v3_cross(w, r));
-        double x = X.x + r.x, y = X.y + r.y, z = X.z + r.z;
-        S->kin[s] = (tg_sphkin){x, y, z, v.x, v.y, v.z, w.x, w.y, w.z};
-        double dx = x - S->x0[s], dy = y - S->y0[s], dz = z - S->z0[s];
+        const tg_sphkin K = tg_body_sphere_kin(X, V, w, tg_body_sphere_offset(sh, m, k));
+        S->kin[s] = K;
+        double dx = K.x - S->x0[s], dy = K.y - S->y0[s], dz = K.z - S->z0[s];
         moved |= dx * dx + dy * dy + dz * dz > lim2;
     }
     return moved;

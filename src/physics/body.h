@@ -10,6 +10,24 @@
 
 typedef struct tg_recmap tg_recmap;
 
+/* Where sphere k of shape sh lies from the centre of its body, in the world
+ * frame, for a body turned by m: the one place that puts a body's spheres
+ * (the integrator, a body added, an insertion's trial position). */
+static inline __attribute__((always_inline)) tg_vec3 tg_body_sphere_offset(const tg_shape *sh,
+                                                                          tg_mat3 m, int k)
+{
+    return mat3_mul(m, v3(sh->pos[3 * k], sh->pos[3 * k + 1], sh->pos[3 * k + 2]));
+}
+
+/* The packed values of a sphere at offset r from its body's centre X, for
+ * a body moving at V and spinning at w. */
+static inline __attribute__((always_inline)) tg_sphkin tg_body_sphere_kin(tg_vec3 X, tg_vec3 V,
+                                                                         tg_vec3 w, tg_vec3 r)
+{
+    const tg_vec3 v = v3_add(V, v3_cross(w, r));
+    return (tg_sphkin){X.x + r.x, X.y + r.y, X.z + r.z, v.x, v.y, v.z, w.x, w.y, w.z};
+}
+
 /* first half of a step: kick by dt/2, drift by dt, place the spheres;
  * returns 1 if a sphere moved more than skin/2 since the last rebuild */
 int tg_body_advance(tg_sim *sim, double dt);

@@ -215,10 +215,7 @@ int64_t tg_sim_add_body(tg_sim *sim, int shape, int material, const double pos[3
         int s = S->n++;
         /* world positions right away, so the body is seen by insertion and
          * measurements before the next step */
-        tg_vec3 r = mat3_mul(m, v3(sh->pos[3 * k], sh->pos[3 * k + 1], sh->pos[3 * k + 2]));
-        tg_vec3 v = v3_add(B->vel[b], v3_cross(w, r));
-        S->kin[s] = (tg_sphkin){pos[0] + r.x, pos[1] + r.y, pos[2] + r.z, v.x, v.y, v.z,
-                                w.x, w.y, w.z};
+        S->kin[s] = tg_body_sphere_kin(B->pos[b], B->vel[b], w, tg_body_sphere_offset(sh, m, k));
         S->x0[s] = S->kin[s].x; S->y0[s] = S->kin[s].y; S->z0[s] = S->kin[s].z;
         S->pid[s] = sim->next_pid++;
         S->body[s] = b;
