@@ -133,35 +133,95 @@ static int fields(tg_run *run, sim_block *sb, run_block *rb, apart_counts *ab, i
 }
 #define MAX_FIELDS 64
 
+/* One scalar of the simulation's or the run's record (sim_block,
+ * run_block): where it lies in the record and the live field it is copied
+ * from at writing and, where back, to at reading. One table serves both
+ * directions. */
+typedef struct {
+    size_t off, size;
+    void *live;
+    int back; /* 0: written only (checked at reading, or made again) */
+} slot;
+/* the record's field and the live one must be of one size (else a negative
+ * array size stops the build) */
+#define SLOT(blk, f, lv, bk)                                                                  \
+    (slot){offsetof(blk, f),                                                                  \
+           sizeof(lv) + 0 * sizeof(char[sizeof(((blk *)0)->f) == sizeof(lv) ? 1 : -1]),      \
+           (void *)&(lv), bk}
+
+static int sim_slots(tg_sim *sim, slot *s)
+{
+    int k = 0;
+    s[k++] = SLOT(sim_block, t, sim->t, 1);
+    s[k++] = SLOT(sim_block, max_overlap, sim->max_overlap, 1);
+    s[k++] = SLOT(sim_block, skin, sim->par.skin, 1);
+    s[k++] = SLOT(sim_block, step, sim->step, 1);
+    s[k++] = SLOT(sim_block, rebuilds, sim->rebuilds, 1);
+    s[k++] = SLOT(sim_block, next_bid, sim->next_bid, 1);
+    s[k++] = SLOT(sim_block, next_pid, sim->next_pid, 1);
+    s[k++] = SLOT(sim_block, need_rebuild, sim->need_rebuild, 1);
+    s[k++] = SLOT(sim_block, contacts, sim->contacts, 1);
+    s[k++] = SLOT(sim_block, wall_contacts, sim->wall_contacts, 1);
+    s[k++] = SLOT(sim_block, nb, sim->b.n, 1);
+    s[k++] = SLOT(sim_block, ns, sim->s.n, 1);
+    s[k++] = SLOT(sim_block, np, sim->p.n, 1);
+    s[k++] = SLOT(sim_block, pair_ns, sim->p.ns, 1);
+    s[k++] = SLOT(sim_block, nwalls, sim->nwalls, 0);  /* the case makes the walls */
+    s[k++] = SLOT(sim_block, nnear, sim->s.nnear, 0);  /* made again from x0 */
+    return k;
+}
+
+static int run_slots(tg_run *run, slot *s)
+{
+    int k = 0;
+    s[k++] = SLOT(run_block, phase, run->phase, 1);
+    s[k++] = SLOT(run_block, inserted, run->inserted, 1);
+    s[k++] = SLOT(run_block, removed, run->removed, 1);
+    s[k++] = SLOT(run_block, discharged, run->discharged, 1);
+    s[k++] = SLOT(run_block, arched, run->arched, 1);
+    s[k++] = SLOT(run_block, settled_count, run->settled_count, 1);
+    s[k++] = SLOT(run_block, last_discharged, run->last_discharged, 1);
+    s[k++] = SLOT(run_block, inserted_mass, run->inserted_mass, 1);
+    s[k++] = SLOT(run_block, removed_mass, run->removed_mass, 1);
+    s[k++] = SLOT(run_block, discharged_mass, run->discharged_mass, 1);
+    s[k++] = SLOT(run_block, next_batch, run->next_batch, 1);
+    s[k++] = SLOT(run_block, rest_since, run->rest_since, 1);
+    s[k++] = SLOT(run_block, t_fill_end, run->t_fill_end, 1);
+    s[k++] = SLOT(run_block, t_open, run->t_open, 1);
+    s[k++] = SLOT(run_block, t_last_exit, run->t_last_exit, 1);
+    s[k++] = SLOT(run_block, max_overlap_fill, run->max_overlap_fill, 1);
+    s[k++] = SLOT(run_block, bed_height, run->bed_height, 1);
+    s[k++] = SLOT(run_block, packing_fraction, run->packing_fraction, 1);
+    s[k++] = SLOT(run_block, next_output, run->next_output, 1);
+    s[k++] = SLOT(run_block, last_discharged_mass, run->last_discharged_mass, 1);
+    s[k++] = SLOT(run_block, last_output_time, run->last_output_time, 1);
+    s[k++] = SLOT(run_block, wall_time, run->wall_time, 1);
+    s[k++] = SLOT(run_block, next_checkpoint, run->next_checkpoint, 1);
+    s[k++] = SLOT(run_block, next_snapshot, run->next_snapshot, 1);
+    s[k++] = SLOT(run_block, sphere_steps, run->sphere_steps, 1);
+    s[k++] = SLOT(run_block, ts_offset, run->ts_offset, 1);
+    s[k++] = SLOT(run_block, snapshots, run->snapshots, 1);
+    s[k++] = SLOT(run_block, rng, run->rng, 1);
+    return k;
+}
+#undef SLOT
+#define MAX_SLOTS 32
+
 static void pack_blocks(tg_run *run, sim_block *sb, run_block *rb, apart_counts *ab, int32_t *ws)
 {
     tg_sim *sim = run->sim;
     memset(sb, 0, sizeof *sb);
     memset(rb, 0, sizeof *rb);
-    sb->t = sim->t; sb->max_overlap = sim->max_overlap; sb->skin = sim->par.skin;
-    sb->step = sim->step; sb->rebuilds = sim->rebuilds; sb->next_bid = sim->next_bid;
-    sb->next_pid = sim->next_pid; sb->need_rebuild = sim->need_rebuild;
-    sb->contacts = sim->contacts; sb->wall_contacts = sim->wall_contacts;
-    sb->nb = sim->b.n; sb->ns = sim->s.n; sb->np = sim->p.n; sb->nwalls = sim->nwalls;
-    sb->pair_ns = sim->p.ns;
-    sb->nnear = sim->s.nnear;
+    slot s[MAX_SLOTS];
+    for (int k = 0, n = sim_slots(sim, s); k < n; k++)
+        memcpy((char *)sb + s[k].off, s[k].live, s[k].size);
+    for (int k = 0, n = run_slots(run, s); k < n; k++)
+        memcpy((char *)rb + s[k].off, s[k].live, s[k].size);
     memset(ab, 0, sizeof *ab);
     const int have_q = sim->q.start != NULL;
     ab->nq = have_q ? sim->q.n : 0;
     ab->qns = have_q ? sim->q.ns : 0;
     ab->nlate = tg_late_get(sim, NULL, NULL);
-    rb->phase = run->phase; rb->inserted = run->inserted; rb->removed = run->removed;
-    rb->discharged = run->discharged; rb->arched = run->arched; rb->settled_count = run->settled_count;
-    rb->last_discharged = run->last_discharged; rb->inserted_mass = run->inserted_mass;
-    rb->removed_mass = run->removed_mass; rb->discharged_mass = run->discharged_mass;
-    rb->next_batch = run->next_batch; rb->rest_since = run->rest_since; rb->t_fill_end = run->t_fill_end;
-    rb->t_open = run->t_open; rb->t_last_exit = run->t_last_exit; rb->max_overlap_fill = run->max_overlap_fill;
-    rb->bed_height = run->bed_height; rb->packing_fraction = run->packing_fraction;
-    rb->next_output = run->next_output; rb->last_discharged_mass = run->last_discharged_mass;
-    rb->last_output_time = run->last_output_time; rb->wall_time = run->wall_time;
-    rb->next_checkpoint = run->next_checkpoint; rb->next_snapshot = run->next_snapshot;
-    rb->sphere_steps = run->sphere_steps; rb->ts_offset = run->ts_offset; rb->snapshots = run->snapshots;
-    memcpy(rb->rng, run->rng, sizeof rb->rng);
     rb->settle_code = !run->settle_end[0] ? 0 : (!strcmp(run->settle_end, TG_SETTLE_REST) ? 1 : 2);
     for (int w = 0; w < sim->nwalls; w++) {
         ws[2 * w] = sim->walls[w].first_seg;
@@ -173,29 +233,19 @@ static void unpack_blocks(tg_run *run, const sim_block *sb, const run_block *rb,
                           const apart_counts *ab, const int32_t *ws)
 {
     tg_sim *sim = run->sim;
-    sim->t = sb->t; sim->max_overlap = sb->max_overlap; sim->par.skin = sb->skin;
-    sim->step = sb->step; sim->rebuilds = sb->rebuilds; sim->next_bid = sb->next_bid;
-    sim->next_pid = sb->next_pid; sim->need_rebuild = sb->need_rebuild;
-    sim->contacts = sb->contacts; sim->wall_contacts = sb->wall_contacts;
-    sim->b.n = sb->nb; sim->s.n = sb->ns; sim->p.n = sb->np; sim->p.ns = sb->pair_ns;
+    slot s[MAX_SLOTS];
+    for (int k = 0, n = sim_slots(sim, s); k < n; k++)
+        if (s[k].back)
+            memcpy(s[k].live, (const char *)sb + s[k].off, s[k].size);
+    for (int k = 0, n = run_slots(run, s); k < n; k++)
+        if (s[k].back)
+            memcpy(s[k].live, (const char *)rb + s[k].off, s[k].size);
     sim->q.n = ab->qns >= 0 ? ab->nq : 0;
     sim->q.ns = ab->qns >= 0 ? ab->qns : 0;
     for (int b = 0; b < sim->b.n; b++)
         if (sim->b.mass[b] > 0.0)
             tg_body_derive(&sim->b, b);
-    run->phase = (tg_phase)rb->phase; run->inserted = rb->inserted; run->removed = rb->removed;
-    run->discharged = rb->discharged; run->arched = rb->arched; run->settled_count = rb->settled_count;
-    run->last_discharged = rb->last_discharged; run->inserted_mass = rb->inserted_mass;
-    run->removed_mass = rb->removed_mass; run->discharged_mass = rb->discharged_mass;
-    run->next_batch = rb->next_batch; run->rest_since = rb->rest_since; run->t_fill_end = rb->t_fill_end;
-    run->t_open = rb->t_open; run->t_last_exit = rb->t_last_exit; run->max_overlap_fill = rb->max_overlap_fill;
-    run->bed_height = rb->bed_height; run->packing_fraction = rb->packing_fraction;
-    run->next_output = rb->next_output; run->last_discharged_mass = rb->last_discharged_mass;
-    run->last_output_time = rb->last_output_time; run->wall_time = rb->wall_time;
-    run->next_checkpoint = rb->next_checkpoint; run->next_snapshot = rb->next_snapshot;
-    run->sphere_steps = rb->sphere_steps; run->ts_offset = rb->ts_offset; run->snapshots = rb->snapshots;
     run->prof_wall0 = run->wall_time; run->prof_step0 = sim->step; run->prof_ss0 = run->sphere_steps;
-    memcpy(run->rng, rb->rng, sizeof run->rng);
     run->settle_end = rb->settle_code == 0 ? "" : (rb->settle_code == 1 ? TG_SETTLE_REST : TG_SETTLE_TIMEOUT);
     for (int w = 0; w < sim->nwalls && w < sb->nwalls; w++) {
         sim->walls[w].first_seg = ws[2 * w];
