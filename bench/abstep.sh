@@ -26,8 +26,10 @@ nm --defined-only -g "$old" "$new" | awk 'NF == 3 && $3 ~ /^tg_/ { print $3 }' |
 map() { # map LIB PREFIX
     nm --defined-only -g "$1" | awk -v P="$2" -v S="$tmp/syms" '
         NF == 3 { have[$3] = 1 }
-        END { while ((getline s < S) > 0) if (s in have) print s " " P s
-              if (!("tg_run_load" in have)) print "tg_checkpoint_read " P "tg_run_load" }'
+        END { old = !("tg_run_load" in have)
+              while ((getline s < S) > 0)
+                  if ((s in have) && !(old && s == "tg_checkpoint_read")) print s " " P s
+              if (old) print "tg_checkpoint_read " P "tg_run_load" }'
 }
 map "$old" A_ > "$tmp/a.map"
 map "$new" B_ > "$tmp/b.map"
