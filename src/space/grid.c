@@ -231,8 +231,10 @@ static int split_apart(tg_sim *sim, const int32_t *from)
     }
     for (int t = 1; t < nt; t++) { /* down, in chunk order: nothing ahead is overwritten */
         const size_t n = (size_t)(np[t + 1] - np[t]);
-        memmove(P->j + np[t], P->j + old[t], n * sizeof *P->j);
-        memmove(P->jpid + np[t], P->jpid + old[t], n * sizeof *P->jpid);
+        if (n) { /* a list without pairs has no arrays yet */
+            memmove(P->j + np[t], P->j + old[t], n * sizeof *P->j);
+            memmove(P->jpid + np[t], P->jpid + old[t], n * sizeof *P->jpid);
+        }
     }
     P->start[m] = np[nt];
     Q->start[m] = nq[nt];
