@@ -93,6 +93,13 @@ static const command commands[] = {
     {"entangle", cmd_entangle, "entanglement of a run's snapshot or checkpoint (docs/model.md)"},
 };
 
+/* Under LeakSanitizer: fontconfig (which cairo's text uses, in plot,
+ * render, study and gather) keeps its parsed configuration for the life of
+ * the process and frees it only in FcFini, which cairo never calls; those
+ * blocks are not ours (tests/test_plot.c says the same for its process). */
+const char *__lsan_default_suppressions(void);
+const char *__lsan_default_suppressions(void) { return "leak:libfontconfig.so\n"; }
+
 int main(int argc, char **argv)
 {
     size_t nc = sizeof commands / sizeof commands[0];
