@@ -14,8 +14,9 @@
  * Steps STATE at 1 thread and counts, at each step without a rebuild, the
  * two parts and the late contacts.
  */
-#include "run.h"
-#include "sim.h"
+#include "bed/run.h"
+#include "io/run_files.h"
+#include "step/sim.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -28,7 +29,7 @@ int main(int argc, char **argv)
     }
     tg_run *run;
     tg_error err;
-    if (tg_checkpoint_read(argv[1], NULL, &run, &err) != TG_OK) {
+    if (tg_run_load(argv[1], NULL, &run, &err) != TG_OK) {
         fprintf(stderr, "latepairs: %s\n", err.msg);
         return 1;
     }

@@ -1,7 +1,7 @@
 /* tangle entangle: the entanglement measure (docs/model.md) of a run's
  * snapshot or checkpoint, as "key value" lines. */
 #include "cli.h"
-#include "../src/viz.h"
+#include "viz.h"
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -96,7 +96,7 @@ static int from_snapshot(const char *dir, int have_time, double time)
             if (pick < 0 || fabs(list[k].time - time) < fabs(list[pick].time - time))
                 pick = k;
     } else {
-        double t_open = tg_run_time_open(dir);
+        double t_open = tg_plot_time_open(dir);
         for (int k = 0; k < ns && pick < 0 && t_open >= 0.0; k++)
             if (list[k].time >= t_open - 1e-9)
                 pick = k;

@@ -2,7 +2,10 @@
  * and the health guard stops a blow-up, leaving the last good checkpoint.
  *
  * All runs use the tests' own case (tg_test_case_text, spawn_util.h) with
- * a few keys overridden.
+ * a few keys overridden. TG_SIMD, TG_BLOCK_PAIRS, TG_CUTS and TG_LANES
+ * below are the tuning fields of tg_sim_params by the names of the
+ * environment variables that the tangle program reads them from
+ * (tg_sim_params_tune).
  * (1) Two runs of a small case that fills, settles and discharges (100
  *     clusters, 0.4 m vessel, 1.6 s, 2 threads), one by the tangle program
  *     in its own process and one here through the library, give bitwise
@@ -19,7 +22,7 @@
  *     The runs follow one another in this process, each on a heap that the
  *     one before left full of stale data, so that a read of memory the
  *     state does not own shows as a difference (or a crash).
- * (2b) The force pass's record rings (tg_sched in src/sim.h): a deep
+ * (2b) The force pass's record rings (tg_sched in src/step/sim.h): a deep
  *     narrow bed of 1,500 spheres (0.2 m vessel) filling for 1 s (0.8 s
  *     under sanitizers), with the blocks cut to 16 pairs (TG_BLOCK_PAIRS)
  *     so that a small bed's records go to rings, deferred bodies included:
@@ -28,7 +31,7 @@
  *     the last schedule of the 2- and 3-thread runs (2 only, sanitized) did
  *     use rings: the test exercises what it checks. The force pass's ranges
  *     and the neighbour scan's shares are cut by each thread's measured pace
- *     (src/pace.c: so differently in every run); with TG_CUTS=jitter they are
+ *     (src/core/pace.c: so differently in every run); with TG_CUTS=jitter they are
  *     cut at random at every step instead, and
  *     the hash at 2 and 3 threads (2 only, sanitized) must again equal the
  *     1-thread one; the cuts are sampled every 0.05 s of the run and must
@@ -37,7 +40,7 @@
  *     at a rebuild that touch before the next: sim.h, tg_late), which each
  *     range keeps in a list of its own: the samples must find some past the
  *     first range.
- * (2c) The bodies' first half step in vector lanes (src/advance.h): a
+ * (2c) The bodies' first half step in vector lanes (src/physics/advance.h): a
  *     cluster bed (the NO_SQUISH rotation), a sphere bed (the spherical
  *     top's) and a bed of both (lanes of either kind in one chunk: the lanes
  *     compute only the kinds a chunk holds) after 0.3 s of filling (0.2 s sanitized), every fourth body then
@@ -66,7 +69,7 @@
  */
 #include "check.h"
 #include "spawn_util.h"
-#include "sim.h"
+#include "step/sim.h"
 #include "tangle.h"
 #include <math.h>
 
@@ -145,15 +148,24 @@ static void two_runs(void)
           same_file(d1, d2, "summary.txt", 1));
 }
 
-/* A run of case c at that many threads, with the environment variable var
- * set to val (or unset: val NULL); NULL, counted as a failure, if it cannot
- * be made. */
+/* The tuning of the runs below, set as the tangle program sets it from the
+ * environment variables of the same names (tg_sim_params_tune): each knob
+ * keeps its value until it is set again. */
+static tg_sim_params knobs;
+static void knob(const char *var, const char *val)
+{
+    if (tg_sim_params_tune(&knobs, var, val) != 1) {
+        printf("FAIL %s is not a tuning variable\n", var);
+        tg_check_failures++;
+    }
+}
+
+/* A run of case c at that many threads, with the tuning variable var set
+ * to val (or unset: val NULL); NULL, counted as a failure, if it cannot be
+ * made. */
 static tg_run *start_run(const tg_case *c, const char *var, const char *val, int threads)
 {
-    if (val)
-        setenv(var, val, 1);
-    else
-        unsetenv(var);
+    knob(var, val);
     tg_run *run;
     tg_error err = {0};
     if (tg_run_create(c, NULL, &run, &err) != TG_OK) {
@@ -162,6 +174,7 @@ static tg_run *start_run(const tg_case *c, const char *var, const char *val, int
         return NULL;
     }
     tg_run_set_threads(run, threads);
+    tg_sim_tune(tg_run_sim(run), &knobs);
     return run;
 }
 
@@ -208,7 +221,7 @@ static void threads(void)
         }
         tg_run_free(run);
     }
-    unsetenv("TG_SIMD");
+    knob("TG_SIMD", NULL);
     CHECK("state hash: 2 threads == 1 thread", h[1] == h[0]);
     CHECK("state hash: 3 threads == 1 thread", h[2] == h[0]);
     CHECK("state hash: pair pass at x86-64-v3 (or less), 2 threads == widest, 1 thread", h[3] == h[0]);
@@ -252,7 +265,7 @@ static void rings(void)
     /* ranges cut at random at every step */
     const int jit_threads[2] = {2, 3};
     const int njit = tg_sanitized() ? 1 : 2;
-    setenv("TG_CUTS", "jitter", 1);
+    knob("TG_CUTS", "jitter");
     for (int k = 0; k < njit; k++) {
         tg_run *run = start_run(&c, "TG_BLOCK_PAIRS", "16", jit_threads[k]);
         if (!run)
@@ -293,8 +306,8 @@ static void rings(void)
         CHECK(what, late_far > 0);
         tg_run_free(run);
     }
-    unsetenv("TG_CUTS");
-    unsetenv("TG_BLOCK_PAIRS");
+    knob("TG_CUTS", NULL);
+    knob("TG_BLOCK_PAIRS", NULL);
     CHECK("rings: blocks of 16 pairs, 1 thread == default blocks", h[1] == h[0]);
     CHECK("rings: blocks of 16 pairs, 2 threads == default blocks", h[2] == h[0]);
     CHECK("rings: the 2-thread run's records were in rings", ring[2] > 0);
@@ -336,7 +349,7 @@ static void lanes_case(const char *shape, int count)
         }
         /* and every fourth body from the third off unit length by 2e-3 in
          * |q|^2, so that its renormalisation takes the rare arm, which the
-         * lanes also leave to the scalar way (src/rotation.h) */
+         * lanes also leave to the scalar way (src/core/rotation.h) */
         for (int b = 2; b < nb; b += 4) {
             tg_quat *q = &sim->b.q[b];
             *q = (tg_quat){1.001 * q->w, 1.001 * q->x, 1.001 * q->y, 1.001 * q->z};
@@ -355,8 +368,8 @@ static void lanes_case(const char *shape, int count)
         CHECK_ABS(what, st, TG_OK, 0);
         tg_run_free(run);
     }
-    unsetenv("TG_LANES");
-    unsetenv("TG_SIMD");
+    knob("TG_LANES", NULL);
+    knob("TG_SIMD", NULL);
     char what[200];
     snprintf(what, sizeof what, "lanes, %s bed: lanes == every body the scalar way, 1 thread", shape);
     CHECK(what, h[0] == h[1]);

@@ -1,4 +1,4 @@
-/* The entanglement measure (docs/model.md, "Entanglement"; src/entangle.h).
+/* The entanglement measure (docs/model.md, "Entanglement"; src/bed/entangle.h).
  *
  * (1) Hand-built pairs, each placed by its own geometry here (the sphere
  *     centres of u(a:b,beta) and rods as shape.c's rules describe them,
@@ -28,9 +28,9 @@
  *     figures of the time series' row at t = 1 s.
  */
 #include "check.h"
-#include "entangle.h"
+#include "bed/entangle.h"
 #include "rng.h"
-#include "run.h"
+#include "bed/run.h"
 #include "spawn_util.h"
 #include "viz.h"
 #include <stdlib.h>

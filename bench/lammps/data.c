@@ -15,8 +15,9 @@
  * The LAMMPS atom ids are the spheres' pids + 1 and the molecule ids the
  * bodies' ids + 1 (LAMMPS ids start at 1).
  */
-#include "run.h"
-#include "sim.h"
+#include "bed/run.h"
+#include "io/run_files.h"
+#include "step/sim.h"
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -29,7 +30,7 @@ int main(int argc, char **argv)
     }
     tg_run *run;
     tg_error err;
-    if (tg_checkpoint_read(argv[1], NULL, &run, &err) != TG_OK) {
+    if (tg_run_load(argv[1], NULL, &run, &err) != TG_OK) {
         fprintf(stderr, "data: %s\n", err.msg);
         return 1;
     }
