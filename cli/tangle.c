@@ -75,13 +75,6 @@ int cli_check_output(const char *cmd, const char *path)
     return 0;
 }
 
-/* Fontconfig (under cairo's text) keeps its configuration for the life of
- * the process and frees it only in FcFini, which cairo never calls: the
- * leak checker of a sanitized build is told so, as tests/test_plot.c does
- * (the hook is read only by LeakSanitizer). */
-const char *__lsan_default_suppressions(void);
-const char *__lsan_default_suppressions(void) { return "leak:libfontconfig.so\n"; }
-
 typedef struct {
     const char *name;
     int (*run)(int argc, char **argv);
