@@ -429,6 +429,47 @@ static void draw_panel(cairo_t *cr, const tg_plot_map *m, int p, double xstep, d
     cairo_restore(cr);
 }
 
+/* A legend of n labels, label k at labels + k * stride (the label field of
+ * an array of structs), in font size lfs: its box's width and height. */
+static void legend_size(cairo_t *cr, const char *labels, size_t stride, int n, double lfs, double *bw,
+                        double *bh)
+{
+    double tw = 0.0;
+    for (int r = 0; r < n; r++) {
+        cairo_text_extents_t te;
+        cairo_text_extents(cr, labels + (size_t)r * stride, &te);
+        if (te.x_advance > tw) tw = te.x_advance;
+    }
+    double row = 1.35 * lfs, sample = 2.2 * lfs, pad = 0.6 * lfs;
+    *bw = pad + sample + 0.5 * lfs + tw + pad;
+    *bh = 2 * pad + n * row - (row - lfs);
+}
+
+/* The legend drawn in its box at (bx, by): a line of each curve's colour
+ * (width lw) and its label. */
+static void legend_draw(cairo_t *cr, const char *labels, size_t stride, int n, double lfs, double lw,
+                        double bx, double by, double bw, double bh)
+{
+    double row = 1.35 * lfs, sample = 2.2 * lfs, pad = 0.6 * lfs;
+    cairo_rectangle(cr, bx, by, bw, bh);
+    cairo_set_source_rgba(cr, 1, 1, 1, 0.9);
+    cairo_fill_preserve(cr);
+    cairo_set_source_rgb(cr, 0.6, 0.6, 0.6);
+    cairo_set_line_width(cr, 1.0);
+    cairo_stroke(cr);
+    for (int r = 0; r < n; r++) {
+        double yc = by + pad + r * row + 0.5 * lfs, rgb[3];
+        tg_plot_colour(r, rgb);
+        cairo_set_source_rgb(cr, rgb[0], rgb[1], rgb[2]);
+        cairo_set_line_width(cr, lw);
+        cairo_move_to(cr, bx + pad, yc);
+        cairo_line_to(cr, bx + pad + sample, yc);
+        cairo_stroke(cr);
+        cairo_set_source_rgb(cr, 0, 0, 0);
+        text_at(cr, labels + (size_t)r * stride, bx + pad + sample + 0.5 * lfs, yc, 0.0, 0.5);
+    }
+}
+
 /* Curve length (in samples along each segment) inside the box. */
 static int curve_hits(const tg_series *runs, int n, const tg_plot_map *m, int p, double bx,
                       double by, double bw, double bh)
@@ -551,33 +592,10 @@ tg_status tg_plot_draw(const tg_series *runs, int n, const char *title, int widt
     /* legend, in the panel corner that the curves cross least */
     double lfs = fs * (n > 8 ? 0.75 : 0.9);
     cairo_set_font_size(cr, lfs);
-    double tw = 0.0;
-    for (int r = 0; r < n; r++) {
-        cairo_text_extents_t te;
-        cairo_text_extents(cr, runs[r].label, &te);
-        if (te.x_advance > tw) tw = te.x_advance;
-    }
-    double row = 1.35 * lfs, sample = 2.2 * lfs, pad = 0.6 * lfs;
-    double bw = pad + sample + 0.5 * lfs + tw + pad, bh = 2 * pad + n * row - (row - lfs);
-    double bx = 0.0, by = 0.0;
+    double bw, bh, bx = 0.0, by = 0.0;
+    legend_size(cr, runs[0].label, sizeof runs[0], n, lfs, &bw, &bh);
     place_legend(runs, n, &m, bw, bh, 0.6 * fs, &bx, &by);
-    cairo_rectangle(cr, bx, by, bw, bh);
-    cairo_set_source_rgba(cr, 1, 1, 1, 0.9);
-    cairo_fill_preserve(cr);
-    cairo_set_source_rgb(cr, 0.6, 0.6, 0.6);
-    cairo_set_line_width(cr, 1.0);
-    cairo_stroke(cr);
-    for (int r = 0; r < n; r++) {
-        double yc = by + pad + r * row + 0.5 * lfs, rgb[3];
-        tg_plot_colour(r, rgb);
-        cairo_set_source_rgb(cr, rgb[0], rgb[1], rgb[2]);
-        cairo_set_line_width(cr, lw);
-        cairo_move_to(cr, bx + pad, yc);
-        cairo_line_to(cr, bx + pad + sample, yc);
-        cairo_stroke(cr);
-        cairo_set_source_rgb(cr, 0, 0, 0);
-        text_at(cr, runs[r].label, bx + pad + sample + 0.5 * lfs, yc, 0.0, 0.5);
-    }
+    legend_draw(cr, runs[0].label, sizeof runs[0], n, lfs, lw, bx, by, bw, bh);
 
     if (title && title[0]) {
         cairo_set_source_rgb(cr, 0, 0, 0);
@@ -672,32 +690,9 @@ tg_status tg_plot_xy(const tg_xy_series *s, int n, const char *title, const char
     /* legend, top right */
     double lfs = 0.8 * fs;
     cairo_set_font_size(cr, lfs);
-    double tw = 0.0;
-    for (int r = 0; r < n; r++) {
-        cairo_text_extents_t te;
-        cairo_text_extents(cr, s[r].label, &te);
-        if (te.x_advance > tw) tw = te.x_advance;
-    }
-    double row = 1.35 * lfs, sample = 2.2 * lfs, pad = 0.6 * lfs;
-    double bw = pad + sample + 0.5 * lfs + tw + pad, bh = 2 * pad + n * row - (row - lfs);
-    double bx = m.px1[0] - bw - 0.6 * fs, by = m.py0[0] + 0.6 * fs;
-    cairo_rectangle(cr, bx, by, bw, bh);
-    cairo_set_source_rgba(cr, 1, 1, 1, 0.9);
-    cairo_fill_preserve(cr);
-    cairo_set_source_rgb(cr, 0.6, 0.6, 0.6);
-    cairo_set_line_width(cr, 1.0);
-    cairo_stroke(cr);
-    for (int r = 0; r < n; r++) {
-        double yc = by + pad + r * row + 0.5 * lfs, rgb[3];
-        tg_plot_colour(r, rgb);
-        cairo_set_source_rgb(cr, rgb[0], rgb[1], rgb[2]);
-        cairo_set_line_width(cr, lw);
-        cairo_move_to(cr, bx + pad, yc);
-        cairo_line_to(cr, bx + pad + sample, yc);
-        cairo_stroke(cr);
-        cairo_set_source_rgb(cr, 0, 0, 0);
-        text_at(cr, s[r].label, bx + pad + sample + 0.5 * lfs, yc, 0.0, 0.5);
-    }
+    double bw, bh;
+    legend_size(cr, s[0].label, sizeof s[0], n, lfs, &bw, &bh);
+    legend_draw(cr, s[0].label, sizeof s[0], n, lfs, lw, m.px1[0] - bw - 0.6 * fs, m.py0[0] + 0.6 * fs, bw, bh);
     if (title && title[0]) {
         cairo_set_source_rgb(cr, 0, 0, 0);
         cairo_set_font_size(cr, 1.1 * fs);
