@@ -462,7 +462,7 @@ static int plot_rates(const char *path, const char *title, const char *xlabel, g
     if (n == 0)
         return 0;
     tg_error err = {0};
-    if (tg_plot_xy(s, n, title, xlabel, "discharge rate over the steady window (clusters/s)", 1000, 640, path,
+    if (tg_plot_xy(s, n, title, xlabel, "steady-window rate (clusters/s)", 1000, 640, path,
                    &err) != TG_OK) {
         fprintf(stderr, "tangle gather: %s\n", err.msg);
         return -1;

@@ -624,7 +624,7 @@ tg_status tg_plot_xy(const tg_xy_series *s, int n, const char *title, const char
     double W = width, H = height;
     double fs = fmax(10.0, fmin(H * 0.035, W * 0.025));
     double top = title && title[0] ? 2.6 * fs : 1.2 * fs, bottom = 3.4 * fs;
-    double left = 5.0 * fs, right = 1.2 * fs;
+    double left = 5.8 * fs, right = 1.2 * fs;
     double xmax = 0.0, ymax = 0.0;
     for (int r = 0; r < n; r++)
         for (int i = 0; i < s[r].n; i++) {
