@@ -519,18 +519,29 @@ static void place_legend(const tg_series *runs, int n, const tg_plot_map *m, dou
     }
 }
 
+/* A white picture of width x height for path, its font chosen; NULL with
+ * err filled when the surface cannot be made. */
+static cairo_t *blank_page(const char *path, int width, int height, cairo_surface_t **surf, tg_error *err)
+{
+    *surf = tg_viz_surface(path, width, height, err);
+    if (!*surf)
+        return NULL;
+    cairo_t *cr = cairo_create(*surf);
+    cairo_set_source_rgb(cr, 1, 1, 1);
+    cairo_paint(cr);
+    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+    return cr;
+}
+
 tg_status tg_plot_draw(const tg_series *runs, int n, const char *title, int width, int height,
                        const char *path, tg_plot_map *map, tg_error *err)
 {
     if (n < 1)
         return tg_error_set(err, TG_EINPUT, "nothing to plot");
-    cairo_surface_t *surf = tg_viz_surface(path, width, height, err);
-    if (!surf)
+    cairo_surface_t *surf;
+    cairo_t *cr = blank_page(path, width, height, &surf, err);
+    if (!cr)
         return err->code;
-    cairo_t *cr = cairo_create(surf);
-    cairo_set_source_rgb(cr, 1, 1, 1);
-    cairo_paint(cr);
-    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
 
     double W = width, H = height;
     double fs = fmax(10.0, fmin(H * 0.03, W * 0.016));
@@ -614,13 +625,10 @@ tg_status tg_plot_xy(const tg_xy_series *s, int n, const char *title, const char
 {
     if (n < 1)
         return tg_error_set(err, TG_EINPUT, "nothing to plot");
-    cairo_surface_t *surf = tg_viz_surface(path, width, height, err);
-    if (!surf)
+    cairo_surface_t *surf;
+    cairo_t *cr = blank_page(path, width, height, &surf, err);
+    if (!cr)
         return err->code;
-    cairo_t *cr = cairo_create(surf);
-    cairo_set_source_rgb(cr, 1, 1, 1);
-    cairo_paint(cr);
-    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
     double W = width, H = height;
     double fs = fmax(10.0, fmin(H * 0.035, W * 0.025));
     double top = title && title[0] ? 2.6 * fs : 1.2 * fs, bottom = 3.4 * fs;
