@@ -443,7 +443,7 @@ static void alloc_bytes(const tg_run *run, double out[6])
     const tg_pairs *P[2] = {&sim->p, &sim->pold};
     for (int k = 0; k < 2; k++) { /* history and work arrays of the current list; the
                                    * previous has only its offsets (its contacts' history
-                                   * lies in the records' block: tg_sched_borrow) */
+                                   * lies in the records' block: tg_grid_io.mem) */
         double per_hist = sizeof(uint32_t) + (P[k]->touch ? 1 : 0);
         double per_work = 3 * sizeof(int32_t);
         out[2 + k] = per_hist * P[k]->cap + 3 * sizeof(double) * (double)P[k]->xcap +
@@ -478,7 +478,7 @@ static double max_speed(const tg_run *run)
     double vmax = 0.0;
     for (int b = 0; b < B->n; b++) {
         const tg_shape *sh = sim->shapes[B->shape[b]];
-        tg_vec3 w = tg_body_omega(sim, b);
+        tg_vec3 w = tg_body_omega(&sim->b, b);
         double v = v3_norm(B->vel[b]) + v3_norm(w) * sh->bound_radius;
         if (v > vmax)
             vmax = v;
@@ -780,7 +780,12 @@ static void finish_result(result *r, tg_run *const *runs, int nrun, const double
 
 static void pass_pairs(tg_sim *sim) { tg_contact_pairs(sim); }
 /* dt = 0: the pass does all its work and leaves the state as it is */
-static void pass_advance(tg_sim *sim) { tg_body_advance(sim, 0.0); }
+static void pass_advance(tg_sim *sim)
+{
+    const tg_rigid r = tg_sim_rigid(sim);
+    const tg_body_par p = tg_sim_body_par(sim);
+    tg_body_advance(&r, &p, 0.0, &sim->advanced_scalar);
+}
 
 /* One pass alone at each instruction-set level the processor has, on the
  * state the timing left (best of 10 calls each), per item (n of them): a

@@ -131,11 +131,11 @@ BEGIN {
         sub(/[ \t]*#.*/, "", l); if (l == "") continue
         A[l] = 1
     }
-    bad = 0
+    bad = 0; nal = 0
     for (k = 1; k <= nout; k++)
         if (!(out[k] in A)) { print "FAIL " out[k]; bad = 1 }
-        else print "allowed " out[k]
+        else { print "allowed " out[k]; nal++ }
     for (l in A) if (!(l in seen)) { print "FAIL mended, take it off " ALLOW ": " l; bad = 1 }
-    print (bad ? "layers: broken" : "layers: kept") " (" nout " known breaks allowed)"
+    print (bad ? "layers: broken" : "layers: kept") " (" nout + 0 " breaks found, " nal + 0 " of them allowed)"
     exit bad
 }'

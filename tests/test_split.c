@@ -82,7 +82,7 @@ static int join_list(tg_sim *sim)
     Q->n = 0;
     memset(Q->start, 0, ((size_t)ns + 1) * sizeof *Q->start);
     memset(Q->rstart, 0, ((size_t)ns + 1) * sizeof *Q->rstart);
-    return tg_late_clear(sim) || tg_contact_prepare(sim) ? -1 : 0;
+    return tg_late_clear(&sim->late, sim->q.n) || tg_contact_prepare(sim) ? -1 : 0;
 }
 
 static int cmp_u64(const void *a, const void *b)

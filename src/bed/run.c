@@ -219,7 +219,7 @@ double tg_run_max_speed(const tg_run *run)
     double vmax = 0.0;
     for (int b = 0; b < B->n; b++) {
         const tg_shape *sh = run->sim->shapes[B->shape[b]];
-        tg_vec3 w = tg_body_omega(run->sim, b);
+        tg_vec3 w = tg_body_omega(B, b);
         double v = v3_norm(B->vel[b]) + v3_norm(w) * sh->bound_radius;
         if (v > vmax)
             vmax = v;

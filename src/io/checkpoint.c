@@ -221,7 +221,7 @@ static void pack_blocks(tg_run *run, sim_block *sb, run_block *rb, apart_counts 
     const int have_q = sim->q.start != NULL;
     ab->nq = have_q ? sim->q.n : 0;
     ab->qns = have_q ? sim->q.ns : 0;
-    ab->nlate = tg_late_get(sim, NULL, NULL);
+    ab->nlate = tg_late_get(&sim->late, sim->q.n, NULL, NULL);
     rb->settle_code = !run->settle_end[0] ? 0 : (!strcmp(run->settle_end, TG_SETTLE_REST) ? 1 : 2);
     for (int w = 0; w < sim->nwalls; w++) {
         ws[2 * w] = sim->walls[w].first_seg;
@@ -274,7 +274,7 @@ tg_status tg_checkpoint_write(tg_run *run, const char *path, tg_error *err)
         free(late_xi);
         return io_fail(err, TG_ENOMEM, "out of memory writing checkpoint %s%s", path, "");
     }
-    tg_late_get(run->sim, late_q, late_xi);
+    tg_late_get(&run->sim->late, run->sim->q.n, late_q, late_xi);
     field f[MAX_FIELDS];
     int nf = fields(run, &sb, &rb, &ab, late_q, late_xi, ws, TG_CKPT_VERSION, f);
     uint64_t payload = 0;
@@ -603,7 +603,9 @@ tg_status tg_checkpoint_load(tg_ckpt *ck, tg_run *run, tg_error *err)
             st = refuse(err, path, "its late contacts are not pairs of its part of the list apart");
             goto done;
         }
-    if (tg_late_set(sim, (int)nlate, late_q, late_xi) || tg_body_map_spheres(sim)) {
+    const tg_rigid rig = tg_sim_rigid(sim);
+    if (tg_late_set(&sim->late, sim->q.n, (int)nlate, late_q, late_xi) ||
+        tg_body_map_spheres(&rig)) {
         st = io_fail(err, TG_ENOMEM, "out of memory reading %s%s", path, "");
         goto done;
     }

@@ -9,15 +9,15 @@
  * p = 2 q (0, L_body) is formed only inside the drift. A body with three
  * equal moments (a single sphere) rotates exactly at omega = L / I instead.
  * A step touches each body twice: tg_body_advance (half kick, drift, place
- * the spheres) before the forces, tg_body_finish_list (sum the sphere
- * forces, half kick, finiteness check) as soon as its forces are known
- * (contact.c calls it between blocks of the pair pass).
+ * the spheres) before the forces, tg_body_kick (the closing half kick and
+ * a finiteness check) after the force pass has summed them onto it.
  */
 #include "body.h"
 #include "advance.h"
 #include "shape.h"
+#include "core/array.h"
+#include "core/loop.h"
 #include "core/rotation.h"
-#include "step/contact.h"
 #include <stdlib.h>
 #include <string.h>
 #ifdef _OPENMP
@@ -94,9 +94,9 @@ static inline tg_vec3 omega(const tg_bodies *B, int b, tg_mat3 m)
     return mat3_mul(m, v3(Lb.x * iI.x, Lb.y * iI.y, Lb.z * iI.z));
 }
 
-tg_vec3 tg_body_omega(const tg_sim *sim, int b)
+tg_vec3 tg_body_omega(const tg_bodies *B, int b)
 {
-    return omega(&sim->b, b, quat_mat3(sim->b.q[b]));
+    return omega(B, b, quat_mat3(B->q[b]));
 }
 
 /* The packed values of sphere s at the centre of its body (position X,
@@ -120,12 +120,12 @@ static inline __attribute__((always_inline)) int put_centred(tg_sphkin *restrict
  * advance.h); a body that is one sphere at its centre needs neither.
  * Returns 1 if one of them has moved more than half the skin since the last
  * neighbour rebuild (lim2 = (skin/2)^2): the list must be rebuilt. */
-static inline __attribute__((always_inline)) int place_with(tg_sim *sim, int b, tg_mat3 m,
+static inline __attribute__((always_inline)) int place_with(const tg_rigid *r, int b, tg_mat3 m,
                                                             tg_vec3 w, double lim2)
 {
-    const tg_bodies *B = &sim->b;
-    tg_spheres *S = &sim->s;
-    const tg_shape *sh = sim->shapes[B->shape[b]];
+    const tg_bodies *B = r->b;
+    tg_spheres *S = r->s;
+    const tg_shape *sh = r->shapes[B->shape[b]];
     tg_vec3 X = B->pos[b], V = B->vel[b];
     const int32_t *sph = B->sph_of + B->first[b];
     int moved = 0;
@@ -144,15 +144,32 @@ static inline __attribute__((always_inline)) int place_with(tg_sim *sim, int b, 
 
 /* Positions and velocities of body b's spheres from the body's state alone
  * (place_with: a sphere at its body's centre takes neither m nor w). */
-static inline __attribute__((always_inline)) int place(tg_sim *sim, int b, double lim2)
+static inline __attribute__((always_inline)) int place(const tg_rigid *r, int b, double lim2)
 {
-    const tg_mat3 m = quat_mat3(sim->b.q[b]);
-    return place_with(sim, b, m, omega(&sim->b, b, m), lim2);
+    const tg_mat3 m = quat_mat3(r->b->q[b]);
+    return place_with(r, b, m, omega(r->b, b, m), lim2);
 }
 
-void tg_body_place_spheres(tg_sim *sim)
+void tg_body_place_spheres(const tg_rigid *r)
 {
-    TG_FOR(sim->b.n, b, place(sim, b, 0.0););
+    TG_FOR(r->b->n, b, place(r, b, 0.0););
+}
+
+/* Thread u of nu: its bodies [*lo, *hi) of n, those of its range of the
+ * force pass where the split is for this team (p->bcut), so that it steps
+ * the bodies whose records it has just summed, while they are in its cache
+ * (the sphere bed at 2 threads: 1.05e7 sphere-steps/s with equal shares of
+ * bodies, 1.16e7 so, 8.4e6 with chunks handed out as threads came free;
+ * docs/performance.md); bodies added since the split was made (past
+ * p->nb) go to the last thread. No body's result depends on which thread
+ * steps it. */
+static void thread_bodies(const tg_body_par *p, int n, int u, int nu, int *lo, int *hi)
+{
+    const int mine = p->bcut && p->nt == nu && p->nb <= n;
+    int a = mine ? p->bcut[u] : (int)((long)n * u / nu);
+    int e = u + 1 == nu ? n : mine ? p->bcut[u + 1] : (int)((long)n * (u + 1) / nu);
+    *lo = a < n ? a : n;
+    *hi = e < n ? e : n;
 }
 
 /* Bodies [lo, hi) (at most TG_ADV_CHUNK) through the first half of a step:
@@ -160,23 +177,25 @@ void tg_body_place_spheres(tg_sim *sim)
  * bodies the lanes left (ok = 0) the scalar way; then their spheres placed,
  * a lane's from the rotation matrix and spin that the lanes computed too
  * (one body at a time, they were 4% of the cluster bed's step).
- * tau (sim->tau: every body one sphere at its centre, a constant in each
+ * tau (p->tau: every body one sphere at its centre, a constant in each
  * caller): a lane's sphere is placed from the lanes' values with no shape
  * to look up, the same values as place's (the storing and placing loop was
  * half of the sphere bed's first pass, most of it the look-up and the
  * pointers reloaded past each store of a sphere: docs/performance.md). */
-static inline __attribute__((always_inline)) int advance_chunk(tg_sim *sim, int lo, int hi,
-                                                               double dt, tg_vec3 g, double lim2,
-                                                               int *scalar, const int tau)
+static inline __attribute__((always_inline)) int advance_chunk(const tg_rigid *r,
+                                                               const tg_body_par *p, int lo,
+                                                               int hi, double dt, tg_vec3 g,
+                                                               double lim2, int *scalar,
+                                                               const int tau)
 {
-    tg_bodies *B = &sim->b;
+    tg_bodies *B = r->b;
     tg_adv a;
-    if (!sim->lanes)
+    if (!p->lanes)
         memset(a.ok, 0, sizeof a.ok);
     else
-        TG_SIMD_CALL(sim->simd, tg_advance, &sim->b, sim->par.gravity, sim->tau, lo, hi, dt, &a);
-    tg_sphkin *restrict K = sim->s.kin;
-    const double *restrict X0 = sim->s.x0, *restrict Y0 = sim->s.y0, *restrict Z0 = sim->s.z0;
+        TG_SIMD_CALL(p->simd, tg_advance, B, p->gravity, tau, lo, hi, dt, &a);
+    tg_sphkin *restrict K = r->s->kin;
+    const double *restrict X0 = r->s->x0, *restrict Y0 = r->s->y0, *restrict Z0 = r->s->z0;
     const int32_t *restrict first = B->first, *restrict sph_of = B->sph_of;
     const tg_vec3 *restrict iI = B->inv_inertia;
     int moved = 0;
@@ -197,7 +216,7 @@ static inline __attribute__((always_inline)) int advance_chunk(tg_sim *sim, int 
             }
             const tg_mat3 m = {a.m[0][k], a.m[1][k], a.m[2][k], a.m[3][k], a.m[4][k],
                                a.m[5][k], a.m[6][k], a.m[7][k], a.m[8][k]};
-            moved |= place_with(sim, b, m, v3(a.w[0][k], a.w[1][k], a.w[2][k]), lim2);
+            moved |= place_with(r, b, m, v3(a.w[0][k], a.w[1][k], a.w[2][k]), lim2);
             continue;
         } else if (B->mass[b] > 0.0) { /* else removed: dropped at the coming rebuild */
             ++*scalar;
@@ -205,97 +224,60 @@ static inline __attribute__((always_inline)) int advance_chunk(tg_sim *sim, int 
             B->pos[b] = v3_axpy(B->pos[b], dt, B->vel[b]);
             rotate(B, b, dt);
         }
-        moved |= place(sim, b, lim2);
+        moved |= place(r, b, lim2);
     }
     return moved;
 }
 
-int tg_body_advance(tg_sim *sim, double dt)
+int tg_body_advance(const tg_rigid *r, const tg_body_par *p, double dt, long *scalar)
 {
-    const tg_vec3 g = v3(sim->par.gravity[0], sim->par.gravity[1], sim->par.gravity[2]);
-    const double lim2 = 0.25 * sim->par.skin * sim->par.skin;
-    const int n = sim->b.n;
-    int moved = 0, scalar = 0;
-    const tg_sched *K = &sim->sched;
-    /* Each thread the bodies of its range of the force pass (tg_sched.bcut):
-     * it has just summed them and kicked them, so they are in its cache
-     * (the sphere bed at 2 threads: 1.05e7 sphere-steps/s with equal shares
-     * of bodies, 1.16e7 so, 8.4e6 with chunks handed out as threads came
-     * free; docs/performance.md). Bodies
-     * added since the schedule was made (past K->nb) go to the last thread.
-     * No chunk's result depends on which thread does it. */
-    TG_PRAGMA(omp parallel if (n > TG_OMP_MIN) reduction(| : moved) reduction(+ : scalar))
+    const tg_vec3 g = v3(p->gravity[0], p->gravity[1], p->gravity[2]);
+    const double lim2 = 0.25 * p->skin * p->skin;
+    const int n = r->b->n;
+    int moved = 0, nscalar = 0;
+    TG_PRAGMA(omp parallel if (n > TG_OMP_MIN) reduction(| : moved) reduction(+ : nscalar))
     {
-        int u = 0, nu = 1;
+        int u = 0, nu = 1, lo, hi;
 #ifdef _OPENMP
         u = omp_get_thread_num();
         nu = omp_get_num_threads();
 #endif
-        const int mine = K->nt == nu && K->nb <= n;
-        int lo = mine ? K->bcut[u] : (int)((long)n * u / nu);
-        int hi = u + 1 == nu ? n : mine ? K->bcut[u + 1] : (int)((long)n * (u + 1) / nu);
-        lo = lo < n ? lo : n;
-        hi = hi < n ? hi : n;
+        thread_bodies(p, n, u, nu, &lo, &hi);
         for (int c = lo; c < hi; c += TG_ADV_CHUNK) {
             const int e = c + TG_ADV_CHUNK < hi ? c + TG_ADV_CHUNK : hi;
-            moved |= sim->tau ? advance_chunk(sim, c, e, dt, g, lim2, &scalar, 1)
-                              : advance_chunk(sim, c, e, dt, g, lim2, &scalar, 0);
+            moved |= p->tau ? advance_chunk(r, p, c, e, dt, g, lim2, &nscalar, 1)
+                            : advance_chunk(r, p, c, e, dt, g, lim2, &nscalar, 0);
         }
     }
-    sim->advanced_scalar += scalar;
+    *scalar += nscalar;
     return moved;
 }
 
-/* Sums the sphere forces onto body b, then (h > 0) kicks it by h. Returns 1
- * if its state is not finite after the kick. tau: sim->tau, a constant in
- * each of the callers' loops. */
-static inline __attribute__((always_inline)) int finish(tg_sim *sim, int b, tg_vec3 g, double h,
-                                                        const tg_recmap *m, const int tau)
+int tg_body_kick(tg_bodies *B, const tg_body_par *p, double h)
 {
-    tg_bodies *B = &sim->b;
-    tg_vec3 F = v3(0, 0, 0), T = v3(0, 0, 0), X = B->pos[b];
-    const int32_t *sph = B->sph_of + B->first[b];
-    if (tau) { /* one sphere: no shape to look up */
-        tg_spheres_force(sim, sph[0], sph[0] + 1, X, 1, m, &F, &T);
-    } else {
-        const int n = sim->shapes[B->shape[b]]->n;
-        /* in runs of consecutive spheres: one run after a rebuild (grid.c) */
-        for (int k = 0; k < n;) {
-            int e = k + 1;
-            while (e < n && sph[e] == sph[e - 1] + 1)
-                e++;
-            tg_spheres_force(sim, sph[k], sph[k] + (e - k), X, tau, m, &F, &T);
-            k = e;
+    const tg_vec3 g = v3(p->gravity[0], p->gravity[1], p->gravity[2]);
+    const int n = B->n;
+    int bad = n;
+    TG_PRAGMA(omp parallel if (n > TG_OMP_MIN) reduction(min : bad))
+    {
+        int u = 0, nu = 1, lo, hi;
+#ifdef _OPENMP
+        u = omp_get_thread_num();
+        nu = omp_get_num_threads();
+#endif
+        thread_bodies(p, n, u, nu, &lo, &hi);
+        for (int b = lo; b < hi; b++) {
+            if (!(B->mass[b] > 0.0)) /* removed: dropped at the coming rebuild */
+                continue;
+            kick(B, b, g, h);
+            const double s = B->pos[b].x + B->pos[b].y + B->pos[b].z + B->vel[b].x +
+                             B->vel[b].y + B->vel[b].z + B->angmom[b].x + B->angmom[b].y +
+                             B->angmom[b].z;
+            if (!isfinite(s) && b < bad)
+                bad = b;
         }
     }
-    B->force[b] = F;
-    B->torque[b] = T;
-    if (!(h > 0.0 && B->mass[b] > 0.0))
-        return 0;
-    kick(B, b, g, h);
-    double s = B->pos[b].x + B->pos[b].y + B->pos[b].z + B->vel[b].x + B->vel[b].y +
-               B->vel[b].z + B->angmom[b].x + B->angmom[b].y + B->angmom[b].z;
-    return !isfinite(s);
-}
-
-/* finish for the bodies of list; returns the lowest whose state is not
- * finite, or sim->b.n */
-static inline __attribute__((always_inline)) int finish_all(tg_sim *sim, const int32_t *list,
-                                                            int n, double h, const tg_recmap *m,
-                                                            const int tau)
-{
-    const tg_vec3 g = v3(sim->par.gravity[0], sim->par.gravity[1], sim->par.gravity[2]);
-    int bad = sim->b.n;
-    for (int k = 0; k < n; k++)
-        if (finish(sim, list[k], g, h, m, tau) && list[k] < bad)
-            bad = list[k];
     return bad;
-}
-
-int tg_body_finish_list(tg_sim *sim, const int32_t *list, int n, double h, const tg_recmap *m)
-{
-    /* tau a constant in each, so that the sums are compiled for it */
-    return sim->tau ? finish_all(sim, list, n, h, m, 1) : finish_all(sim, list, n, h, m, 0);
 }
 
 /* Puts the bodies in the order in which their spheres first appear in the
@@ -305,10 +287,8 @@ int tg_body_finish_list(tg_sim *sim, const int32_t *list, int n, double h, const
  * index -> new, perm (n) new -> old; scratch holds n of the widest field.
  * The order is a function of the state alone (deterministic). first[] and
  * sph_of[] must be recomputed after (tg_body_map_spheres). */
-void tg_body_reorder(tg_sim *sim, int32_t *bmap, int32_t *perm, void *scratch)
+void tg_body_reorder(tg_bodies *B, tg_spheres *S, int32_t *bmap, int32_t *perm, void *scratch)
 {
-    tg_bodies *B = &sim->b;
-    tg_spheres *S = &sim->s;
     const int n = B->n;
     for (int b = 0; b < n; b++)
         bmap[b] = -1;
@@ -339,13 +319,13 @@ void tg_body_reorder(tg_sim *sim, int32_t *bmap, int32_t *perm, void *scratch)
 }
 
 /* Recomputes first[] and sph_of[] from the spheres' (body, local) tags. */
-int tg_body_map_spheres(tg_sim *sim)
+int tg_body_map_spheres(const tg_rigid *r)
 {
-    tg_bodies *B = &sim->b;
+    tg_bodies *B = r->b;
     int total = 0;
     for (int b = 0; b < B->n; b++) {
         B->first[b] = total;
-        total += sim->shapes[B->shape[b]]->n;
+        total += r->shapes[B->shape[b]]->n;
     }
     if (total > B->sph_cap) {
         int cap = B->sph_cap ? B->sph_cap : 256;
@@ -354,16 +334,15 @@ int tg_body_map_spheres(tg_sim *sim)
         GROW(B->sph_of, cap);
         B->sph_cap = cap;
     }
-    const tg_spheres *S = &sim->s;
+    const tg_spheres *S = r->s;
     TG_FOR(S->n, s, B->sph_of[B->first[S->body[s]] + S->local[s]] = s;);
     return 0;
 }
 
 /* Removes bodies marked by mass <= 0 (their spheres are already gone),
  * keeping the others in order. bmap gets old index -> new index or -1. */
-int tg_body_compact(tg_sim *sim, int32_t *bmap)
+int tg_body_compact(tg_bodies *B, tg_spheres *S, int32_t *bmap)
 {
-    tg_bodies *B = &sim->b;
     int m = 0;
     for (int b = 0; b < B->n; b++) {
         if (B->mass[b] <= 0.0) {
@@ -383,7 +362,6 @@ int tg_body_compact(tg_sim *sim, int32_t *bmap)
     if (m == B->n)
         return 0;
     B->n = m;
-    tg_spheres *S = &sim->s;
     for (int s = 0; s < S->n; s++)
         S->body[s] = bmap[S->body[s]];
     return 0;

@@ -18,22 +18,29 @@
 #include "core/array.h"
 #include "core/loop.h"
 #include "physics/body.h"
-#include "step/contact.h"
-#include "step/sim.h"
 #include <stdlib.h>
 #include <string.h>
 #ifdef _OPENMP
 #include <omp.h>
 #endif
 
+/* The rebuild's own use of io->mem, at least bytes of it, until the force
+ * pass's schedule takes it back (the records are written and read within
+ * one pass, so it is free between passes). NULL: out of memory. */
+static void *borrow(const tg_grid_io *io, size_t bytes)
+{
+    if (tg_grow((void **)io->mem, io->mem_cap, bytes / sizeof(double) + 1, sizeof(double)))
+        return NULL;
+    return *io->mem;
+}
+
 /* Entries of a cell row that the neighbour scan copies at once
  * (scan_neighbours); csph has as many past its end. */
 #define TG_ROW_COPY 16
 
-int tg_grid_needs_rebuild(const tg_sim *sim)
+int tg_grid_needs_rebuild(const tg_spheres *S, double skin)
 {
-    const tg_spheres *S = &sim->s;
-    double lim = 0.25 * sim->par.skin * sim->par.skin; /* (skin/2)^2 */
+    double lim = 0.25 * skin * skin; /* (skin/2)^2 */
     int need = 0;
     TG_FOR_R(S->n, i, reduction(| : need),
         const tg_sphkin *k = &S->kin[i];
@@ -94,7 +101,7 @@ static int pairs_reserve_springs(tg_pairs *P, int n)
 }
 #undef RE
 
-/* The current list's history of the pairs in contact, into sim->pold
+/* The current list's history of the pairs in contact, into the previous list (io->pold)
  * (indexed, like the list, by the spheres' pre-sort indices), for the
  * merge of the rebuild: a pair apart holds a zero spring (pairs.h), so only
  * the pairs in contact have one to carry over. Before, it was the whole
@@ -104,18 +111,18 @@ static int pairs_reserve_springs(tg_pairs *P, int n)
  * and partner pids lie in the pair records' memory, free until the
  * rebuild's tg_contact_prepare (tg_sched_borrow): apart, the records and
  * these took 87 and 86 bytes per sphere in the sphere bed. No touch array. */
-static int pairs_keep_touching(tg_sim *sim)
+static int pairs_keep_touching(const tg_grid_io *io)
 {
-    const tg_pairs *P = &sim->p;
-    tg_pairs *O = &sim->pold;
+    const tg_pairs *P = io->p;
+    tg_pairs *O = io->pold;
     const int ns = P->start ? P->ns : 0;
     size_t cap_s = (size_t)O->cap_s;
     if (tg_grow((void **)&O->start, &cap_s, (size_t)ns + 1, sizeof *O->start))
         return -1;
     O->cap_s = (int)cap_s;
     /* the late contacts of the part apart (tg_late) are in contact too */
-    const tg_pairs *Q = &sim->q;
-    const tg_late *L = &sim->late;
+    const tg_pairs *Q = io->q;
+    const tg_late *L = io->late;
     const int late = Q->start && Q->ns == ns && L->n > 0;
     TG_FOR(ns, i,
         int c = 0;
@@ -130,7 +137,7 @@ static int pairs_keep_touching(tg_sim *sim)
     for (int i = 0; i < ns; i++)
         O->start[i + 1] += O->start[i];
     const int nt = O->start[ns];
-    double *a = tg_sched_borrow(sim, (size_t)nt * (3 * sizeof(double) + sizeof(uint32_t)));
+    double *a = borrow(io, (size_t)nt * (3 * sizeof(double) + sizeof(uint32_t)));
     if (!a)
         return -1;
     O->xi = a;
@@ -164,7 +171,7 @@ static int pairs_keep_touching(tg_sim *sim)
 }
 
 /* The list in its two parts (tg_late): the pairs apart (from[p] < 0 after
- * the merge) move to sim->q, in the same order, and sim->p keeps those in
+ * the merge) move to the part apart (io->q), in the same order, and io->p keeps those in
  * contact, each with its spring from the previous list (pold, at from[p]).
  * The late contacts begin anew: their springs were carried over with the
  * others. In parallel over contiguous chunks of spheres: each chunk's pairs
@@ -173,10 +180,10 @@ static int pairs_keep_touching(tg_sim *sim)
  * where they end up; then the packed runs move down in chunk order. Done
  * serially it had doubled the paper's flowing bed's "history" share at 2
  * threads (5% of the step to 12%). */
-static int split_apart(tg_sim *sim, const int32_t *from)
+static int split_apart(const tg_grid_io *io, const int32_t *from)
 {
-    tg_pairs *P = &sim->p, *Q = &sim->q;
-    const tg_pairs *O = &sim->pold;
+    tg_pairs *P = io->p, *Q = io->q;
+    const tg_pairs *O = io->pold;
     const int m = P->ns;
     int nt = 1;
 #ifdef _OPENMP
@@ -247,7 +254,7 @@ static int split_apart(tg_sim *sim, const int32_t *from)
             P->touch[p] = 1;
         }
     );
-    return tg_late_clear(sim);
+    return tg_late_clear(io->late, io->q->n);
 }
 
 /* The cell of point p (clamped into the grid). */
@@ -270,11 +277,11 @@ static inline int cell_of(const tg_grid *G, double x, double y, double z)
  * per-body passes stream through them, while the order stays spatial for
  * the pair pass. Fills perm (new -> old) and cellof (per old sphere) and
  * returns the number of spheres kept, or -1. */
-static int sort_spheres(tg_sim *sim)
+static int sort_spheres(const tg_grid_io *io)
 {
-    tg_spheres *S = &sim->s;
-    tg_bodies *B = &sim->b;
-    tg_grid *G = &sim->g;
+    tg_spheres *S = io->r.s;
+    tg_bodies *B = io->r.b;
+    tg_grid *G = io->g;
     int n = S->n;
     if (tg_grow((void **)&G->cellof, &G->sph_cap, (size_t)n + 1, sizeof(int32_t)))
         return -1;
@@ -305,7 +312,7 @@ static int sort_spheres(tg_sim *sim)
         }
     );
     double lo[3] = {lx, ly, lz}, hi[3] = {hx, hy, hz};
-    double cell = 2.0 * sim->rmax + sim->par.skin;
+    double cell = 2.0 * io->rmax + io->skin;
     long limit = 8L * n + 1000, nc;
     for (;;) {
         /* counted in double: a sphere flung far away must not overflow */
@@ -344,7 +351,7 @@ static int sort_spheres(tg_sim *sim)
     int live = G->head[nc];
     int m = 0;
     for (int q = 0; q < live; q++) {
-        int b = border[q], ns = sim->shapes[B->shape[b]]->n;
+        int b = border[q], ns = io->r.shapes[B->shape[b]]->n;
         for (int k = 0; k < ns; k++)
             G->perm[m++] = B->sph_of[B->first[b] + k];
     }
@@ -353,22 +360,22 @@ static int sort_spheres(tg_sim *sim)
 
 /* The cell lists over the new order: csph[head[c] .. head[c + 1]) are the
  * spheres of cell c, ascending. */
-static void cell_lists(tg_sim *sim, int m)
+static void cell_lists(const tg_grid_io *io, int m)
 {
-    tg_grid *G = &sim->g;
+    tg_grid *G = io->g;
     tg_bucket(G->cellof, m, G->ncells, G->head, G->csph);
     /* what the scan's fixed-size copies read past the last cell (never used) */
     memset(G->csph + m, 0, sizeof(int32_t) * TG_ROW_COPY);
 }
 
-static int permute_spheres(tg_sim *sim, int m)
+static int permute_spheres(const tg_grid_io *io, int m)
 {
-    tg_spheres *S = &sim->s;
-    tg_grid *G = &sim->g;
+    tg_spheres *S = io->r.s;
+    tg_grid *G = io->g;
     /* one double per sphere: the fields are permuted one component at a
      * time; and room for one body field (tg_body_reorder: at most a
      * quaternion per body) */
-    size_t need = (size_t)m * sizeof(double), nb = (size_t)sim->b.n * sizeof(tg_quat);
+    size_t need = (size_t)m * sizeof(double), nb = (size_t)io->r.b->n * sizeof(tg_quat);
     need = (need > nb ? need : nb) + 64;
     if (need > G->scratch_bytes) {
         void *np = realloc(G->scratch, need);
@@ -414,9 +421,9 @@ static int permute_spheres(tg_sim *sim, int m)
 /* The cells around sphere i: the three cells of a row in x are consecutive
  * in the cell lists, so the 27 cells are (at most) 9 ranges of csph.
  * Returns their number; *total gets the spheres in them. */
-static int rows_around(const tg_sim *sim, int i, int lo[9], int hi[9], int *total)
+static int rows_around(const tg_grid_io *io, int i, int lo[9], int hi[9], int *total)
 {
-    const tg_grid *G = &sim->g;
+    const tg_grid *G = io->g;
     int c = G->cellof[i];
     int cx = c % G->dim[0], cy = (c / G->dim[0]) % G->dim[1], cz = c / (G->dim[0] * G->dim[1]);
     int x0 = cx > 0 ? cx - 1 : 0, x1 = cx + 1 < G->dim[0] ? cx + 1 : cx;
@@ -440,16 +447,16 @@ static int rows_around(const tg_sim *sim, int i, int lo[9], int hi[9], int *tota
  * to out; returns how many pass. Without branches (about half the
  * candidates pass, at random): every candidate is written and the count
  * moves on only for those that pass. */
-static inline int test_candidates(const tg_sim *sim, int i, const int32_t *restrict list, int n,
+static inline int test_candidates(const tg_grid_io *io, int i, const int32_t *restrict list, int n,
                                   int32_t *restrict out)
 {
-    const tg_spheres *S = &sim->s;
+    const tg_spheres *S = io->r.s;
     const double *restrict X = S->x0, *restrict Y = S->y0, *restrict Z = S->z0, *restrict R = S->rad;
     const uint32_t *restrict PID = S->pid;
     const int32_t *restrict BODY = S->body;
     const uint32_t pi = PID[i];
     const int bi = BODY[i];
-    const double xi = X[i], yi = Y[i], zi = Z[i], ri = R[i] + sim->par.skin;
+    const double xi = X[i], yi = Y[i], zi = Z[i], ri = R[i] + io->skin;
     int k = 0;
     for (int c = 0; c < n; c++) {
         int j = list[c];
@@ -469,10 +476,10 @@ static inline int test_candidates(const tg_sim *sim, int i, const int32_t *restr
  * in one loop. Longer rows (a sparse cloud's large cells) are tested where
  * they lie. The partners' order does not matter: each sphere's are sorted
  * by pid afterwards. */
-static int scan_neighbours(const tg_sim *sim, int i, const int *lo, const int *hi, int nr,
+static int scan_neighbours(const tg_grid_io *io, int i, const int *lo, const int *hi, int nr,
                            int32_t *restrict out)
 {
-    const int32_t *CS = sim->g.csph;
+    const int32_t *CS = io->g->csph;
     int32_t cand[9 * TG_ROW_COPY];
     int n = 0, k = 0;
     for (int r = 0; r < nr; r++) {
@@ -481,10 +488,10 @@ static int scan_neighbours(const tg_sim *sim, int i, const int *lo, const int *h
             memcpy(cand + n, CS + lo[r], sizeof(int32_t) * TG_ROW_COPY);
             n += len;
         } else {
-            k += test_candidates(sim, i, CS + lo[r], len, out + k);
+            k += test_candidates(io, i, CS + lo[r], len, out + k);
         }
     }
-    return k + test_candidates(sim, i, cand, n, out + k);
+    return k + test_candidates(io, i, cand, n, out + k);
 }
 
 /* The half list's partners, in one scan: each thread takes a contiguous
@@ -493,10 +500,10 @@ static int scan_neighbours(const tg_sim *sim, int i, const int *lo, const int *h
  * own buffer (kept between rebuilds), with the counts in P->start[i + 1];
  * then, the offsets known, the buffers are copied into place. -1: out of
  * memory. */
-static int scan_all(tg_sim *sim, int m)
+static int scan_all(const tg_grid_io *io, int m)
 {
-    tg_grid *G = &sim->g;
-    tg_pairs *P = &sim->p;
+    tg_grid *G = io->g;
+    tg_pairs *P = io->p;
     int nt = 1;
 #ifdef _OPENMP
     nt = m > TG_OMP_MIN ? omp_get_max_threads() : 1;
@@ -521,7 +528,7 @@ static int scan_all(tg_sim *sim, int m)
     size_t n_t[TG_MAX_THREADS];
     int32_t cut[TG_MAX_THREADS + 1];
     double busy[TG_MAX_THREADS];
-    tg_pace_cut(sim->cuts, sim->step, &G->pace, nt, m, 0, 0, cut);
+    tg_pace_cut(io->cuts, io->step, &G->pace, nt, m, 0, 0, cut);
     TG_PRAGMA(omp parallel num_threads(nt) if (nt > 1) reduction(| : fail))
     {
         int t = 0, tn = 1;
@@ -535,12 +542,12 @@ static int scan_all(tg_sim *sim, int m)
         size_t k = 0;
         for (int i = lo; i < hi && !fail; i++) {
             int rl[9], rh[9], total;
-            int nr = rows_around(sim, i, rl, rh, &total);
+            int nr = rows_around(io, i, rl, rh, &total);
             if (tg_grow((void **)&G->buf[t], &G->buf_cap[t], k + (size_t)total, sizeof(int32_t))) {
                 fail = 1;
                 break;
             }
-            int c = scan_neighbours(sim, i, rl, rh, nr, G->buf[t] + k);
+            int c = scan_neighbours(io, i, rl, rh, nr, G->buf[t] + k);
             P->start[i + 1] = c;
             k += (size_t)c;
         }
@@ -566,29 +573,29 @@ static int scan_all(tg_sim *sim, int m)
     return 0;
 }
 
-int tg_grid_rebuild(tg_sim *sim)
+int tg_grid_rebuild(const tg_grid_io *io)
 {
-    tg_spheres *S = &sim->s;
-    int m = sort_spheres(sim);
+    tg_spheres *S = io->r.s;
+    int m = sort_spheres(io);
     if (m < 0)
         return -1;
     double t_keep = tg_now();
-    if (pairs_keep_touching(sim))
+    if (pairs_keep_touching(io))
         return -1;
-    sim->prof[TG_PROF_HISTORY] += tg_now() - t_keep;
-    const tg_pairs *O = &sim->pold;
+    *io->t_history += tg_now() - t_keep;
+    const tg_pairs *O = io->pold;
 
-    if (permute_spheres(sim, m))
+    if (permute_spheres(io, m))
         return -1;
-    cell_lists(sim, m);
-    if (tg_body_compact(sim, sim->g.bmap))
+    cell_lists(io, m);
+    if (tg_body_compact(io->r.b, io->r.s, io->g->bmap))
         return -1;
     /* bodies in the order of their spheres; the scratch buffer is free again
      * after permute_spheres, and large enough */
-    tg_body_reorder(sim, sim->g.bmap, sim->g.bperm, sim->g.scratch);
-    if (tg_body_map_spheres(sim))
+    tg_body_reorder(io->r.b, io->r.s, io->g->bmap, io->g->bperm, io->g->scratch);
+    if (tg_body_map_spheres(&io->r))
         return -1;
-    tg_body_place_spheres(sim); /* the packed values in the new order */
+    tg_body_place_spheres(&io->r); /* the packed values in the new order */
     /* the positions of this rebuild, which the scan below reads (three
      * arrays: fewer bytes per candidate than the packed values) */
     TG_FOR(m, i,
@@ -597,13 +604,13 @@ int tg_grid_rebuild(tg_sim *sim)
         S->z0[i] = S->kin[i].z;
     );
 
-    tg_pairs *P = &sim->p;
-    if (pairs_reserve_spheres(P, m) || scan_all(sim, m))
+    tg_pairs *P = io->p;
+    if (pairs_reserve_spheres(P, m) || scan_all(io, m))
         return -1;
     int np = P->start[m];
     P->n = np;
     P->ns = m;
-    const int32_t *perm = sim->g.perm;
+    const int32_t *perm = io->g->perm;
 
     TG_FOR(m, i,
         int a = P->start[i], e = P->start[i + 1];
@@ -645,14 +652,14 @@ int tg_grid_rebuild(tg_sim *sim)
         }
     );
     /* the springs go with the part in contact */
-    if (split_apart(sim, from))
+    if (split_apart(io, from))
         return -1;
-    sim->prof[TG_PROF_HISTORY] += tg_now() - t_hist;
-    sim->pold.xi = NULL; /* the records' memory again from here */
-    sim->pold.jpid = NULL;
+    *io->t_history += tg_now() - t_hist;
+    io->pold->xi = NULL; /* the records' memory again from here */
+    io->pold->jpid = NULL;
     /* reverse index: for each sphere the pairs in which it is the partner,
      * in ascending pair order */
     tg_bucket(P->j, P->n, m, P->rstart, P->rlist);
-    tg_bucket(sim->q.j, sim->q.n, m, sim->q.rstart, sim->q.rlist);
+    tg_bucket(io->q->j, io->q->n, m, io->q->rstart, io->q->rlist);
     return 0;
 }

@@ -5,6 +5,8 @@
 
 #include "tangle.h"
 #include "core/pace.h"
+#include "physics/body.h"
+#include "late.h"
 #include <stddef.h>
 #include <stdint.h>
 
@@ -48,7 +50,26 @@ typedef struct tg_grid {
     tg_pace pace;         /* the neighbour scan's threads, per sphere */
 } tg_grid;
 
-int tg_grid_needs_rebuild(const tg_sim *sim);
-int tg_grid_rebuild(tg_sim *sim);
+/* What a rebuild reads and rewrites. */
+typedef struct tg_grid_io {
+    tg_rigid r;              /* the bodies and spheres: sorted, compacted, placed */
+    tg_pairs *p, *q;         /* the new list: the parts in contact and apart (late.h) */
+    tg_pairs *pold;          /* the previous list's contacts, for their springs */
+    tg_late *late;           /* the late contacts of the previous part apart */
+    tg_grid *g;
+    /* memory (mem_cap doubles) the rebuild may take for the previous
+     * list's springs: the force pass's records, free between passes */
+    double **mem;
+    size_t *mem_cap;
+    double skin, rmax;       /* the list's skin, the largest element radius */
+    int cuts;                /* how the scan's threads are cut (core/pace.h), */
+    long step;               /* at this step (TG_CUTS_JITTER draws from it) */
+    double *t_history;       /* seconds carrying the springs over, added to */
+} tg_grid_io;
+
+/* 1 if a sphere has moved more than skin/2 since the last rebuild. */
+int tg_grid_needs_rebuild(const tg_spheres *S, double skin);
+/* The list in cell order with its histories carried over. -1: out of memory. */
+int tg_grid_rebuild(const tg_grid_io *io);
 
 #endif

@@ -2,17 +2,18 @@
  *
  * Sums stay deterministic at any thread count: every pair writes its force
  * and contact point into its own record (pairs.h), every sphere near a wall
- * its wall contacts into one (walls_range), every late contact of the
- * list's part apart into its entry of a late list (late_one; sim.h,
+ * its wall contacts into one (wallpass.c), every late contact of the
+ * list's part apart into its entry of a late list (late_one; space/late.h,
  * tg_late); then each body adds its spheres' records as owner, then as
  * partner (each in list order), then their wall records, then their late
- * ones (tg_spheres_force, in tg_body_finish_list). These run block by block
+ * ones (tg_spheres_force, in sum_bodies). These run block by block
  * in one pass (blocks, below). No value is written by two threads (but a
  * late contact's flag, which two may set alike) and no sum depends on the
  * schedule.
  */
 #include "contact.h"
 #include "pairs.h"
+#include "wallpass.h"
 #include "physics/shape.h"
 #include <stdlib.h>
 #include <string.h>
@@ -310,94 +311,7 @@ static void pair_block(tg_sim *sim, int t, int k, const tg_pairconst *pc1, const
     }
 }
 
-/* ---- the late contacts (sim.h, tg_late) ---------------------------------- */
-
-/* Room for n contacts in list l. */
-static int latelist_grow(tg_latelist *l, size_t n)
-{
-    if (n <= l->cap)
-        return 0;
-    size_t c = l->cap ? l->cap : 64;
-    while (c < n)
-        c *= 2;
-#define LR(f, k) TG_RESIZE(l->f, c * (k))
-    LR(q, 1); LR(xi, 3); LR(rec, 3); LR(rpt, 3); LR(touch, 1);
-#undef LR
-    l->cap = c;
-    return 0;
-}
-
-/* At least n lists of each kind, those there kept. */
-static int late_lists(tg_late *L, int n)
-{
-    if (n <= L->nlist)
-        return 0;
-    tg_latelist *c = realloc(L->cur, (size_t)n * sizeof *c);
-    if (!c)
-        return -1;
-    L->cur = c;
-    tg_latelist *o = realloc(L->old, (size_t)n * sizeof *o);
-    if (!o)
-        return -1;
-    L->old = o;
-    memset(c + L->nlist, 0, (size_t)(n - L->nlist) * sizeof *c);
-    memset(o + L->nlist, 0, (size_t)(n - L->nlist) * sizeof *o);
-    L->nlist = n;
-    return 0;
-}
-
-int tg_late_clear(tg_sim *sim)
-{
-    tg_late *L = &sim->late;
-    const size_t nq = (size_t)(sim->q.n > 0 ? sim->q.n : 0) + 1;
-    if (nq > L->hcap) { /* hit and slot: one capacity */
-        TG_RESIZE(L->hit, nq);
-        TG_RESIZE(L->slot, nq);
-        L->hcap = nq;
-    }
-    if (late_lists(L, 1))
-        return -1;
-    memset(L->hit, 0, nq);
-    for (int t = 0; t < L->nlist; t++)
-        L->cur[t].n = L->old[t].n = 0;
-    L->n = 0;
-    if (L->flag)
-        memset(L->flag, 0, L->fcap);
-    return 0;
-}
-
-int tg_late_get(const tg_sim *sim, int32_t *q, double *xi)
-{
-    const tg_late *L = &sim->late;
-    int n = 0;
-    for (int p = 0; p < sim->q.n && L->n > 0; p++)
-        if (L->hit[p]) {
-            if (q) {
-                q[n] = p;
-                memcpy(xi + 3 * (size_t)n, tg_late_xi(L, p), 3 * sizeof *xi);
-            }
-            n++;
-        }
-    return n;
-}
-
-int tg_late_set(tg_sim *sim, int n, const int32_t *q, const double *xi)
-{
-    tg_late *L = &sim->late;
-    if (tg_late_clear(sim) || latelist_grow(&L->cur[0], (size_t)n))
-        return -1;
-    tg_latelist *l = &L->cur[0];
-    for (int k = 0; k < n; k++) {
-        l->q[k] = q[k];
-        memcpy(l->xi + 3 * (size_t)k, xi + 3 * (size_t)k, 3 * sizeof *xi);
-        L->hit[q[k]] = 1;
-        L->slot[q[k]] = k << 8;
-        /* the flags are for this pass's sums: none before the next */
-    }
-    l->n = n;
-    L->n = n;
-    return 0;
-}
+/* ---- the late contacts (space/late.h) ---------------------------------- */
 
 /* Before a pass: the last pass's lists become the old ones (their springs
  * are read through slot), their flags go, and the current lists empty. */
@@ -439,7 +353,7 @@ static void late_one(tg_sim *sim, int t, int q, const tg_pairconst *pc1, const d
     const tg_pairs *Q = &sim->q;
     tg_late *L = &sim->late;
     tg_latelist *l = &L->cur[t];
-    if (latelist_grow(l, (size_t)l->n + 1)) {
+    if (tg_late_grow(l, (size_t)l->n + 1)) {
         l->oom = 1;
         L->hit[q] = 0;
         return;
@@ -539,11 +453,11 @@ static int late_prepare(tg_sim *sim, int nt)
     /* hit and slot: made with the part apart (tg_late_clear); some room in
      * each range's lists, so that a pass seldom allocates (the benchmark
      * beds had at most 0.2% of their pairs apart in late contact) */
-    if (late_lists(L, nt))
+    if (tg_late_lists(L, nt))
         return -1;
     const size_t room = 64 + (size_t)(sim->q.n > 0 ? sim->q.n : 0) / 256;
     for (int t = 0; t < nt; t++)
-        if (latelist_grow(&L->cur[t], room) || latelist_grow(&L->old[t], room))
+        if (tg_late_grow(&L->cur[t], room) || tg_late_grow(&L->old[t], room))
             return -1;
     return 0;
 }
@@ -598,6 +512,44 @@ void tg_contact_pairs(tg_sim *sim)
 
 int tg_contact_stale(const tg_sim *sim) { return sim->sched.nt != pass_threads(sim); }
 
+/* The contact force and torque on body b from its spheres' records, where
+ * m says the pair records are (tg_recmap), into its force and torque.
+ * tau: sim->tau, a constant in each of the callers' loops. */
+static inline __attribute__((always_inline)) void sum_body(tg_sim *sim, int b,
+                                                          const tg_recmap *m, const int tau)
+{
+    tg_bodies *B = &sim->b;
+    tg_vec3 F = v3(0, 0, 0), T = v3(0, 0, 0), X = B->pos[b];
+    const int32_t *sph = B->sph_of + B->first[b];
+    if (tau) { /* one sphere: no shape to look up */
+        tg_spheres_force(sim, sph[0], sph[0] + 1, X, 1, m, &F, &T);
+    } else {
+        const int n = sim->shapes[B->shape[b]]->n;
+        /* in runs of consecutive spheres: one run after a rebuild (grid.c) */
+        for (int k = 0; k < n;) {
+            int e = k + 1;
+            while (e < n && sph[e] == sph[e - 1] + 1)
+                e++;
+            tg_spheres_force(sim, sph[k], sph[k] + (e - k), X, tau, m, &F, &T);
+            k = e;
+        }
+    }
+    B->force[b] = F;
+    B->torque[b] = T;
+}
+
+/* sum_body for the bodies list[0..n), with tau a constant in each loop so
+ * that the sums are compiled for it. */
+static void sum_bodies(tg_sim *sim, const int32_t *list, int n, const tg_recmap *m)
+{
+    if (sim->tau)
+        for (int k = 0; k < n; k++)
+            sum_body(sim, list[k], m, 1);
+    else
+        for (int k = 0; k < n; k++)
+            sum_body(sim, list[k], m, 0);
+}
+
 /* The pair pass in blocks, each block followed by the wall contacts of its
  * spheres and then by the bodies that block completes (tg_sched). Range t
  * is the blocks [nblk t/nt, nblk (t+1)/nt); a body whose records begin
@@ -606,16 +558,14 @@ int tg_contact_stale(const tg_sim *sim) { return sim->sched.nt != pass_threads(s
  * it computes: every record is written before it is read, and each body
  * adds its own in a fixed order. */
 typedef struct {
-    int contacts, wall_contacts, bad;
+    int contacts, wall_contacts;
     double maxov;
-    double t[3]; /* seconds in pairs, walls, sums and kicks */
+    double t[3]; /* seconds in pairs, walls, sums */
 } pass_out;
-
-static int walls_range(tg_sim *sim, int q0, int q1, double *maxov);
 
 /* Range t: its blocks and the bodies they complete; the deferred ones are
  * listed in defer (from bstart[k0]) and counted in ndef[t]. */
-static void range_pass(tg_sim *sim, int t, double h, const tg_pairconst *pc1, const double *u1,
+static void range_pass(tg_sim *sim, int t, const tg_pairconst *pc1, const double *u1,
                        pass_out *o)
 {
     tg_sched *K = &sim->sched; /* ndef[t] is this range's to write */
@@ -632,7 +582,7 @@ static void range_pass(tg_sim *sim, int t, double h, const tg_pairconst *pc1, co
         o->contacts += c;
         o->maxov = m > o->maxov ? m : o->maxov;
         double t1 = tg_now();
-        o->wall_contacts += walls_range(sim, K->qfirst[k], K->qfirst[k + 1], &o->maxov);
+        o->wall_contacts += tg_wallpass_range(sim, K->qfirst[k], K->qfirst[k + 1], &o->maxov);
         double t2 = tg_now();
         /* the bodies complete now, in runs between deferred ones */
         const int32_t *list = K->order + K->bstart[k];
@@ -641,17 +591,13 @@ static void range_pass(tg_sim *sim, int t, double h, const tg_pairconst *pc1, co
             int b = list[q];
             if (K->plo[b] < 0 || K->plo[b] >= first)
                 continue;
-            if (q > run) {
-                int e = tg_body_finish_list(sim, list + run, q - run, h, &map);
-                o->bad = e < o->bad ? e : o->bad;
-            }
+            if (q > run)
+                sum_bodies(sim, list + run, q - run, &map);
             run = q + 1;
             defer[nd++] = b;
         }
-        if (n > run) {
-            int e = tg_body_finish_list(sim, list + run, n - run, h, &map);
-            o->bad = e < o->bad ? e : o->bad;
-        }
+        if (n > run)
+            sum_bodies(sim, list + run, n - run, &map);
         o->t[0] += t1 - t0;
         o->t[1] += t2 - t1;
         o->t[2] += tg_now() - t2;
@@ -663,13 +609,13 @@ static void range_pass(tg_sim *sim, int t, double h, const tg_pairconst *pc1, co
  * team has a thread per range), then, after every range's records are
  * written, an even share of all the deferred bodies (most are the later
  * ranges': a body's records begin before its last block). */
-static void blocks(tg_sim *sim, int u, int nu, double h, const tg_pairconst *pc1,
-                   const double *u1, pass_out *o)
+static void blocks(tg_sim *sim, int u, int nu, const tg_pairconst *pc1, const double *u1,
+                   pass_out *o)
 {
     tg_sched *K = &sim->sched;
     const double t0 = tg_now();
     for (int t = u; t < K->nt; t += nu)
-        range_pass(sim, t, h, pc1, u1, o);
+        range_pass(sim, t, pc1, u1, o);
     K->busy[u] = tg_now() - t0; /* this thread's own slot */
 #ifdef _OPENMP
 #pragma omp barrier
@@ -684,14 +630,13 @@ static void blocks(tg_sim *sim, int u, int nu, double h, const tg_pairconst *pc1
         if (hi > lo) {
             const int32_t *list = K->defer + K->bstart[range_first(K, t)];
             const tg_recmap map = recmap(K, t, t - 1); /* t > 0: range 0 defers none */
-            int e = tg_body_finish_list(sim, list + lo, hi - lo, h, &map);
-            o->bad = e < o->bad ? e : o->bad;
+            sum_bodies(sim, list + lo, hi - lo, &map);
         }
     }
     o->t[2] += tg_now() - t3;
 }
 
-int tg_contact_forces(tg_sim *sim, double h)
+int tg_contact_forces(tg_sim *sim)
 {
     double t0 = tg_now();
     const tg_sched *K = &sim->sched;
@@ -700,31 +645,29 @@ int tg_contact_forces(tg_sim *sim, double h)
         abort();
     const tg_pairconst *pc1 = sim->mat1 >= 0 ? &sim->pc[sim->mat1][sim->mat1] : NULL;
     const double *u1 = sim->same_rm ? sim->u1 : NULL;
-    pass_out all = {0, 0, sim->b.n, 0.0, {0, 0, 0}}, t0out = all;
+    pass_out all = {0, 0, 0.0, {0, 0, 0}}, t0out = all;
     late_begin(sim);
     /* a thread per range (the caller makes them agree: tg_contact_stale) */
     const int nt = K->nt;
     if (nt == 1) {
-        blocks(sim, 0, 1, h, pc1, u1, &all);
+        blocks(sim, 0, 1, pc1, u1, &all);
         t0out = all;
     } else {
-        int contacts = 0, wall_contacts = 0, bad = sim->b.n;
+        int contacts = 0, wall_contacts = 0;
         double maxov = 0.0;
-        TG_PRAGMA(omp parallel num_threads(nt) reduction(+ : contacts, wall_contacts) reduction(max : maxov) reduction(min : bad))
+        TG_PRAGMA(omp parallel num_threads(nt) reduction(+ : contacts, wall_contacts) reduction(max : maxov))
         {
-            pass_out o = {0, 0, sim->b.n, 0.0, {0, 0, 0}};
-            blocks(sim, omp_get_thread_num(), omp_get_num_threads(), h, pc1, u1, &o);
+            pass_out o = {0, 0, 0.0, {0, 0, 0}};
+            blocks(sim, omp_get_thread_num(), omp_get_num_threads(), pc1, u1, &o);
             contacts += o.contacts;
             wall_contacts += o.wall_contacts;
             maxov = o.maxov > maxov ? o.maxov : maxov;
-            bad = o.bad < bad ? o.bad : bad;
             if (omp_get_thread_num() == 0)
                 t0out = o;
         }
         all.contacts = contacts;
         all.wall_contacts = wall_contacts;
         all.maxov = maxov;
-        all.bad = bad;
         balance_cuts(sim);
     }
     if (late_end(sim))
@@ -737,125 +680,5 @@ int tg_contact_forces(tg_sim *sim, double h)
     static const int slot[3] = {TG_PROF_PAIRS, TG_PROF_WALLS, TG_PROF_INTEGRATE};
     for (int k = 0; k < 3; k++)
         sim->prof[slot[k]] += sum > 0.0 ? w * t0out.t[k] / sum : w / 3.0;
-    return all.bad < sim->b.n ? all.bad : -1;
+    return 0;
 }
-
-/* The wall contacts of sphere s = nlist[q] into the lanes from lane k0,
- * each with the spring it carries on from the sphere's slots; the slots'
- * keys become the new contacts' (their springs are stored back after the
- * lanes, walls_range). Returns the number of contacts. */
-static int sphere_walls(const tg_sim *sim, int s, int q, tg_wlanes *L, int k0)
-{
-    const tg_spheres *S = &sim->s;
-    tg_wallhit hits[TG_WALL_SLOTS];
-    int nh = 0;
-    const tg_sphkin *kin = &S->kin[s];
-    tg_vec3 c = v3(kin->x, kin->y, kin->z);
-    /* where every sphere has one radius, mass and material (tg_contact_prepare)
-     * the sphere's own are not read: the pair pass has not read them either,
-     * and near-wall spheres lie apart, so each was a miss (the paper's
-     * flowing bed: a third of the wall pass) */
-    const double r = sim->same_rm ? sim->u1[0] : S->rad[s];
-    const double mass = sim->same_rm ? sim->u1[1] : S->mass[s];
-    const int mat = sim->mat1 >= 0 ? sim->mat1 : S->mat[s];
-    for (int w = 0; w < sim->nwalls && nh < TG_WALL_SLOTS; w++)
-        if (sim->walls[w].enabled)
-            nh += tg_wall_hits(&sim->walls[w], w, c, r, hits + nh, TG_WALL_SLOTS - nh);
-
-    int32_t *okey = S->wkey + (size_t)q * TG_WALL_SLOTS;
-    const double *oxi = S->wxi + (size_t)q * 3 * TG_WALL_SLOTS;
-    int used[TG_WALL_SLOTS] = {0};
-    tg_vec3 v = v3(kin->vx, kin->vy, kin->vz);
-    tg_vec3 om = v3(kin->wx, kin->wy, kin->wz);
-    /* Same feature first, then a neighbouring feature of the same wall, so
-     * a sphere rolling from a face over an edge keeps its spring. */
-    for (int h = 0; h < nh; h++) {
-        int from = -1;
-        for (int k = 0; k < TG_WALL_SLOTS; k++)
-            if (!used[k] && okey[k] == hits[h].key) { from = k; break; }
-        if (from < 0)
-            for (int k = 0; k < TG_WALL_SLOTS; k++) {
-                int32_t ok = okey[k];
-                if (used[k] || ok < 0 || ok / 256 != hits[h].key / 256)
-                    continue;
-                int df = ok % 256 - hits[h].key % 256;
-                int still = 0;
-                for (int g = 0; g < nh; g++)
-                    if (hits[g].key == ok) still = 1;
-                if ((df == 1 || df == -1) && !still) { from = k; break; }
-            }
-        const int k = k0 + h;
-        double *xi = L->xi + 3 * k;
-        if (from >= 0) {
-            used[from] = 1;
-            memcpy(xi, oxi + 3 * from, 3 * sizeof(double));
-        } else {
-            xi[0] = xi[1] = xi[2] = 0.0;
-        }
-        tg_vec3 n = v3_scale(hits[h].normal, -1.0); /* sphere -> wall */
-        double delta = hits[h].overlap;
-        double a = r - 0.5 * delta;
-        tg_vec3 vrel = v3_add(v, v3_cross(om, v3_scale(n, a)));
-        L->n[0][k] = n.x; L->n[1][k] = n.y; L->n[2][k] = n.z;
-        L->v[0][k] = vrel.x; L->v[1][k] = vrel.y; L->v[2][k] = vrel.z;
-        L->delta[k] = delta;
-        L->a[k] = a;
-        L->R[k] = r;
-        L->m[k] = mass;
-        L->pc[k] = mat * TG_MAX_MAT + sim->walls[hits[h].key / 256].mat;
-    }
-    for (int k = 0; k < TG_WALL_SLOTS; k++)
-        okey[k] = k < nh ? hits[k].key : -1;
-    return nh;
-}
-
-/* The wall contacts of the near-wall spheres nlist[q0 .. q1): each writes
- * its one wall record, the force and torque of its contacts summed in slot
- * order. A chunk of spheres at a time: their contacts gathered, their force
- * law in lanes, then the sums. Returns the number of contacts. */
-static int walls_range(tg_sim *sim, int q0, int q1, double *maxov)
-{
-    enum { CHUNK = TG_WLANES / TG_WALL_SLOTS };
-    tg_spheres *S = &sim->s;
-    tg_wlanes L; /* 20 KiB of the stack */
-    int first[CHUNK + 1], total = 0;
-    for (int c0 = q0; c0 < q1; c0 += CHUNK) {
-        const int c1 = c0 + CHUNK < q1 ? c0 + CHUNK : q1;
-        int n = 0;
-        for (int q = c0; q < c1; q++) {
-            first[q - c0] = n;
-            n += sphere_walls(sim, S->nlist[q], q, &L, n);
-        }
-        first[c1 - c0] = n;
-        TG_SIMD_CALL(sim->simd, tg_walls, sim, &L, n);
-        for (int q = c0; q < c1; q++) {
-            const int k0 = first[q - c0], nh = first[q - c0 + 1] - k0;
-            tg_vec3 f = v3(0, 0, 0), t = v3(0, 0, 0);
-            double *oxi = S->wxi + (size_t)q * 3 * TG_WALL_SLOTS;
-            double *wf = S->wf ? S->wf + (size_t)q * 3 * TG_WALL_SLOTS : NULL;
-            for (int h = 0; h < nh; h++) {
-                const int k = k0 + h;
-                const tg_vec3 fw = v3(L.f[0][k], L.f[1][k], L.f[2][k]);
-                memcpy(oxi + 3 * h, L.xi + 3 * k, 3 * sizeof(double));
-                if (wf) {
-                    wf[3 * h] = fw.x; wf[3 * h + 1] = fw.y; wf[3 * h + 2] = fw.z;
-                }
-                f = v3_add(f, fw);
-                t = v3_add(t, v3(L.t[0][k], L.t[1][k], L.t[2][k]));
-                if (L.delta[k] / L.R[k] > *maxov)
-                    *maxov = L.delta[k] / L.R[k];
-            }
-            /* the slots left empty */
-            const size_t rest = 3 * (size_t)(TG_WALL_SLOTS - nh) * sizeof(double);
-            memset(oxi + 3 * nh, 0, rest);
-            if (wf)
-                memset(wf + 3 * nh, 0, rest);
-            double *w = S->wrec + 6 * (size_t)q;
-            w[0] = f.x; w[1] = f.y; w[2] = f.z;
-            w[3] = t.x; w[4] = t.y; w[5] = t.z;
-        }
-        total += n;
-    }
-    return total;
-}
-

@@ -3,36 +3,18 @@
 #ifndef TG_CONTACT_H
 #define TG_CONTACT_H
 
-#include "sim.h"
+#include "state.h"
 
 int tg_contact_prepare(tg_sim *sim); /* after a rebuild or a checkpoint load; -1: out of memory */
-/* The records' memory (sched.rec), at least bytes of it, for a rebuild's
- * own use until its tg_contact_prepare: the records are written and read
- * within one force pass, so it is free between passes (grid.c keeps the
- * previous list's springs in it). NULL: out of memory. */
-void *tg_sched_borrow(tg_sim *sim, size_t bytes);
-/* The late contacts (tg_late) in pair order, for the checkpoint: their
- * count, or with q and xi (room for the count) their pairs of sim->q and
- * springs. tg_late_set makes n of them the last pass's; -1: out of memory. */
-int tg_late_get(const tg_sim *sim, int32_t *q, double *xi);
-int tg_late_set(tg_sim *sim, int n, const int32_t *q, const double *xi);
-/* The spring of pair q of sim->q, or NULL if it is apart. */
-static inline double *tg_late_xi(const tg_late *L, int q)
-{
-    return L->hit[q] ? L->cur[TG_LATE_LIST(L, q)].xi + 3 * (size_t)TG_LATE_ENTRY(L, q) : NULL;
-}
-/* Room for the pairs of sim->q (their hit and slot), all apart; -1: out of memory. */
-int tg_late_clear(tg_sim *sim);
 void tg_contact_pairs(tg_sim *sim);   /* the pair pass alone (the benchmark times it) */
 /* 1 if the schedule was made for another thread count than the force pass
  * would use now: tg_contact_prepare again before tg_contact_forces */
 int tg_contact_stale(const tg_sim *sim);
-/* All contact forces of the current state, summed onto the bodies, which
- * are then kicked by h (none when h = 0). Returns the lowest body index
- * whose state is not finite, or -1; TG_CONTACT_OOM if the late contacts
- * (tg_late) found no memory. */
+/* All contact forces of the current state, summed onto the bodies (their
+ * force and torque). Returns 0, or TG_CONTACT_OOM if the late contacts
+ * (space/late.h) found no memory. */
 #define TG_CONTACT_OOM (-2)
-int tg_contact_forces(tg_sim *sim, double h);
+int tg_contact_forces(tg_sim *sim);
 int tg_simd_level(void); /* the widest instruction set the processor has: 0, 3 or 4 */
 
 /* Pair p's force and contact point (or torque: tg_spheres_force), where m
@@ -63,7 +45,7 @@ static inline __attribute__((always_inline)) void tg_add_record(tg_vec3 fp, cons
 
 /* Late contact q's record (tg_late): its force at the result, its second
  * group (point, or torque) at *pt. */
-static inline const double *tg_late_rec(const tg_late *L, int q, const double **pt)
+static inline const double *tg_contact_late_rec(const tg_late *L, int q, const double **pt)
 {
     const tg_latelist *l = &L->cur[TG_LATE_LIST(L, q)];
     const size_t e = 3 * (size_t)TG_LATE_ENTRY(L, q);
@@ -73,7 +55,7 @@ static inline const double *tg_late_rec(const tg_late *L, int q, const double **
 
 /* Adds sphere s's late contacts (tg_late) as tg_spheres_force adds its
  * records: those in which it is the owner, then the partner, in pair order. */
-static inline void tg_late_force(const tg_sim *sim, int s, tg_vec3 X, int tau, tg_vec3 *f,
+static inline void tg_contact_late_force(const tg_sim *sim, int s, tg_vec3 X, int tau, tg_vec3 *f,
                                  tg_vec3 *t)
 {
     const tg_pairs *Q = &sim->q;
@@ -81,12 +63,12 @@ static inline void tg_late_force(const tg_sim *sim, int s, tg_vec3 X, int tau, t
     const double *rec, *pt;
     for (int q = Q->start[s]; q < Q->start[s + 1]; q++)
         if (L->hit[q]) {
-            rec = tg_late_rec(L, q, &pt);
+            rec = tg_contact_late_rec(L, q, &pt);
             tg_add_record(v3(rec[0], rec[1], rec[2]), pt, X, tau, f, t);
         }
     for (int r = Q->rstart[s]; r < Q->rstart[s + 1]; r++)
         if (L->hit[Q->rlist[r]]) {
-            rec = tg_late_rec(L, Q->rlist[r], &pt);
+            rec = tg_contact_late_rec(L, Q->rlist[r], &pt);
             tg_add_record(v3(-rec[0], -rec[1], -rec[2]), pt, X, tau, f, t);
         }
 }
@@ -139,7 +121,7 @@ static inline __attribute__((always_inline)) void tg_spheres_force(const tg_sim 
     }
     for (int s = s0; s < s1; s++) /* flag: made with the schedule (tg_contact_prepare) */
         if (sim->late.flag[s]) /* seldom */
-            tg_late_force(sim, s, X, tau, &f, &t);
+            tg_contact_late_force(sim, s, X, tau, &f, &t);
     *F = f;
     *T = t;
 }

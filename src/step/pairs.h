@@ -7,7 +7,7 @@
 #ifndef TG_PAIRS_H
 #define TG_PAIRS_H
 
-#include "sim.h"
+#include "state.h"
 #include "physics/law.h"
 #include <stddef.h>
 

@@ -115,14 +115,8 @@ void tg_sim_free(tg_sim *sim)
     free(S->okey); free(S->oxi);
     free_pairs(&sim->p);
     free_pairs(&sim->q);
-    tg_late *L = &sim->late;
-    for (int t = 0; t < L->nlist; t++)
-        for (int k = 0; k < 2; k++) {
-            tg_latelist *l = k ? &L->old[t] : &L->cur[t];
-            free(l->q); free(l->xi); free(l->rec); free(l->rpt); free(l->touch);
-        }
-    free(L->cur); free(L->old); free(L->hit); free(L->slot); free(L->flag);
-    sim->pold.jpid = NULL; /* borrowed from sched.rec (tg_sched_borrow) */
+    tg_late_free(&sim->late);
+    sim->pold.jpid = NULL; /* borrowed from sched.rec (tg_grid_rebuild) */
     sim->pold.xi = NULL;
     free_pairs(&sim->pold);
     free(sim->sched.plo); free(sim->sched.bstart); free(sim->sched.order); free(sim->sched.defer);
@@ -225,7 +219,8 @@ int64_t tg_sim_add_body(tg_sim *sim, int shape, int material, const double pos[3
         S->mass[s] = B->mass[b];
         S->near[s] = -1; /* no wall history, and no wall contact before the rebuild */
     }
-    if (tg_body_map_spheres(sim))
+    const tg_rigid r = tg_sim_rigid(sim);
+    if (tg_body_map_spheres(&r))
         return -1;
     /* A new body feels only gravity until the next force evaluation, as in
      * LAMMPS; the forces of the others stay valid. */
@@ -309,12 +304,20 @@ static tg_status blow_up(const tg_sim *sim, int bad, tg_error *err)
     return TG_EHEALTH;
 }
 
-/* Contact forces of the current state, summed onto the bodies, then the
- * closing half kick by h (none when h = 0). */
 int tg_sim_rebuild(tg_sim *sim)
 {
     const double t0 = tg_now(), hist0 = sim->prof[TG_PROF_HISTORY];
-    if (tg_grid_rebuild(sim) || tg_wall_mark_near(&sim->s, sim->walls, sim->nwalls, sim->par.skin) ||
+    tg_sched *K = &sim->sched;
+    /* the rebuild takes the records' memory for the old springs: the
+     * records' layout is gone, and tg_contact_forces aborts until
+     * tg_contact_prepare makes it again */
+    K->rpt = NULL;
+    K->np = -1;
+    const tg_grid_io io = {tg_sim_rigid(sim), &sim->p, &sim->q, &sim->pold, &sim->late, &sim->g,
+                           &K->rec, &K->cap_rec, sim->par.skin, sim->rmax, sim->cuts,
+                           sim->step, &sim->prof[TG_PROF_HISTORY]};
+    if (tg_grid_rebuild(&io) ||
+        tg_wall_mark_near(&sim->s, sim->walls, sim->nwalls, sim->par.skin) ||
         tg_contact_prepare(sim))
         return -1;
     sim->rebuilds++;
@@ -323,7 +326,9 @@ int tg_sim_rebuild(tg_sim *sim)
     return 0;
 }
 
-static tg_status forces(tg_sim *sim, int moved, double h, int *bad, tg_error *err)
+/* The contact forces of the current state, summed onto the bodies, after a
+ * rebuild if one is due. */
+static tg_status forces(tg_sim *sim, int moved, tg_error *err)
 {
     if (sim->need_rebuild || moved) {
         if (tg_sim_rebuild(sim)) {
@@ -341,8 +346,7 @@ static tg_status forces(tg_sim *sim, int moved, double h, int *bad, tg_error *er
         }
         return TG_ENOMEM;
     }
-    *bad = tg_contact_forces(sim, h);
-    if (*bad == TG_CONTACT_OOM) {
+    if (tg_contact_forces(sim) == TG_CONTACT_OOM) {
         if (err) {
             err->code = TG_ENOMEM;
             snprintf(err->msg, sizeof err->msg, "out of memory in the force pass's late contacts");
@@ -362,23 +366,30 @@ tg_status tg_sim_step(tg_sim *sim, long nsteps, tg_error *err)
         sim->par.skin = 0.2 * (sim->rmax > 0 ? sim->rmax : 1.0);
     tg_status st;
     if (!sim->forces_valid) {
-        tg_body_place_spheres(sim);
-        int none;
-        if ((st = forces(sim, tg_grid_needs_rebuild(sim), 0.0, &none, err)) != TG_OK)
+        const tg_rigid r = tg_sim_rigid(sim);
+        tg_body_place_spheres(&r);
+        if ((st = forces(sim, tg_grid_needs_rebuild(&sim->s, sim->par.skin), err)) != TG_OK)
             return st;
         sim->forces_valid = 1;
     }
     const double dt = sim->par.dt;
+    const tg_rigid r = tg_sim_rigid(sim);
     for (long k = 0; k < nsteps; k++) {
+        /* the first half step, the forces (a rebuild if a sphere moved far
+         * enough), the second half step */
         double t0 = tg_now();
-        int moved = tg_body_advance(sim, dt);
+        tg_body_par bp = tg_sim_body_par(sim);
+        int moved = tg_body_advance(&r, &bp, dt, &sim->advanced_scalar);
         sim->prof[TG_PROF_INTEGRATE] += tg_now() - t0;
-        int bad = -1;
-        if ((st = forces(sim, moved, 0.5 * dt, &bad, err)) != TG_OK)
+        if ((st = forces(sim, moved, err)) != TG_OK)
             return st;
+        t0 = tg_now();
+        bp = tg_sim_body_par(sim);
+        const int bad = tg_body_kick(&sim->b, &bp, 0.5 * dt);
+        sim->prof[TG_PROF_INTEGRATE] += tg_now() - t0;
         sim->step++;
         sim->t = sim->step * dt;
-        if (bad >= 0)
+        if (bad < sim->b.n)
             return blow_up(sim, bad, err);
     }
     return TG_OK;
@@ -392,7 +403,7 @@ void tg_sim_body_get(const tg_sim *sim, int b, tg_body_state *o)
     const tg_bodies *B = &sim->b;
     o->id = B->id[b];
     o->shape = B->shape[b];
-    tg_vec3 w = tg_body_omega(sim, b);
+    tg_vec3 w = tg_body_omega(&sim->b, b);
     double v[5][3] = {{B->pos[b].x, B->pos[b].y, B->pos[b].z},
                       {B->vel[b].x, B->vel[b].y, B->vel[b].z},
                       {w.x, w.y, w.z},
@@ -425,7 +436,7 @@ void tg_sim_get_stats(const tg_sim *sim, tg_sim_stats *o)
     o->max_overlap = sim->max_overlap;
     double ke = 0.0;
     for (int b = 0; b < sim->b.n; b++) {
-        tg_vec3 v = sim->b.vel[b], w = tg_body_omega(sim, b);
+        tg_vec3 v = sim->b.vel[b], w = tg_body_omega(&sim->b, b);
         ke += 0.5 * sim->b.mass[b] * v3_dot(v, v) + 0.5 * v3_dot(sim->b.angmom[b], w);
     }
     o->kinetic_energy = ke;
