@@ -580,7 +580,7 @@ int tg_grid_rebuild(const tg_grid_io *io)
     if (m < 0)
         return -1;
     double t_keep = tg_now();
-    if (pairs_keep_touching(io))
+    if (!io->pold_ready && pairs_keep_touching(io))
         return -1;
     *io->t_history += tg_now() - t_keep;
     const tg_pairs *O = io->pold;

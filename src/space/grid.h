@@ -65,6 +65,8 @@ typedef struct tg_grid_io {
     int cuts;                /* how the scan's threads are cut (core/pace.h), */
     long step;               /* at this step (TG_CUTS_JITTER draws from it) */
     double *t_history;       /* seconds carrying the springs over, added to */
+    int pold_ready;          /* 1: pold holds the contacts already (laid out by
+                                step/exchange.c), not to be taken from p and q */
 } tg_grid_io;
 
 /* 1 if a sphere has moved more than skin/2 since the last rebuild. */

@@ -315,7 +315,8 @@ int tg_sim_rebuild(tg_sim *sim)
     K->np = -1;
     const tg_grid_io io = {tg_sim_rigid(sim), &sim->p, &sim->q, &sim->pold, &sim->late, &sim->g,
                            &K->rec, &K->cap_rec, sim->par.skin, sim->rmax, sim->cuts,
-                           sim->step, &sim->prof[TG_PROF_HISTORY]};
+                           sim->step, &sim->prof[TG_PROF_HISTORY], sim->pold_ready};
+    sim->pold_ready = 0;
     if (tg_grid_rebuild(&io) ||
         tg_wall_mark_near(&sim->s, sim->walls, sim->nwalls, sim->par.skin) ||
         tg_contact_prepare(sim))

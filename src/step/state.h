@@ -1,5 +1,6 @@
-/* state.h: the simulation object, struct tg_sim, and the force pass's
- * schedule that it holds; the functions of the step are in sim.h.
+/* state.h: the simulation object, struct tg_sim, the force pass's schedule
+ * that it holds, and the views of it that the lower layers work on; the
+ * functions of the step are in sim.h.
  *
  * Layout (see docs/architecture.md):
  *  - bodies are sorted by the cell of their centre of mass at every
@@ -123,6 +124,7 @@ struct tg_sim {
     int nwalls;
     double rmax;          /* largest element radius */
     int need_rebuild;
+    int pold_ready;       /* pold is laid out for the next rebuild (exchange.c) */
     int forces_valid;     /* forces of the current state are known */
     uint32_t next_pid;
     int64_t next_bid;
@@ -145,5 +147,20 @@ struct tg_sim {
     int tau;              /* 1 if, besides, every body is one sphere at its
                              centre: the pair records hold torques (pairs.h) */
 };
+
+/* The integrator's view of the simulation (physics/body.h). */
+static inline tg_rigid tg_sim_rigid(tg_sim *sim)
+{
+    return (tg_rigid){&sim->b, &sim->s, sim->shapes};
+}
+
+/* How the integrator steps the bodies: each thread those of its range of
+ * the force pass. */
+static inline tg_body_par tg_sim_body_par(const tg_sim *sim)
+{
+    const tg_sched *K = &sim->sched;
+    return (tg_body_par){sim->par.gravity, sim->par.skin, sim->simd, sim->lanes, sim->tau,
+                         K->bcut, K->nt, K->nb};
+}
 
 #endif

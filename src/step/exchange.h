@@ -1,0 +1,39 @@
+/* exchange.h: bodies packed with everything they carry, and a simulation's
+ * bodies replaced by packed ones (exchange.c): what a body needs to move
+ * to another process of a run on MPI ranks, where each rank steps the
+ * bodies whose centre lies in its slab of the vessel (docs/architecture.md,
+ * "Across processes").
+ *
+ * A packed body holds its state, its order key (where it stands in the
+ * order of the whole bed: its index at the last rebuild in one process),
+ * its spheres with their wall histories, and the springs of every pair in
+ * contact that one of its spheres is in. Unpacking lays bodies out by key
+ * and carries the springs over, each once, so that the rebuild that
+ * follows makes the very list, histories and order that a rebuild of the
+ * bodies where they were would have made: stepping on is bit for bit the
+ * same (tests/test_exchange.c). */
+#ifndef TG_EXCHANGE_H
+#define TG_EXCHANGE_H
+
+#include "state.h"
+
+/* A growable byte buffer of packed bodies. */
+typedef struct tg_xbuf {
+    unsigned char *p;
+    size_t n, cap;
+    int nbodies;
+} tg_xbuf;
+
+/* Appends body b of sim, with order key `key`, to buf. The body's springs
+ * are read from the current list, so this is for the state between a
+ * force pass and the next rebuild. -1: out of memory. */
+int tg_exchange_pack(const tg_sim *sim, int b, int64_t key, tg_xbuf *buf);
+/* Replaces every body of sim by the packed bodies of bufs[0 .. nbuf), laid
+ * out by key (keys are unique), and makes the next rebuild carry over their
+ * springs; the rebuild is requested. -1: out of memory; -2: a packed body
+ * is not one this simulation can hold (unknown shape or material), or a
+ * buffer is damaged. */
+int tg_exchange_unpack(tg_sim *sim, const tg_xbuf *bufs, int nbuf);
+void tg_exchange_free(tg_xbuf *buf);
+
+#endif
