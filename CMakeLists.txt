@@ -10,6 +10,7 @@ endif()
 
 option(TG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(TG_OPENMP "Use OpenMP threads" ON)
+option(TG_MPI "Build for MPI ranks (Open MPI): mpirun -np N (docs/architecture.md)" OFF)
 
 # -ffp-contract=off: no fused multiply-adds, so results are the same bits
 # whatever the compiler decides to fuse (restart and determinism tests).
@@ -66,6 +67,11 @@ if(TG_OPENMP)
   find_package(OpenMP REQUIRED)
   target_link_libraries(tangle PUBLIC OpenMP::OpenMP_C)
 endif()
+if(TG_MPI)
+  find_package(MPI REQUIRED COMPONENTS C)
+  target_link_libraries(tangle PUBLIC MPI::MPI_C)
+  target_compile_definitions(tangle PUBLIC TG_MPI=1)
+endif()
 
 # Plots, renders and the snapshot reader: the only code that links cairo.
 file(GLOB TG_VIZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/viz/*.c)
@@ -87,6 +93,7 @@ target_link_libraries(tangle_cli PRIVATE tangle tangle_viz)
 
 enable_testing()
 file(GLOB TG_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/test_*.c)
+list(REMOVE_ITEM TG_TESTS ${CMAKE_SOURCE_DIR}/tests/test_mpi.c)
 foreach(src ${TG_TESTS})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
@@ -95,6 +102,25 @@ foreach(src ${TG_TESTS})
   add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
   set_tests_properties(${name} PROPERTIES TIMEOUT 600 ENVIRONMENT "TG_SOURCE_DIR=${CMAKE_SOURCE_DIR};TG_BINARY_DIR=${CMAKE_BINARY_DIR}")
 endforeach()
+# On ranks (the MPI build): one bed at 1 to 4 ranks (more than the cores:
+# --oversubscribe) and at 2 threads per rank, against one process.
+if(TG_MPI)
+  add_executable(test_mpi tests/test_mpi.c)
+  target_include_directories(test_mpi PRIVATE src tests)
+  target_link_libraries(test_mpi PRIVATE tangle)
+  foreach(run 1x1 2x1 3x1 4x1 2x2)
+    string(REPLACE "x" ";" rt ${run})
+    list(GET rt 0 ranks)
+    list(GET rt 1 threads)
+    add_test(NAME test_mpi_${ranks}ranks_${threads}threads
+             COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${ranks}
+                     $<TARGET_FILE:test_mpi> ${threads})
+    # Open MPI refuses root unless told (CI's containers); ranks that share
+    # cores must not spin at OpenMP's barriers
+    set_tests_properties(test_mpi_${ranks}ranks_${threads}threads PROPERTIES TIMEOUT 900
+      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_WAIT_POLICY=PASSIVE")
+  endforeach()
+endif()
 add_executable(tangle_bench bench/bench.c bench/machine.c)
 target_include_directories(tangle_bench PRIVATE src)
 target_link_libraries(tangle_bench PRIVATE tangle)

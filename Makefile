@@ -2,18 +2,21 @@
 #   make run    build and run the default case (cases/quick.ini), replacing
 #               the run of a previous make run in $(OUT)
 #   make test   build, then run the test suite twice: optimised, and under
-#               AddressSanitizer + UndefinedBehaviorSanitizer
+#               AddressSanitizer + UndefinedBehaviorSanitizer; then the MPI
+#               build's test on 1 to 4 ranks
 # Also: make validate (long physics runs), make bench (speed), make
 # bench-lammps (tangle against LAMMPS), make fuzz.
 
 BUILD      ?= build
 BUILD_SAN  ?= build-san
+BUILD_MPI  ?= build-mpi
 JOBS       ?= 2
 OUT        ?= out/quick
 CASE       ?= cases/quick.ini
 DEB_PKGS   := cmake gcc make pkg-config libinih-dev libcairo2-dev
+MPI_PKGS   := libopenmpi-dev openmpi-bin
 
-.PHONY: all deps fuzz-deps build run test test-fast test-san validate bench bench-lammps fuzz clean
+.PHONY: all deps mpi-deps fuzz-deps build build-mpi run test test-fast test-san test-mpi validate bench bench-lammps fuzz clean
 
 all: build
 
@@ -33,6 +36,10 @@ endef
 deps:
 	$(call install_missing,$(DEB_PKGS))
 
+# the MPI build (make build-mpi, make test-mpi) needs Open MPI
+mpi-deps: deps
+	$(call install_missing,$(MPI_PKGS))
+
 # make fuzz also needs clang and its libFuzzer runtime
 fuzz-deps: deps
 	$(call install_missing,clang libclang-rt-14-dev)
@@ -42,6 +49,14 @@ $(BUILD)/CMakeCache.txt: | deps
 
 build: deps $(BUILD)/CMakeCache.txt
 	cmake --build $(BUILD) -j $(JOBS)
+
+# The MPI build, beside the default one (which needs no MPI): mpirun -np N
+# $(BUILD_MPI)/tangle ... (docs/architecture.md, "Across processes").
+$(BUILD_MPI)/CMakeCache.txt: | mpi-deps
+	cmake -S . -B $(BUILD_MPI) -DCMAKE_BUILD_TYPE=Release -DTG_MPI=ON
+
+build-mpi: mpi-deps $(BUILD_MPI)/CMakeCache.txt
+	cmake --build $(BUILD_MPI) -j $(JOBS) --target test_mpi
 
 run: build
 	./$(BUILD)/tangle run $(CASE) -o $(OUT) --overwrite
@@ -60,7 +75,11 @@ test-san: deps $(BUILD_SAN)/CMakeCache.txt
 	cd $(BUILD_SAN) && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	  TG_SANITIZED=1 ctest --output-on-failure -j $(JOBS)
 
-test: test-fast test-san
+# one bed on 1 to 4 ranks and at 2 threads per rank against one process
+test-mpi: build-mpi
+	cd $(BUILD_MPI) && ctest --output-on-failure -R test_mpi
+
+test: test-fast test-san test-mpi
 
 validate: build
 	sh tests/validate.sh

@@ -83,7 +83,7 @@ static int move_all(tg_sim *sim, int how, int *near)
             }
         }
     for (int b = nb - 1; b >= 0; b--)
-        if (tg_exchange_pack(sim, b, how == REVERSED ? nb - 1 - b : b, &buf[b % 3])) {
+        if (tg_exchange_pack(sim, b, how == REVERSED ? nb - 1 - b : b, 0, &buf[b % 3])) {
             CHECK("packing: memory", 0);
             return 0;
         }

@@ -603,6 +603,8 @@ tg_status tg_checkpoint_load(tg_ckpt *ck, tg_run *run, tg_error *err)
             st = refuse(err, path, "its late contacts are not pairs of its part of the list apart");
             goto done;
         }
+    /* a checkpoint holds the bodies of one process: none is another's */
+    memset(sim->b.ghost, 0, (size_t)sim->b.n);
     const tg_rigid rig = tg_sim_rigid(sim);
     if (tg_late_set(&sim->late, sim->q.n, (int)nlate, late_q, late_xi) ||
         tg_body_map_spheres(&rig)) {

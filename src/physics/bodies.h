@@ -60,6 +60,9 @@ typedef struct tg_bodies {
     tg_quat *q;
     tg_vec3 *angmom;   /* world-frame angular momentum */
     tg_vec3 *force, *torque;
+    /* 1: a copy of a body another process steps (a run on MPI ranks:
+     * step/ranks.c); the integrator leaves it, its owner sends its state */
+    uint8_t *ghost;
     int32_t *first;    /* spheres of body b: sph_of[first[b] + k] */
     int32_t *sph_of;   /* current sphere index of (body, k) */
     int sph_cap;       /* entries of sph_of */

@@ -36,6 +36,7 @@ int tg_body_reserve(tg_bodies *b, int n)
     GROW(b->id, cap); GROW(b->shape, cap); GROW(b->mat, cap); GROW(b->mass, cap);
     GROW(b->inertia, cap); GROW(b->inv_mass, cap); GROW(b->inv_inertia, cap); GROW(b->pos, cap); GROW(b->vel, cap); GROW(b->q, cap);
     GROW(b->angmom, cap); GROW(b->force, cap); GROW(b->torque, cap); GROW(b->first, cap);
+    GROW(b->ghost, cap);
     b->cap = cap;
     return 0;
 }
@@ -155,6 +156,11 @@ void tg_body_place_spheres(const tg_rigid *r)
     TG_FOR(r->b->n, b, place(r, b, 0.0););
 }
 
+void tg_body_place_list(const tg_rigid *r, const int32_t *list, int n)
+{
+    TG_FOR(n, k, place(r, list[k], 0.0););
+}
+
 /* Thread u of nu: its bodies [*lo, *hi) of n, those of its range of the
  * force pass where the split is for this team (p->bcut), so that it steps
  * the bodies whose records it has just summed, while they are in its cache
@@ -199,8 +205,11 @@ static inline __attribute__((always_inline)) int advance_chunk(const tg_rigid *r
     const int32_t *restrict first = B->first, *restrict sph_of = B->sph_of;
     const tg_vec3 *restrict iI = B->inv_inertia;
     int moved = 0;
+    const uint8_t *restrict ghost = B->ghost;
     for (int b = lo; b < hi; b++) {
         const int k = b - lo;
+        if (ghost[b]) /* its owner steps it and sends its state (step/ranks.c) */
+            continue;
         if (a.ok[k]) {
             B->vel[b] = v3(a.v[0][k], a.v[1][k], a.v[2][k]);
             B->angmom[b] = v3(a.l[0][k], a.l[1][k], a.l[2][k]);
@@ -267,7 +276,7 @@ int tg_body_kick(tg_bodies *B, const tg_body_par *p, double h)
 #endif
         thread_bodies(p, n, u, nu, &lo, &hi);
         for (int b = lo; b < hi; b++) {
-            if (!(B->mass[b] > 0.0)) /* removed: dropped at the coming rebuild */
+            if (!(B->mass[b] > 0.0) || B->ghost[b]) /* removed, or another's */
                 continue;
             kick(B, b, g, h);
             const double s = B->pos[b].x + B->pos[b].y + B->pos[b].z + B->vel[b].x +
@@ -314,6 +323,7 @@ void tg_body_reorder(tg_bodies *B, tg_spheres *S, int32_t *bmap, int32_t *perm, 
     PERMUTE(id); PERMUTE(shape); PERMUTE(mat); PERMUTE(mass); PERMUTE(inertia);
     PERMUTE(inv_mass); PERMUTE(inv_inertia); PERMUTE(pos);
     PERMUTE(vel); PERMUTE(q); PERMUTE(angmom); PERMUTE(force); PERMUTE(torque);
+    PERMUTE(ghost);
 #undef PERMUTE
     TG_FOR(S->n, s, S->body[s] = bmap[S->body[s]];);
 }
@@ -355,7 +365,7 @@ int tg_body_compact(tg_bodies *B, tg_spheres *S, int32_t *bmap)
             B->mass[m] = B->mass[b]; B->inertia[m] = B->inertia[b];
             B->inv_mass[m] = B->inv_mass[b]; B->inv_inertia[m] = B->inv_inertia[b]; B->pos[m] = B->pos[b];
             B->vel[m] = B->vel[b]; B->q[m] = B->q[b]; B->angmom[m] = B->angmom[b];
-            B->force[m] = B->force[b]; B->torque[m] = B->torque[b];
+            B->force[m] = B->force[b]; B->torque[m] = B->torque[b]; B->ghost[m] = B->ghost[b];
         }
         m++;
     }

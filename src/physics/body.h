@@ -58,6 +58,7 @@ int tg_body_advance(const tg_rigid *r, const tg_body_par *p, double dt, long *sc
  * state is not finite after the kick, or B->n if none. */
 int tg_body_kick(tg_bodies *B, const tg_body_par *p, double h);
 void tg_body_place_spheres(const tg_rigid *r);
+void tg_body_place_list(const tg_rigid *r, const int32_t *list, int n); /* those bodies' only */
 tg_vec3 tg_body_omega(const tg_bodies *B, int b);
 int tg_body_reserve(tg_bodies *b, int n);
 int tg_spheres_reserve(tg_spheres *s, int n);

@@ -270,6 +270,43 @@ static inline int cell_of(const tg_grid *G, double x, double y, double z)
     return (c[2] * G->dim[1] + c[1]) * G->dim[0] + c[0];
 }
 
+void tg_grid_geometry(tg_grid *G, const double lo[3], const double hi[3], long n, double rmax,
+                      double skin)
+{
+    double cell = 2.0 * rmax + skin;
+    long limit = 8L * n + 1000, nc;
+    for (;;) {
+        /* counted in double: a sphere flung far away must not overflow */
+        double ncd = 1.0;
+        for (int d = 0; d < 3; d++) {
+            double ext = hi[d] > lo[d] ? hi[d] - lo[d] : 0.0;
+            ncd *= floor(ext / cell) + 1.0;
+        }
+        if (ncd <= (double)limit) {
+            nc = 1;
+            for (int d = 0; d < 3; d++) {
+                double ext = hi[d] > lo[d] ? hi[d] - lo[d] : 0.0;
+                G->dim[d] = (int)(ext / cell) + 1;
+                nc *= G->dim[d];
+            }
+            break;
+        }
+        /* a sparse cloud: fewer, larger cells keep the memory linear */
+        cell *= fmax(1.25, cbrt(ncd / (double)limit));
+    }
+    memcpy(G->lo, lo, 3 * sizeof *lo);
+    G->cell = cell;
+    G->ncells = nc;
+}
+
+int tg_grid_layer(const tg_grid *G, double z)
+{
+    int c = (int)((z - G->lo[2]) / G->cell);
+    if (c >= G->dim[2]) c = G->dim[2] - 1;
+    if (c < 0) c = 0;
+    return c;
+}
+
 /* Bounding box and cell size; then the new sphere order, which drops the
  * spheres of removed bodies (mass <= 0): bodies by the cell of their centre
  * of mass (a stable counting sort), each body's spheres together in shape
@@ -312,30 +349,12 @@ static int sort_spheres(const tg_grid_io *io)
         }
     );
     double lo[3] = {lx, ly, lz}, hi[3] = {hx, hy, hz};
-    double cell = 2.0 * io->rmax + io->skin;
-    long limit = 8L * n + 1000, nc;
-    for (;;) {
-        /* counted in double: a sphere flung far away must not overflow */
-        double ncd = 1.0;
-        for (int d = 0; d < 3; d++) {
-            double ext = hi[d] > lo[d] ? hi[d] - lo[d] : 0.0;
-            ncd *= floor(ext / cell) + 1.0;
-        }
-        if (ncd <= (double)limit) {
-            nc = 1;
-            for (int d = 0; d < 3; d++) {
-                double ext = hi[d] > lo[d] ? hi[d] - lo[d] : 0.0;
-                G->dim[d] = (int)(ext / cell) + 1;
-                nc *= G->dim[d];
-            }
-            break;
-        }
-        /* a sparse cloud: fewer, larger cells keep the memory linear */
-        cell *= fmax(1.25, cbrt(ncd / (double)limit));
+    if (io->box) {
+        memcpy(lo, io->box, sizeof lo);
+        memcpy(hi, io->box + 3, sizeof hi);
     }
-    memcpy(G->lo, lo, sizeof lo);
-    G->cell = cell;
-    G->ncells = nc;
+    tg_grid_geometry(G, lo, hi, io->box ? io->box_n : n, io->rmax, io->skin);
+    const long nc = G->ncells;
     if (tg_grow((void **)&G->head, &G->head_cap, (size_t)nc + 1, sizeof(int32_t)))
         return -1;
 

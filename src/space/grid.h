@@ -67,7 +67,19 @@ typedef struct tg_grid_io {
     double *t_history;       /* seconds carrying the springs over, added to */
     int pold_ready;          /* 1: pold holds the contacts already (laid out by
                                 step/exchange.c), not to be taken from p and q */
+    /* NULL, or the grid's bounding box and sphere count given (a run on
+     * MPI ranks: those of the whole bed, so that every rank has one grid) */
+    const double *box;       /* lo[3], hi[3] */
+    long box_n;
 } tg_grid_io;
+
+/* The cell grid over the box lo..hi for n spheres: cells of 2 rmax + skin,
+ * larger where that would make more than 8 n + 1000 of them (a sparse
+ * cloud). Sets lo, cell, dim and ncells of G. */
+void tg_grid_geometry(tg_grid *G, const double lo[3], const double hi[3], long n, double rmax,
+                      double skin);
+/* The layer (z index) of the cell of height z, clamped into the grid. */
+int tg_grid_layer(const tg_grid *G, double z);
 
 /* 1 if a sphere has moved more than skin/2 since the last rebuild. */
 int tg_grid_needs_rebuild(const tg_spheres *S, double skin);

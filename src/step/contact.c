@@ -13,6 +13,7 @@
  */
 #include "contact.h"
 #include "pairs.h"
+#include "ranks.h"
 #include "wallpass.h"
 #include "physics/shape.h"
 #include <stdlib.h>
@@ -475,8 +476,27 @@ int tg_contact_prepare(tg_sim *sim)
     int centred = same;
     TG_FOR_R(sim->b.n, b, reduction(& : centred),
         centred &= tg_shape_centred(sim->shapes[sim->b.shape[b]]););
-    sim->tau = centred;
     double r = same ? S->rad[0] : 0.0, m = same ? S->mass[0] : 0.0;
+    if (sim->ranks) { /* the whole bed's answer, the same on every rank */
+        const int has = S->n > 0;
+        double lo[6] = {has ? S->mat[0] : INFINITY, has ? S->rad[0] : INFINITY,
+                        has ? S->mass[0] : INFINITY, has ? mat1 >= 0 : 1, has ? same : 1,
+                        has ? centred : 1};
+        double hi[4] = {has ? S->mat[0] : -INFINITY, has ? S->rad[0] : -INFINITY,
+                        has ? S->mass[0] : -INFINITY, has};
+        tg_comm *c = tg_ranks_comm(sim);
+        tg_comm_min(c, lo, 6);
+        tg_comm_max(c, hi, 4);
+        const int any = hi[3] > 0.0;
+        mat1 = any && lo[3] > 0.0 && lo[0] == hi[0] ? (int)lo[0] : -1;
+        same = any && lo[4] > 0.0 && lo[1] == hi[1] && lo[2] == hi[2];
+        centred = same && lo[5] > 0.0;
+        sim->mat1 = mat1;
+        sim->same_rm = same;
+        r = same ? lo[1] : 0.0;
+        m = same ? lo[2] : 0.0;
+    }
+    sim->tau = centred;
     sim->u1[0] = r;
     sim->u1[1] = m;
     sim->u1[2] = same ? r * r / (r + r) : 0.0;

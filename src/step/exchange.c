@@ -13,6 +13,7 @@ typedef struct body_rec {
     int64_t id, key;
     int32_t shape, mat;
     int32_t nsph, nspring;
+    int32_t ghost, pad;
     double mass;
     tg_vec3 inertia, pos, vel;
     tg_quat q;
@@ -108,7 +109,7 @@ static int put_spring(void *ctx, uint32_t lo, uint32_t hi, const double *xi)
     return put(ctx, &r, sizeof r);
 }
 
-int tg_exchange_pack(const tg_sim *sim, int b, int64_t key, tg_xbuf *buf)
+int tg_exchange_pack(const tg_sim *sim, int b, int64_t key, int ghost, tg_xbuf *buf)
 {
     const tg_bodies *B = &sim->b;
     const tg_spheres *S = &sim->s;
@@ -118,6 +119,7 @@ int tg_exchange_pack(const tg_sim *sim, int b, int64_t key, tg_xbuf *buf)
     memset(&br, 0, sizeof br);
     br.id = B->id[b];
     br.key = key;
+    br.ghost = ghost != 0;
     br.shape = B->shape[b];
     br.mat = B->mat[b];
     br.nsph = sh->n;
@@ -202,17 +204,18 @@ static int by_pid(const void *a, const void *b)
 
 int tg_exchange_unpack(tg_sim *sim, const tg_xbuf *bufs, int nbuf)
 {
-    int nb = 0;
-    for (int k = 0; k < nbuf; k++)
-        nb += bufs[k].nbodies;
-    body_ref *refs = malloc(((size_t)nb + 1) * sizeof *refs);
-    if (!refs)
-        return -1;
+    size_t cap = 0;
+    body_ref *refs = NULL;
     /* the bodies of every buffer, walked record by record */
     int m = 0, ns = 0, nsp = 0, st = 0;
     for (int k = 0; k < nbuf && !st; k++) {
         const unsigned char *p = bufs[k].p, *end = p + bufs[k].n;
-        for (int j = 0; j < bufs[k].nbodies; j++) {
+        const int nbk = bufs[k].nbodies;
+        for (int j = 0; nbk < 0 ? p < end : j < nbk; j++) {
+            if (tg_grow((void **)&refs, &cap, (size_t)m + 2, sizeof *refs)) {
+                st = -1;
+                break;
+            }
             body_rec br;
             if ((size_t)(end - p) < sizeof br) {
                 st = -2;
@@ -235,10 +238,12 @@ int tg_exchange_unpack(tg_sim *sim, const tg_xbuf *bufs, int nbuf)
             p += len;
         }
     }
-    if (st) {
+    if (st || (nbuf > 0 && !refs && tg_grow((void **)&refs, &cap, 1, sizeof *refs))) {
         free(refs);
-        return st;
+        return st ? st : -1;
     }
+    if (!refs)
+        return -1;
     qsort(refs, (size_t)m, sizeof *refs, by_key);
     tg_bodies *B = &sim->b;
     tg_spheres *S = &sim->s;
@@ -287,6 +292,7 @@ int tg_exchange_unpack(tg_sim *sim, const tg_xbuf *bufs, int nbuf)
         B->angmom[b] = br.angmom;
         B->force[b] = br.force;
         B->torque[b] = br.torque;
+        B->ghost[b] = (uint8_t)br.ghost;
         const unsigned char *p = refs[k].at + sizeof br;
         for (int j = 0; j < br.nsph; j++, p += sizeof(sphere_rec)) {
             sphere_rec r;

@@ -24,12 +24,14 @@ typedef struct tg_xbuf {
     int nbodies;
 } tg_xbuf;
 
-/* Appends body b of sim, with order key `key`, to buf. The body's springs
+/* Appends body b of sim, with order key `key`, to buf, to be unpacked as a
+ * ghost (a copy of a body another rank steps) or not. The body's springs
  * are read from the current list, so this is for the state between a
  * force pass and the next rebuild. -1: out of memory. */
-int tg_exchange_pack(const tg_sim *sim, int b, int64_t key, tg_xbuf *buf);
-/* Replaces every body of sim by the packed bodies of bufs[0 .. nbuf), laid
- * out by key (keys are unique), and makes the next rebuild carry over their
+int tg_exchange_pack(const tg_sim *sim, int b, int64_t key, int ghost, tg_xbuf *buf);
+/* Replaces every body of sim by the packed bodies of bufs[0 .. nbuf) (a
+ * buffer's nbodies, or all it holds where that is -1), laid out by key
+ * (keys are unique), and makes the next rebuild carry over their
  * springs; the rebuild is requested. -1: out of memory; -2: a packed body
  * is not one this simulation can hold (unknown shape or material), or a
  * buffer is damaged. */

@@ -8,6 +8,7 @@
  */
 #include "sim.h"
 #include "contact.h"
+#include "ranks.h"
 #include "core/hash.h"
 #include "physics/shape.h"
 #include <stdarg.h>
@@ -106,7 +107,7 @@ void tg_sim_free(tg_sim *sim)
     tg_bodies *B = &sim->b;
     free(B->id); free(B->shape); free(B->mat); free(B->mass); free(B->inertia); free(B->inv_mass); free(B->inv_inertia);
     free(B->pos); free(B->vel); free(B->q); free(B->angmom); free(B->force);
-    free(B->torque); free(B->first); free(B->sph_of);
+    free(B->torque); free(B->ghost); free(B->first); free(B->sph_of);
     tg_spheres *S = &sim->s;
     free(S->pid); free(S->body); free(S->local); free(S->mat); free(S->rad); free(S->mass);
     free(S->kin);
@@ -116,6 +117,7 @@ void tg_sim_free(tg_sim *sim)
     free_pairs(&sim->p);
     free_pairs(&sim->q);
     tg_late_free(&sim->late);
+    tg_ranks_free(sim);
     sim->pold.jpid = NULL; /* borrowed from sched.rec (tg_grid_rebuild) */
     sim->pold.xi = NULL;
     free_pairs(&sim->pold);
@@ -203,6 +205,7 @@ int64_t tg_sim_add_body(tg_sim *sim, int shape, int material, const double pos[3
     set_angmom(B, b, m, omega);
     B->force[b] = v3(0, 0, 0);
     B->torque[b] = v3(0, 0, 0);
+    B->ghost[b] = 0;
     B->n++;
     tg_vec3 w = v3(omega[0], omega[1], omega[2]);
     for (int k = 0; k < sh->n; k++) {
@@ -292,6 +295,27 @@ void tg_sim_remove_body(tg_sim *sim, int index)
     sim->need_rebuild = 1;
 }
 
+static tg_status no_memory(tg_error *err, const char *what)
+{
+    if (err) {
+        err->code = TG_ENOMEM;
+        snprintf(err->msg, sizeof err->msg, "out of memory %s", what);
+    }
+    return TG_ENOMEM;
+}
+
+/* Another rank found a body whose state is not finite. */
+static tg_status blow_up_elsewhere(const tg_sim *sim, tg_error *err)
+{
+    if (err) {
+        err->code = TG_EHEALTH;
+        snprintf(err->msg, sizeof err->msg,
+                 "numerical blow-up: a cluster of another rank has a non-finite position, "
+                 "velocity or angular momentum at t = %.6f s (step %ld)", sim->t, sim->step);
+    }
+    return TG_EHEALTH;
+}
+
 static tg_status blow_up(const tg_sim *sim, int bad, tg_error *err)
 {
     if (err) {
@@ -311,15 +335,22 @@ int tg_sim_rebuild(tg_sim *sim)
     /* the rebuild takes the records' memory for the old springs: the
      * records' layout is gone, and tg_contact_forces aborts until
      * tg_contact_prepare makes it again */
+    /* on ranks: the bodies go where they belong first, and the grid is the
+     * whole bed's (ranks.h) */
+    double box[6];
+    long nbox = 0;
+    if (sim->ranks && tg_ranks_exchange(sim, box, &nbox))
+        return -1;
     K->rpt = NULL;
     K->np = -1;
     const tg_grid_io io = {tg_sim_rigid(sim), &sim->p, &sim->q, &sim->pold, &sim->late, &sim->g,
                            &K->rec, &K->cap_rec, sim->par.skin, sim->rmax, sim->cuts,
-                           sim->step, &sim->prof[TG_PROF_HISTORY], sim->pold_ready};
+                           sim->step, &sim->prof[TG_PROF_HISTORY], sim->pold_ready,
+                           sim->ranks ? box : NULL, nbox};
     sim->pold_ready = 0;
     if (tg_grid_rebuild(&io) ||
         tg_wall_mark_near(&sim->s, sim->walls, sim->nwalls, sim->par.skin) ||
-        tg_contact_prepare(sim))
+        tg_contact_prepare(sim) || (sim->ranks && tg_ranks_after_rebuild(sim)))
         return -1;
     sim->rebuilds++;
     sim->need_rebuild = 0;
@@ -369,7 +400,10 @@ tg_status tg_sim_step(tg_sim *sim, long nsteps, tg_error *err)
     if (!sim->forces_valid) {
         const tg_rigid r = tg_sim_rigid(sim);
         tg_body_place_spheres(&r);
-        if ((st = forces(sim, tg_grid_needs_rebuild(&sim->s, sim->par.skin), err)) != TG_OK)
+        int moved = tg_grid_needs_rebuild(&sim->s, sim->par.skin);
+        if (sim->ranks)
+            moved = tg_ranks_any(sim, moved || sim->need_rebuild);
+        if ((st = forces(sim, moved, err)) != TG_OK)
             return st;
         sim->forces_valid = 1;
     }
@@ -382,14 +416,21 @@ tg_status tg_sim_step(tg_sim *sim, long nsteps, tg_error *err)
         tg_body_par bp = tg_sim_body_par(sim);
         int moved = tg_body_advance(&r, &bp, dt, &sim->advanced_scalar);
         sim->prof[TG_PROF_INTEGRATE] += tg_now() - t0;
+        if (sim->ranks) { /* the ghosts' state; a rebuild if any rank needs one */
+            moved |= sim->need_rebuild;
+            if (tg_ranks_refresh(sim, &moved))
+                return no_memory(err, "exchanging the ghosts' state");
+        }
         if ((st = forces(sim, moved, err)) != TG_OK)
             return st;
         t0 = tg_now();
         bp = tg_sim_body_par(sim);
-        const int bad = tg_body_kick(&sim->b, &bp, 0.5 * dt);
+        int bad = tg_body_kick(&sim->b, &bp, 0.5 * dt);
         sim->prof[TG_PROF_INTEGRATE] += tg_now() - t0;
         sim->step++;
         sim->t = sim->step * dt;
+        if (sim->ranks && tg_ranks_any(sim, bad < sim->b.n) && bad >= sim->b.n)
+            return blow_up_elsewhere(sim, err);
         if (bad < sim->b.n)
             return blow_up(sim, bad, err);
     }

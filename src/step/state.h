@@ -124,6 +124,7 @@ struct tg_sim {
     int nwalls;
     double rmax;          /* largest element radius */
     int need_rebuild;
+    struct tg_rankstate *ranks; /* NULL: one process; else its ranks (ranks.c) */
     int pold_ready;       /* pold is laid out for the next rebuild (exchange.c) */
     int forces_valid;     /* forces of the current state are known */
     uint32_t next_pid;
