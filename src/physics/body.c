@@ -349,6 +349,24 @@ int tg_body_map_spheres(const tg_rigid *r)
     return 0;
 }
 
+int tg_body_map_last(const tg_rigid *r, int s0)
+{
+    tg_bodies *B = r->b;
+    const int b = B->n - 1, n = r->shapes[B->shape[b]]->n;
+    const int off = b > 0 ? B->first[b - 1] + r->shapes[B->shape[b - 1]]->n : 0;
+    if (off + n > B->sph_cap) {
+        int cap = B->sph_cap ? B->sph_cap : 256;
+        while (cap < off + n)
+            cap *= 2;
+        GROW(B->sph_of, cap);
+        B->sph_cap = cap;
+    }
+    B->first[b] = off;
+    for (int k = 0; k < n; k++)
+        B->sph_of[off + k] = s0 + k;
+    return 0;
+}
+
 /* Removes bodies marked by mass <= 0 (their spheres are already gone),
  * keeping the others in order. bmap gets old index -> new index or -1. */
 int tg_body_compact(tg_bodies *B, tg_spheres *S, int32_t *bmap)

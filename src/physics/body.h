@@ -65,6 +65,9 @@ int tg_spheres_reserve(tg_spheres *s, int n);
 int tg_body_compact(tg_bodies *B, tg_spheres *S, int32_t *bmap);
 void tg_body_derive(tg_bodies *B, int b); /* inv_mass, inv_inertia from mass, inertia */
 int tg_body_map_spheres(const tg_rigid *r);
+/* The same for the last body alone, whose spheres are s0, s0 + 1, ..: the
+ * others' map is kept (a body added). -1: out of memory. */
+int tg_body_map_last(const tg_rigid *r, int s0);
 void tg_body_reorder(tg_bodies *B, tg_spheres *S, int32_t *bmap, int32_t *perm, void *scratch);
 
 #endif

@@ -78,7 +78,7 @@ int tg_late_set(tg_late *L, int nq, int n, const int32_t *q, const double *xi)
         l->q[k] = q[k];
         memcpy(l->xi + 3 * (size_t)k, xi + 3 * (size_t)k, 3 * sizeof *xi);
         L->hit[q[k]] = 1;
-        L->slot[q[k]] = k << 8;
+        L->slot[q[k]] = (int64_t)k << 8;
         /* the flags are for this pass's sums: none before the next */
     }
     l->n = n;

@@ -36,7 +36,8 @@ typedef struct tg_late {
     int nlist;         /* lists of each */
     int n;             /* late contacts of the last pass in all */
     uint8_t *hit;      /* per pair apart: 1 if it touched at the last pass */
-    int32_t *slot;     /* per pair apart with hit: its entry, k << 8 | range */
+    int64_t *slot;     /* per pair apart with hit: its entry, k << 8 | range (64
+                          bits: a bed that begins in contact has one per contact) */
     size_t hcap;       /* entries of hit and slot */
     uint8_t *flag;     /* per sphere: 1 if it has a late contact (fcap entries) */
     size_t fcap;
@@ -44,7 +45,7 @@ typedef struct tg_late {
 
 /* Where pair q of the part apart (hit) has its late contact: list and entry. */
 #define TG_LATE_LIST(L, q) ((L)->slot[q] & 255)
-#define TG_LATE_ENTRY(L, q) ((L)->slot[q] >> 8)
+#define TG_LATE_ENTRY(L, q) ((size_t)((L)->slot[q] >> 8))
 
 /* The spring of pair q of the part apart, or NULL if it is apart. */
 static inline double *tg_late_xi(const tg_late *L, int q)

@@ -381,7 +381,7 @@ static void late_one(tg_sim *sim, int t, int q, const tg_pairconst *pc1, const d
     l->q[e] = q;
     l->n++;
     L->hit[q] = 1;
-    L->slot[q] = e << 8 | t;
+    L->slot[q] = (int64_t)e << 8 | t;
     /* a body whose sphere is in a pair of another range waits for the
      * barrier (tg_sched), so no flag is read while written; two ranges may
      * set one sphere's */

@@ -223,7 +223,7 @@ int64_t tg_sim_add_body(tg_sim *sim, int shape, int material, const double pos[3
         S->near[s] = -1; /* no wall history, and no wall contact before the rebuild */
     }
     const tg_rigid r = tg_sim_rigid(sim);
-    if (tg_body_map_spheres(&r))
+    if (tg_body_map_last(&r, S->n - sh->n))
         return -1;
     /* A new body feels only gravity until the next force evaluation, as in
      * LAMMPS; the forces of the others stay valid. */
