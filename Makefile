@@ -5,7 +5,8 @@
 #               AddressSanitizer + UndefinedBehaviorSanitizer; then the MPI
 #               build's test on 1 to 4 ranks
 # Also: make validate (long physics runs), make bench (speed), make
-# bench-lammps (tangle against LAMMPS), make fuzz.
+# bench-lammps (tangle against LAMMPS), make build-mpi and make bench-mpi
+# (on MPI ranks), make fuzz.
 
 BUILD      ?= build
 BUILD_SAN  ?= build-san
@@ -16,7 +17,7 @@ CASE       ?= cases/quick.ini
 DEB_PKGS   := cmake gcc make pkg-config libinih-dev libcairo2-dev
 MPI_PKGS   := libopenmpi-dev openmpi-bin
 
-.PHONY: all deps mpi-deps fuzz-deps build build-mpi run test test-fast test-san test-mpi validate bench bench-lammps fuzz clean
+.PHONY: all deps mpi-deps fuzz-deps build build-mpi run test test-fast test-san test-mpi validate bench bench-mpi bench-lammps fuzz clean
 
 all: build
 
@@ -56,7 +57,7 @@ $(BUILD_MPI)/CMakeCache.txt: | mpi-deps
 	cmake -S . -B $(BUILD_MPI) -DCMAKE_BUILD_TYPE=Release -DTG_MPI=ON
 
 build-mpi: mpi-deps $(BUILD_MPI)/CMakeCache.txt
-	cmake --build $(BUILD_MPI) -j $(JOBS) --target test_mpi
+	cmake --build $(BUILD_MPI) -j $(JOBS) --target test_mpi tangle_bench_mpi
 
 run: build
 	./$(BUILD)/tangle run $(CASE) -o $(OUT) --overwrite
@@ -87,6 +88,12 @@ validate: build
 bench: build
 	./$(BUILD)/tangle_bench $(BENCH_ARGS)
 
+# tangle on MPI ranks: the MPI build against the plain one, weak scaling,
+# the exchanges' counts, LAMMPS at 2 ranks (docs/performance.md, "On MPI ranks")
+bench-mpi: build build-mpi
+	$(call install_missing,lammps time)
+	BUILD=$(BUILD) BUILD_MPI=$(BUILD_MPI) sh bench/mpi.sh $(ROUNDS)
+
 # tangle against LAMMPS (the Debian package) on the same beds; ROUNDS=3 for
 # medians of three (docs/performance.md, "Against LAMMPS")
 bench-lammps: build
@@ -96,4 +103,4 @@ bench-lammps: build
 -include tests/fuzz/fuzz.mk
 
 clean:
-	rm -rf $(BUILD) $(BUILD_SAN)
+	rm -rf $(BUILD) $(BUILD_SAN) $(BUILD_MPI)

@@ -3,6 +3,9 @@
 # beds (make bench-lammps; docs/performance.md, "Against LAMMPS").
 #
 #   bench/lammps/run.sh [ROUNDS]      default 1
+#   bench/lammps/run.sh one SCENE RANKS
+#                                     one LAMMPS timing of bed-spheres or
+#                                     bed-clusters (make bench-mpi)
 #
 # Each round, in turn on the same machine minutes apart:
 #   - tangle_bench on bed-spheres, bed-clusters and scaling-400k at 1 and
@@ -26,6 +29,7 @@ here=$(cd "$(dirname "$0")" && pwd)
 root=$here/../..
 build=${BUILD:-$root/build}
 rounds=${1:-1}
+[ "$rounds" = one ] && rounds=1
 command -v lmp >/dev/null || {
     echo "run.sh: needs LAMMPS's lmp (Debian package lammps; make bench-lammps installs it)" >&2
     exit 2
@@ -39,22 +43,26 @@ mpi="mpirun -np 2"
 [ "$(id -u)" -eq 0 ] && mpi="$mpi --allow-run-as-root"
 
 state_of() { "$build/tangle_bench" --list | awk -v s="$1" '$1 == s { print $3 }'; }
-for s in bed-spheres bed-clusters scaling-400k; do
+scenes="bed-spheres bed-clusters scaling-400k"
+[ "${1:-}" = one ] && scenes=$2
+for s in $scenes; do
     "$build/tangle_bench" --list | grep -q "^$s .*(not made yet)" &&
         echo "making tangle's settled $s state (once: the 400k bed takes some 12 minutes here)"
     "$build/tangle_bench" --prepare --scene "$s" > "$tmp/prepare.log" 2>&1 ||
         { cat "$tmp/prepare.log"; exit 1; }
     "$tmp/data" "$(state_of "$s")" "$tmp/$s.data" "$tmp/$s.vars"
 done
-# the periodic bed, cached by the hash of its recipe and material
-cache=$(dirname "$(state_of bed-spheres)")
-key=$(cat "$here/settle.in" "$here/law.in" "$tmp/bed-spheres.vars" | grep -v '^#' | md5sum | cut -c1-16)
-pbed=$cache/lammps-periodic-$key.data
-if [ ! -f "$pbed" ]; then
-    echo "making LAMMPS's periodic bed (once, about a minute and a half): $pbed"
-    lmp -in "$here/settle.in" -var here "$here" -var vars "$tmp/bed-spheres.vars" -var out "$tmp/pbed.data" \
-        -log none > "$tmp/settle.log" 2>&1 || { tail -20 "$tmp/settle.log"; exit 1; }
-    mv "$tmp/pbed.data" "$pbed"
+if [ "${1:-}" != one ]; then
+    # the periodic bed, cached by the hash of its recipe and material
+    cache=$(dirname "$(state_of bed-spheres)")
+    key=$(cat "$here/settle.in" "$here/law.in" "$tmp/bed-spheres.vars" | grep -v '^#' | md5sum | cut -c1-16)
+    pbed=$cache/lammps-periodic-$key.data
+    if [ ! -f "$pbed" ]; then
+        echo "making LAMMPS's periodic bed (once, about a minute and a half): $pbed"
+        lmp -in "$here/settle.in" -var here "$here" -var vars "$tmp/bed-spheres.vars" -var out "$tmp/pbed.data" \
+            -log none > "$tmp/settle.log" 2>&1 || { tail -20 "$tmp/settle.log"; exit 1; }
+        mv "$tmp/pbed.data" "$pbed"
+    fi
 fi
 printf 'units si\natom_style sphere\nregion b block 0 1 0 1 0 1\ncreate_box 1 b\n' > "$tmp/empty.in"
 /usr/bin/time -f %M lmp -in "$tmp/empty.in" -log none > /dev/null 2> "$tmp/empty.rss"
@@ -86,6 +94,13 @@ lammps() {
         }' "$tmp/lmp.log"
 }
 
+if [ "${1:-}" = one ]; then
+    c=0
+    [ "$2" = bed-clusters ] && c=1
+    lammps "lammps/$2" "$3" 2000 "$here/bed.in" -var vars "$tmp/$2.vars" -var data "$tmp/$2.data" \
+        -var clusters "$c"
+    exit 0
+fi
 for r in $(seq "$rounds"); do
     echo "round $r of $rounds"
     for s in bed-spheres bed-clusters; do
@@ -110,14 +125,8 @@ done | tee "$tmp/all.log"
 
 echo
 echo "summary (medians over $rounds round(s); $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) CPUs)"
-awk '
+awk "$(cat "$here/../median.awk")"'
     /^bench / { k = $2 " " $6; v[k, ++n[k]] = $NF; keys[k] = 1 }
-    function med(k,   m, i, j, t, a) {
-        m = n[k]
-        for (i = 1; i <= m; i++) a[i] = v[k, i]
-        for (i = 1; i <= m; i++) for (j = i + 1; j <= m; j++) if (a[j] < a[i]) { t = a[i]; a[i] = a[j]; a[j] = t }
-        return m % 2 ? a[(m + 1) / 2] : (a[m / 2] + a[m / 2 + 1]) / 2
-    }
     END {
         for (t = 1; t <= 2; t++)
             for (s = 0; s < 2; s++) {
