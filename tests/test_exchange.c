@@ -3,8 +3,10 @@
  * ground on which a run spreads over MPI ranks.
  *
  * Two beds: the tests' own (tests/spawn_util.h: 100 u(2:6,90) clusters
- * filled into a 0.4 m vessel, settled and discharged; 60 under the
- * sanitizers), and 400 spheres (200) in it with a 0.12 m outlet. Two runs
+ * filled into a 0.4 m vessel, settled and discharged), and 400 spheres in
+ * it with a 0.12 m outlet. Under the sanitizers, the clusters' bed alone
+ * and without the reversed keys (the same code, a third of the time;
+ * smaller beds have too few contacts at t1 to test). Two runs
  * of each, at 2 threads, go to t1 = 0.9 s, with the pile in contact with
  * itself and the walls. There run A rebuilds its list as usual
  * (tg_sim_request_rebuild); in run B every body is packed into one of
@@ -43,8 +45,7 @@ static int spheres;
 static tg_run *start(const char *name)
 {
     const char *sets[] = {"run.threads=2", "run.checkpoint_interval=0",
-                          spheres ? (tg_sanitized() ? "particles.count=200" : "particles.count=400")
-                                  : (tg_sanitized() ? "particles.count=60" : "particles.count=100"),
+                          spheres ? "particles.count=400" : "particles.count=100",
                           spheres ? "particles.shapes=sphere" : "particles.shapes=u(2:6,90)",
                           /* spheres would drain through the bed's 0.36 m before t1 */
                           spheres ? "vessel.outlet_diameter=0.12" : "vessel.outlet_diameter=0.36"};
@@ -140,10 +141,10 @@ static void bed(const char *label, int min_springs, int min_near)
     snprintf(what, sizeof what, "%s: bodies in bed at t2, packed == in place", label);
     CHECK_ABS(what, nb, na, 0);
     int nr = 0, nd = 0;
-    const uint64_t hr = one(REVERSED, "reversed", &x, &y, &nr);
+    const uint64_t hr = tg_sanitized() ? 0 : one(REVERSED, "reversed", &x, &y, &nr);
     const uint64_t hd = one(DROP_ONE, "dropped", &x, &y, &nd);
-    printf("     %s, controls at t2: keys reversed %016llx, one spring zeroed %016llx\n", label,
-           (unsigned long long)hr, (unsigned long long)hd);
+    printf("     %s, controls at t2: keys reversed %016llx%s, one spring zeroed %016llx\n", label,
+           (unsigned long long)hr, tg_sanitized() ? " (not run)" : "", (unsigned long long)hd);
     /* the key breaks ties between bodies whose centres share a cell: in
      * the sphere bed (cells 2.2 radii wide) that is common; clusters are
      * wider than a cell, so their order is mostly set by their cells */
@@ -167,6 +168,7 @@ int main(void)
     spheres = 0;
     bed("u(2:6,90)", 100, 10);
     spheres = 1;
-    bed("spheres", 300, 30);
+    if (!tg_sanitized())
+        bed("spheres", 300, 30);
     return check_done();
 }

@@ -2,19 +2,19 @@
  *
  * Sums stay deterministic at any thread count: every pair writes its force
  * and contact point into its own record (pairs.h), every sphere near a wall
- * its wall contacts into one (wallpass.c), every late contact of the
+ * its wall contacts into one (wallpass.c, before), every late contact of the
  * list's part apart into its entry of a late list (late_one; space/late.h,
  * tg_late); then each body adds its spheres' records as owner, then as
  * partner (each in list order), then their wall records, then their late
- * ones (tg_spheres_force, in sum_bodies). These run block by block
- * in one pass (blocks, below). No value is written by two threads (but a
+ * ones (tg_spheres_force, in sum_bodies). The walls are a pass of
+ * their own before this one (wallpass.c, called by the step); the pairs,
+ * late contacts and sums run block by block in one pass (blocks, below). No value is written by two threads (but a
  * late contact's flag, which two may set alike) and no sum depends on the
  * schedule.
  */
 #include "contact.h"
 #include "pairs.h"
 #include "ranks.h"
-#include "wallpass.h"
 #include "physics/shape.h"
 #include <stdlib.h>
 #include <string.h>
@@ -142,7 +142,6 @@ static int schedule(tg_sim *sim)
         tg_grow((void **)&K->order, &K->cap_o, (size_t)nb + 1, sz) ||
         tg_grow((void **)&K->defer, &K->cap_d, (size_t)nb + 1, sz) ||
         tg_grow((void **)&K->bstart, &K->cap_k, (size_t)nblk + 1, sz) ||
-        tg_grow((void **)&K->qfirst, &K->cap_q, (size_t)nblk + 1, sz) ||
         tg_grow((void **)&K->sfirst, &K->cap_f, (size_t)nblk + 1, sz))
         return -1;
     int32_t *phi = K->defer; /* scratch until the buckets are made */
@@ -152,8 +151,9 @@ static int schedule(tg_sim *sim)
      * owner (HOME), so that is also a block its partner's body needs */
     const tg_pairs *Q = &sim->q;
     const int haveq = np > 0 && Q->start && Q->ns == ns && Q->n > 0;
-    /* sphere s goes with the block where its own pairs begin (its wall
-     * contacts are computed there), so that block is also one it needs */
+    /* sphere s goes with the block where its own pairs begin (the pairs
+     * apart that it owns are tested there), so that block is also one it
+     * needs */
 #define HOME(s) (have ? (P->start[s] < np ? P->start[s] : np - 1) : 0)
     /* body by body, on every thread (the second waits through whatever is
      * serial in a rebuild): the first and last record of its spheres, and
@@ -193,17 +193,15 @@ static int schedule(tg_sim *sim)
             span = kb - blo / bs + 1;
     );
 #undef HOME
-    /* the near-wall spheres of each block: block k's spheres are those whose
-     * own pairs begin in it, i.e. from the first sphere with HOME >= k bs
-     * (HOME is start clamped to np - 1, so past np - 1 that is none) */
-    K->qfirst[0] = 0;
+    /* block k's spheres are those whose own pairs begin in it, i.e. from the
+     * first sphere with HOME >= k bs (HOME is start clamped to np - 1, so
+     * past np - 1 that is none) */
     for (int k = 1; k <= nblk; k++) {
         const int v = k * bs;
         const int s = np <= 0                 ? (k == nblk ? ns : 0)
                       : k == nblk || !have || v >= np ? ns
                                                       : tg_first_at_least(P->start, ns, v);
         K->sfirst[k] = s;
-        K->qfirst[k] = tg_first_at_least(S->nlist, S->nnear, s);
     }
     K->sfirst[0] = 0;
     /* the records' rings (tg_sched), where each range has room for a head
@@ -578,9 +576,9 @@ static void sum_bodies(tg_sim *sim, const int32_t *list, int n, const tg_recmap 
  * it computes: every record is written before it is read, and each body
  * adds its own in a fixed order. */
 typedef struct {
-    int contacts, wall_contacts;
+    int contacts;
     double maxov;
-    double t[3]; /* seconds in pairs, walls, sums */
+    double t[2]; /* seconds in pairs, sums */
 } pass_out;
 
 /* Range t: its blocks and the bodies they complete; the deferred ones are
@@ -602,8 +600,6 @@ static void range_pass(tg_sim *sim, int t, const tg_pairconst *pc1, const double
         o->contacts += c;
         o->maxov = m > o->maxov ? m : o->maxov;
         double t1 = tg_now();
-        o->wall_contacts += tg_wallpass_range(sim, K->qfirst[k], K->qfirst[k + 1], &o->maxov);
-        double t2 = tg_now();
         /* the bodies complete now, in runs between deferred ones */
         const int32_t *list = K->order + K->bstart[k];
         int n = K->bstart[k + 1] - K->bstart[k], run = 0;
@@ -619,8 +615,7 @@ static void range_pass(tg_sim *sim, int t, const tg_pairconst *pc1, const double
         if (n > run)
             sum_bodies(sim, list + run, n - run, &map);
         o->t[0] += t1 - t0;
-        o->t[1] += t2 - t1;
-        o->t[2] += tg_now() - t2;
+        o->t[1] += tg_now() - t1;
     }
     K->ndef[t] = nd;
 }
@@ -653,7 +648,7 @@ static void blocks(tg_sim *sim, int u, int nu, const tg_pairconst *pc1, const do
             sum_bodies(sim, list + lo, hi - lo, &map);
         }
     }
-    o->t[2] += tg_now() - t3;
+    o->t[1] += tg_now() - t3;
 }
 
 int tg_contact_forces(tg_sim *sim)
@@ -665,7 +660,7 @@ int tg_contact_forces(tg_sim *sim)
         abort();
     const tg_pairconst *pc1 = sim->mat1 >= 0 ? &sim->pc[sim->mat1][sim->mat1] : NULL;
     const double *u1 = sim->same_rm ? sim->u1 : NULL;
-    pass_out all = {0, 0, 0.0, {0, 0, 0}}, t0out = all;
+    pass_out all = {0, 0.0, {0, 0}}, t0out = all;
     late_begin(sim);
     /* a thread per range (the caller makes them agree: tg_contact_stale) */
     const int nt = K->nt;
@@ -673,32 +668,29 @@ int tg_contact_forces(tg_sim *sim)
         blocks(sim, 0, 1, pc1, u1, &all);
         t0out = all;
     } else {
-        int contacts = 0, wall_contacts = 0;
+        int contacts = 0;
         double maxov = 0.0;
-        TG_PRAGMA(omp parallel num_threads(nt) reduction(+ : contacts, wall_contacts) reduction(max : maxov))
+        TG_PRAGMA(omp parallel num_threads(nt) reduction(+ : contacts) reduction(max : maxov))
         {
-            pass_out o = {0, 0, 0.0, {0, 0, 0}};
+            pass_out o = {0, 0.0, {0, 0}};
             blocks(sim, omp_get_thread_num(), omp_get_num_threads(), pc1, u1, &o);
             contacts += o.contacts;
-            wall_contacts += o.wall_contacts;
             maxov = o.maxov > maxov ? o.maxov : maxov;
             if (omp_get_thread_num() == 0)
                 t0out = o;
         }
         all.contacts = contacts;
-        all.wall_contacts = wall_contacts;
         all.maxov = maxov;
         balance_cuts(sim);
     }
     if (late_end(sim))
         return TG_CONTACT_OOM;
     sim->contacts = all.contacts;
-    sim->wall_contacts = all.wall_contacts;
     sim->max_overlap = all.maxov;
     /* the pass's wall time, split as thread 0 spent it */
-    double w = tg_now() - t0, sum = t0out.t[0] + t0out.t[1] + t0out.t[2];
-    static const int slot[3] = {TG_PROF_PAIRS, TG_PROF_WALLS, TG_PROF_INTEGRATE};
-    for (int k = 0; k < 3; k++)
-        sim->prof[slot[k]] += sum > 0.0 ? w * t0out.t[k] / sum : w / 3.0;
+    double w = tg_now() - t0, sum = t0out.t[0] + t0out.t[1];
+    static const int slot[2] = {TG_PROF_PAIRS, TG_PROF_INTEGRATE};
+    for (int k = 0; k < 2; k++)
+        sim->prof[slot[k]] += sum > 0.0 ? w * t0out.t[k] / sum : w / 2.0;
     return 0;
 }

@@ -9,6 +9,7 @@
 #include "sim.h"
 #include "contact.h"
 #include "ranks.h"
+#include "wallpass.h"
 #include "core/hash.h"
 #include "physics/shape.h"
 #include <stdarg.h>
@@ -123,7 +124,7 @@ void tg_sim_free(tg_sim *sim)
     free_pairs(&sim->pold);
     free(sim->sched.plo); free(sim->sched.bstart); free(sim->sched.order); free(sim->sched.defer);
     free(sim->sched.rec);
-    free(sim->sched.qfirst); free(sim->sched.sfirst);
+    free(sim->sched.sfirst);
     free(sim->g.head); free(sim->g.csph); free(sim->g.cellof); free(sim->g.perm); free(sim->g.bmap); free(sim->g.bperm);
     free(sim->g.scratch);
     for (int t = 0; t < sim->g.nbuf; t++)
@@ -359,7 +360,7 @@ int tg_sim_rebuild(tg_sim *sim)
 }
 
 /* The contact forces of the current state, summed onto the bodies, after a
- * rebuild if one is due. */
+ * rebuild if one is due: the walls, then the pairs (with the sums). */
 static tg_status forces(tg_sim *sim, int moved, tg_error *err)
 {
     if (sim->need_rebuild || moved) {
@@ -378,6 +379,9 @@ static tg_status forces(tg_sim *sim, int moved, tg_error *err)
         }
         return TG_ENOMEM;
     }
+    double t0 = tg_now(), wmax = 0.0;
+    sim->wall_contacts = tg_wallpass(sim, &wmax);
+    sim->prof[TG_PROF_WALLS] += tg_now() - t0;
     if (tg_contact_forces(sim) == TG_CONTACT_OOM) {
         if (err) {
             err->code = TG_ENOMEM;
@@ -385,6 +389,7 @@ static tg_status forces(tg_sim *sim, int moved, tg_error *err)
         }
         return TG_ENOMEM;
     }
+    sim->max_overlap = wmax > sim->max_overlap ? wmax : sim->max_overlap;
     return TG_OK;
 }
 

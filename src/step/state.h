@@ -68,12 +68,10 @@ typedef struct tg_sched {
     int32_t *bstart;   /* nblk + 1 offsets into order */
     int32_t *order;    /* bodies by the block after which they are complete */
     int32_t *defer;    /* per thread, the bodies that wait for another's blocks */
-    int32_t *qfirst;   /* nblk + 1: block k's near-wall spheres, nlist[qfirst[k] ..
-                          qfirst[k+1]), are those whose own pairs begin in it;
-                          their wall contacts are computed with it */
-    int32_t *sfirst;   /* nblk + 1: and its spheres, [sfirst[k], sfirst[k+1]):
-                          the pairs apart that they own are tested with it (tg_late) */
-    size_t cap_b, cap_o, cap_d, cap_k, cap_q, cap_f; /* entries of the arrays */
+    int32_t *sfirst;   /* nblk + 1: block k's spheres, [sfirst[k], sfirst[k+1]),
+                          those whose own pairs begin in it: the pairs apart
+                          that they own are tested with it (space/late.h) */
+    size_t cap_b, cap_o, cap_d, cap_k, cap_f; /* entries of the arrays */
     int ndef[TG_MAX_THREADS]; /* per thread, during the pass: bodies in defer */
     /* Range t is the blocks [cut[t], cut[t + 1]). The cuts follow how fast
      * each thread got through its blocks in the passes before (pace, per

@@ -2,6 +2,9 @@
 #include "wallpass.h"
 #include "pairs.h"
 #include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 /* The wall contacts of sphere s = nlist[q] into the lanes from lane k0,
  * each with the spring it carries on from the sphere's slots; the slots'
@@ -122,3 +125,24 @@ int tg_wallpass_range(tg_sim *sim, int q0, int q1, double *maxov)
     return total;
 }
 
+
+int tg_wallpass(tg_sim *sim, double *maxov)
+{
+    const int nn = sim->s.nnear;
+    int contacts = 0;
+    double m = 0.0;
+    TG_PRAGMA(omp parallel if (nn > TG_OMP_MIN / 8) reduction(+ : contacts) reduction(max : m))
+    {
+        int u = 0, nu = 1;
+#ifdef _OPENMP
+        u = omp_get_thread_num();
+        nu = omp_get_num_threads();
+#endif
+        double mu = 0.0;
+        contacts += tg_wallpass_range(sim, (int)((long)nn * u / nu),
+                                      (int)((long)nn * (u + 1) / nu), &mu);
+        m = mu > m ? mu : m;
+    }
+    *maxov = m;
+    return contacts;
+}
