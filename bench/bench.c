@@ -463,7 +463,7 @@ static void alloc_bytes(const tg_run *run, double out[6])
     const tg_sched *K = &sim->sched; /* with the grid: made at each rebuild */
     out[2] += sizeof(double) * (double)K->cap_rec; /* the pair records' rings */
     out[4] = sizeof(int32_t) * ((double)G->head_cap + 3.0 * G->sph_cap + G->body_cap + G->bperm_cap +
-                                (double)(K->cap_b + K->cap_o + K->cap_d + K->cap_k + K->cap_q)) +
+                                (double)(K->cap_b + K->cap_o + K->cap_d + K->cap_k)) +
              (double)G->scratch_bytes;
     out[5] = sizeof(tg_cluster_rec) * (double)run->c.count;
 }
