@@ -161,7 +161,7 @@ void tg_body_place_list(const tg_rigid *r, const int32_t *list, int n)
     TG_FOR(n, k, place(r, list[k], 0.0););
 }
 
-/* Thread u of nu: its bodies [*lo, *hi) of n, those of its range of the
+/* The calling thread of its team: its bodies [*lo, *hi) of n, those of its range of the
  * force pass where the split is for this team (p->bcut), so that it steps
  * the bodies whose records it has just summed, while they are in its cache
  * (the sphere bed at 2 threads: 1.05e7 sphere-steps/s with equal shares of
@@ -169,8 +169,13 @@ void tg_body_place_list(const tg_rigid *r, const int32_t *list, int n)
  * docs/performance.md); bodies added since the split was made (past
  * p->nb) go to the last thread. No body's result depends on which thread
  * steps it. */
-static void thread_bodies(const tg_body_par *p, int n, int u, int nu, int *lo, int *hi)
+static void thread_bodies(const tg_body_par *p, int n, int *lo, int *hi)
 {
+    int u = 0, nu = 1;
+#ifdef _OPENMP
+    u = omp_get_thread_num();
+    nu = omp_get_num_threads();
+#endif
     const int mine = p->bcut && p->nt == nu && p->nb <= n;
     int a = mine ? p->bcut[u] : (int)((long)n * u / nu);
     int e = u + 1 == nu ? n : mine ? p->bcut[u + 1] : (int)((long)n * (u + 1) / nu);
@@ -246,12 +251,8 @@ int tg_body_advance(const tg_rigid *r, const tg_body_par *p, double dt, long *sc
     int moved = 0, nscalar = 0;
     TG_PRAGMA(omp parallel if (n > TG_OMP_MIN) reduction(| : moved) reduction(+ : nscalar))
     {
-        int u = 0, nu = 1, lo, hi;
-#ifdef _OPENMP
-        u = omp_get_thread_num();
-        nu = omp_get_num_threads();
-#endif
-        thread_bodies(p, n, u, nu, &lo, &hi);
+        int lo, hi;
+        thread_bodies(p, n, &lo, &hi);
         for (int c = lo; c < hi; c += TG_ADV_CHUNK) {
             const int e = c + TG_ADV_CHUNK < hi ? c + TG_ADV_CHUNK : hi;
             moved |= p->tau ? advance_chunk(r, p, c, e, dt, g, lim2, &nscalar, 1)
@@ -269,12 +270,8 @@ int tg_body_kick(tg_bodies *B, const tg_body_par *p, double h)
     int bad = n;
     TG_PRAGMA(omp parallel if (n > TG_OMP_MIN) reduction(min : bad))
     {
-        int u = 0, nu = 1, lo, hi;
-#ifdef _OPENMP
-        u = omp_get_thread_num();
-        nu = omp_get_num_threads();
-#endif
-        thread_bodies(p, n, u, nu, &lo, &hi);
+        int lo, hi;
+        thread_bodies(p, n, &lo, &hi);
         for (int b = lo; b < hi; b++) {
             if (!(B->mass[b] > 0.0) || B->ghost[b]) /* removed, or another's */
                 continue;

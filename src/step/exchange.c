@@ -45,7 +45,7 @@ void tg_exchange_free(tg_xbuf *buf)
     memset(buf, 0, sizeof *buf);
 }
 
-static int put(tg_xbuf *buf, const void *v, size_t n)
+int tg_exchange_put(tg_xbuf *buf, const void *v, size_t n)
 {
     if (buf->n + n > buf->cap) {
         size_t c = buf->cap ? buf->cap : 4096;
@@ -106,7 +106,7 @@ static int count_spring(void *ctx, uint32_t lo, uint32_t hi, const double *xi)
 static int put_spring(void *ctx, uint32_t lo, uint32_t hi, const double *xi)
 {
     spring_rec r = {lo, hi, {xi[0], xi[1], xi[2]}};
-    return put(ctx, &r, sizeof r);
+    return tg_exchange_put(ctx, &r, sizeof r);
 }
 
 int tg_exchange_pack(const tg_sim *sim, int b, int64_t key, int ghost, tg_xbuf *buf)
@@ -133,7 +133,7 @@ int tg_exchange_pack(const tg_sim *sim, int b, int64_t key, int ghost, tg_xbuf *
     br.angmom = B->angmom[b];
     br.force = B->force[b];
     br.torque = B->torque[b];
-    if (put(buf, &br, sizeof br))
+    if (tg_exchange_put(buf, &br, sizeof br))
         return -1;
     for (int k = 0; k < sh->n; k++) {
         const int s = sph[k];
@@ -154,7 +154,7 @@ int tg_exchange_pack(const tg_sim *sim, int b, int64_t key, int ghost, tg_xbuf *
             for (int d = 0; d < 3; d++)
                 r.wxi[3 * q + d] = n >= 0 ? S->wxi[3 * ((size_t)n * TG_WALL_SLOTS + q) + d] : 0.0;
         }
-        if (put(buf, &r, sizeof r))
+        if (tg_exchange_put(buf, &r, sizeof r))
             return -1;
     }
     for (int k = 0; k < sh->n; k++)

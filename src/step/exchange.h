@@ -37,5 +37,7 @@ int tg_exchange_pack(const tg_sim *sim, int b, int64_t key, int ghost, tg_xbuf *
  * buffer is damaged. */
 int tg_exchange_unpack(tg_sim *sim, const tg_xbuf *bufs, int nbuf);
 void tg_exchange_free(tg_xbuf *buf);
+/* Appends n bytes to buf (growing it); -1: out of memory. */
+int tg_exchange_put(tg_xbuf *buf, const void *v, size_t n);
 
 #endif

@@ -284,18 +284,8 @@ int tg_ranks_refresh(tg_sim *sim, int *moved)
         for (int k = R->sstart[r]; k < R->sstart[r + 1]; k++) {
             const int b = R->send[k];
             const ghost_rec g = {B->pos[b], B->vel[b], B->q[b], B->angmom[b]};
-            if (o->n + sizeof g > o->cap) {
-                size_t c = o->cap ? 2 * o->cap : 4096;
-                while (c < o->n + sizeof g)
-                    c *= 2;
-                unsigned char *p = realloc(o->p, c);
-                if (!p)
-                    return -1;
-                o->p = p;
-                o->cap = c;
-            }
-            memcpy(o->p + o->n, &g, sizeof g);
-            o->n += sizeof g;
+            if (tg_exchange_put(o, &g, sizeof g))
+                return -1;
         }
         R->outp[r] = o->p;
         R->outn[r] = o->n;
