@@ -47,16 +47,8 @@ void tg_exchange_free(tg_xbuf *buf)
 
 int tg_exchange_put(tg_xbuf *buf, const void *v, size_t n)
 {
-    if (buf->n + n > buf->cap) {
-        size_t c = buf->cap ? buf->cap : 4096;
-        while (c < buf->n + n)
-            c *= 2;
-        unsigned char *p = realloc(buf->p, c);
-        if (!p)
-            return -1;
-        buf->p = p;
-        buf->cap = c;
-    }
+    if (tg_grow((void **)&buf->p, &buf->cap, buf->n + n, 1))
+        return -1;
     memcpy(buf->p + buf->n, v, n);
     buf->n += n;
     return 0;

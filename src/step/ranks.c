@@ -20,6 +20,8 @@ struct tg_rankstate {
     int *cut;           /* np + 1 cell layers: rank r's slab is [cut[r], cut[r + 1]) */
     double halo;        /* how far past its slab a rank needs others' spheres */
     int64_t key0;       /* the first key of this rank's bodies (the whole bed's order) */
+    int nown_sph, nghost_sph; /* spheres of its own bodies and of its ghosts, since
+                                 the last rebuild (for the counts) */
     /* the ghosts' state, fixed at each rebuild: to rank r the bodies
      * send[sstart[r] .. sstart[r + 1]), from rank s into the bodies
      * recv[rstart[s] .. rstart[s + 1]), both in the bed's order */
@@ -237,8 +239,11 @@ int tg_ranks_after_rebuild(tg_sim *sim)
     struct tg_rankstate *R = sim->ranks;
     const tg_bodies *B = &sim->b;
     int64_t mine = 0;
-    for (int b = 0; b < B->n; b++)
+    R->nown_sph = R->nghost_sph = 0;
+    for (int b = 0; b < B->n; b++) {
         mine += !B->ghost[b];
+        *(B->ghost[b] ? &R->nghost_sph : &R->nown_sph) += sim->shapes[B->shape[b]]->n;
+    }
     R->key0 = tg_comm_exscan(R->comm, mine);
     /* who sends which ghost's state: each side in its own order, which is
      * the bed's order for both */
@@ -312,16 +317,8 @@ int tg_ranks_refresh(tg_sim *sim, int *moved)
     *moved = tg_ranks_any(sim, *moved);
     R->counts.steps++;
     R->counts.ghost_bodies += R->rstart[R->np];
-    int gs = 0, os = 0;
-    for (int b = 0; b < B->n; b++) {
-        const int n = sim->shapes[B->shape[b]]->n;
-        if (B->ghost[b])
-            gs += n;
-        else
-            os += n;
-    }
-    R->counts.ghost_spheres += gs;
-    R->counts.owned_spheres += os;
+    R->counts.ghost_spheres += R->nghost_sph;
+    R->counts.owned_spheres += R->nown_sph;
     R->counts.seconds_refresh += tg_now() - t0;
     return 0;
 }
