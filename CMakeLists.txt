@@ -120,6 +120,15 @@ if(TG_MPI)
     set_tests_properties(test_mpi_${ranks}ranks_${threads}threads PROPERTIES TIMEOUT 900
       ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_WAIT_POLICY=PASSIVE")
   endforeach()
+  # A case through fill, settle and discharge at 1 to 4 ranks, and stopped
+  # at one rank count and resumed at another, against 1 rank and (given
+  # TG_PLAIN_TANGLE, the build without MPI) one process
+  set(TG_PLAIN_TANGLE "" CACHE FILEPATH "tangle of the build without MPI, for test_mpi_run")
+  add_test(NAME test_mpi_run
+           COMMAND sh ${CMAKE_SOURCE_DIR}/tests/test_mpi_run.sh $<TARGET_FILE:tangle_cli>
+                   ${MPIEXEC_EXECUTABLE} ${TG_PLAIN_TANGLE})
+  set_tests_properties(test_mpi_run PROPERTIES TIMEOUT 900
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_WAIT_POLICY=PASSIVE")
   add_executable(tangle_bench_mpi bench/mpi.c)
   target_include_directories(tangle_bench_mpi PRIVATE src)
   target_link_libraries(tangle_bench_mpi PRIVATE tangle)

@@ -54,10 +54,11 @@ build: deps $(BUILD)/CMakeCache.txt
 # The MPI build, beside the default one (which needs no MPI): mpirun -np N
 # $(BUILD_MPI)/tangle ... (docs/architecture.md, "Across processes").
 $(BUILD_MPI)/CMakeCache.txt: | mpi-deps
-	cmake -S . -B $(BUILD_MPI) -DCMAKE_BUILD_TYPE=Release -DTG_MPI=ON
+	cmake -S . -B $(BUILD_MPI) -DCMAKE_BUILD_TYPE=Release -DTG_MPI=ON \
+	  -DTG_PLAIN_TANGLE=$(CURDIR)/$(BUILD)/tangle
 
 build-mpi: mpi-deps $(BUILD_MPI)/CMakeCache.txt
-	cmake --build $(BUILD_MPI) -j $(JOBS) --target test_mpi tangle_bench_mpi
+	cmake --build $(BUILD_MPI) -j $(JOBS) --target test_mpi tangle_bench_mpi tangle_cli
 
 run: build
 	./$(BUILD)/tangle run $(CASE) -o $(OUT) --overwrite
@@ -77,7 +78,7 @@ test-san: deps $(BUILD_SAN)/CMakeCache.txt
 	  TG_SANITIZED=1 ctest --output-on-failure -j $(JOBS)
 
 # one bed on 1 to 4 ranks and at 2 threads per rank against one process
-test-mpi: build-mpi
+test-mpi: build build-mpi
 	cd $(BUILD_MPI) && ctest --output-on-failure -R test_mpi
 
 test: test-fast test-san test-mpi

@@ -28,4 +28,13 @@ int cli_check_output(const char *cmd, const char *path);
  * the variables TG_SIMD, TG_BLOCK_PAIRS, TG_CUTS and TG_LANES of the
  * environment tune it (tg_sim_params_tune). */
 void cli_attach(tg_run *run);
+/* The ranks the program runs on (the MPI build under mpirun), or NULL:
+ * tangle run and tangle resume spread their run over them, and rank 0
+ * alone writes and speaks. */
+tg_comm *cli_comm(void);
+/* 1 on the rank that speaks (rank 0, or the one process). */
+int cli_speaks(void);
+/* 1 on every rank if bad is non-zero on any (before a run is spread over
+ * them, so that none waits for one that gave up). */
+int cli_agree(int bad);
 #endif

@@ -28,24 +28,38 @@ static void catch_signals(void)
     sigaction(SIGTERM, &sa, NULL);
 }
 
-/* Runs to the end or to an interrupt; the exit status of docs/restart.md. */
-static int execute(tg_run *run, const char *outdir, int profile)
+/* Runs to the end or to an interrupt (or stop_at > 0: to that time, where
+ * it writes a checkpoint as an interrupt does); the exit status of
+ * docs/restart.md. On ranks, rank 0 speaks. */
+static int execute(tg_run *run, const char *outdir, int profile, double stop_at)
 {
     tg_run_set_stop_flag(run, &stop_requested);
     cli_attach(run);
+    if (!cli_speaks())
+        tg_run_set_log(run, NULL, NULL, 0.0);
     tg_error err = {0};
-    tg_status st = tg_run_execute(run, 0.0, &err);
+    tg_status st = tg_run_execute(run, stop_at, &err);
+    if (st == TG_OK && stop_at > 0.0 && tg_run_phase(run) != TG_PHASE_DONE &&
+        !tg_run_interrupted(run)) {
+        stop_requested = 1;
+        st = tg_run_execute(run, 0.0, &err);
+    }
     int rc = 0;
+    const int rank = tg_comm_rank(cli_comm());
     if (st != TG_OK) {
-        fprintf(stderr, "tangle: %s\n", err.msg);
+        if (tg_comm_size(cli_comm()) > 1)
+            fprintf(stderr, "tangle (rank %d): %s\n", rank, err.msg);
+        else
+            fprintf(stderr, "tangle: %s\n", err.msg);
         rc = st == TG_EINPUT ? 2 : (st == TG_EHEALTH ? 3 : 1);
+    } else if (!cli_speaks()) {
     } else if (tg_run_interrupted(run)) {
-        fprintf(stderr, "\ntangle: interrupted at t = %.4f s; checkpoint written; continue with: tangle resume %s\n",
-                tg_sim_time(tg_run_sim(run)), outdir);
+        fprintf(stderr, "\ntangle: %s at t = %.4f s; checkpoint written; continue with: tangle resume %s\n",
+                stop_at > 0.0 ? "stopped" : "interrupted", tg_sim_time(tg_run_sim(run)), outdir);
     } else {
         fprintf(stderr, "tangle: results in %s (summary.txt, timeseries.csv, clusters.csv)\n", outdir);
     }
-    if (profile)
+    if (profile && cli_speaks())
         tg_run_print_profile(run, stderr);
     tg_run_free(run);
     return rc;
@@ -54,18 +68,22 @@ static int execute(tg_run *run, const char *outdir, int profile)
 static int usage_run(void)
 {
     fprintf(stderr, "usage: tangle run CASE.ini [-o DIR] [--set section.key=value]... [--check] [--overwrite]\n"
+                    "                [--stop-at T] [--profile]\n"
                     "  CASE.ini:    a case file, or 'quick' for the embedded default case\n"
                     "  -o DIR:      output folder (default out/NAME); one holding a run is refused\n"
                     "  --overwrite: replace the run in DIR (its files only: docs/restart.md)\n"
                     "  --check:     validate the case only, write nothing\n"
-                    "  --profile:   print where the time went\n");
+                    "  --stop-at T: stop at simulated time T s with a checkpoint, as an interrupt does\n"
+                    "  --profile:   print where the time went\n"
+                    "  under mpirun (the MPI build): the run on its ranks, the same bits\n");
     return 2;
 }
 
 int cmd_run(int argc, char **argv)
 {
-    const char *path = NULL, *outdir = NULL;
+    const char *path = NULL, *outdir = NULL, *sv = NULL;
     int check = 0, nset = 0, profile = 0, overwrite = 0, bad = 0;
+    double stop_at = 0.0;
     if (argc == 0)
         return usage_run();
     char **sets = calloc((size_t)argc + 1, sizeof *sets);
@@ -81,12 +99,19 @@ int cmd_run(int argc, char **argv)
             nset++;
         } else if (!strcmp(argv[i], "--check")) {
             check = 1;
+        } else if (!strcmp(argv[i], "--stop-at")) {
+            const char *v = cli_value("run", argc, argv, &i, "a time in s", &sv);
+            bad = !v || cli_parse_double("--stop-at", v, &stop_at);
+            if (!bad && stop_at <= 0.0) {
+                fprintf(stderr, "tangle run: --stop-at takes a time > 0 s (got %s)\n", v);
+                bad = 1;
+            }
         } else if (!strcmp(argv[i], "--profile")) {
             profile = 1;
         } else if (!strcmp(argv[i], "--overwrite")) {
             overwrite = 1;
         } else if (argv[i][0] == '-') {
-            fprintf(stderr, "tangle run: unknown option %s (options: -o, --set, --check, --overwrite, --profile)\n",
+            fprintf(stderr, "tangle run: unknown option %s (options: -o, --set, --check, --overwrite, --stop-at, --profile)\n",
                     argv[i]);
             bad = 1;
         } else if (path) {
@@ -122,27 +147,36 @@ int cmd_run(int argc, char **argv)
         snprintf(def, sizeof def, "out/%s", c.name);
         outdir = def;
     }
-    /* before anything is written: never over another run unasked */
-    if ((st = tg_rundir_prepare(outdir, overwrite, &err)) != TG_OK) {
+    /* before anything is written: never over another run unasked (rank 0
+     * alone writes) */
+    if (cli_speaks() && (st = tg_rundir_prepare(outdir, overwrite, &err)) != TG_OK)
         fprintf(stderr, "tangle: %s\n", err.msg);
-        return st == TG_EINPUT ? 2 : 1;
-    }
-    tg_run *run;
+    if (cli_agree(st != TG_OK))
+        return st == TG_EINPUT || st == TG_OK ? 2 : 1;
+    tg_run *run = NULL;
     catch_signals();
-    if ((st = tg_run_create(&c, outdir, &run, &err)) != TG_OK) {
-        fprintf(stderr, "tangle: %s\n", err.msg);
-        return st == TG_EINPUT ? 2 : 1;
+    st = tg_run_create(&c, cli_speaks() ? outdir : NULL, &run, &err);
+    if (st == TG_OK && (st = tg_run_use_ranks(run, cli_comm(), &err)) != TG_OK) {
+        tg_run_free(run);
+        run = NULL;
     }
-    return execute(run, outdir, profile);
+    if (st != TG_OK)
+        fprintf(stderr, "tangle: %s\n", err.msg);
+    if (cli_agree(st != TG_OK)) {
+        tg_run_free(run);
+        return st == TG_EINPUT || st == TG_OK ? 2 : 1;
+    }
+    return execute(run, outdir, profile, stop_at);
 }
 
 int cmd_resume(int argc, char **argv)
 {
     const char *dir = NULL;
-    const char *tv = NULL;
+    const char *tv = NULL, *sv = NULL;
     int threads = -1, profile = 0;
+    double stop_at = 0.0;
     if (argc == 0) {
-        fprintf(stderr, "usage: tangle resume RUN_DIR [--threads N] [--profile]\n");
+        fprintf(stderr, "usage: tangle resume RUN_DIR [--threads N] [--stop-at T] [--profile]\n");
         return 2;
     }
     for (int i = 0; i < argc; i++) {
@@ -151,10 +185,18 @@ int cmd_resume(int argc, char **argv)
             if (!(v = cli_value("resume", argc, argv, &i, "a thread count", &tv)) ||
                 cli_parse_int("--threads", v, 0, 1024, &threads))
                 return 2;
+        } else if (!strcmp(argv[i], "--stop-at")) {
+            if (!(v = cli_value("resume", argc, argv, &i, "a time in s", &sv)) ||
+                cli_parse_double("--stop-at", v, &stop_at))
+                return 2;
+            if (stop_at <= 0.0) {
+                fprintf(stderr, "tangle resume: --stop-at takes a time > 0 s (got %s)\n", v);
+                return 2;
+            }
         } else if (!strcmp(argv[i], "--profile")) {
             profile = 1;
         } else if (argv[i][0] == '-') {
-            fprintf(stderr, "tangle resume: unknown option %s (options: --threads, --profile)\n", argv[i]);
+            fprintf(stderr, "tangle resume: unknown option %s (options: --threads, --stop-at, --profile)\n", argv[i]);
             return 2;
         } else if (dir) {
             fprintf(stderr, "tangle resume: one run folder at a time (got %s and %s)\n", dir, argv[i]);
@@ -169,26 +211,28 @@ int cmd_resume(int argc, char **argv)
     }
     tg_rundir r;
     tg_error err = {0};
-    if (tg_rundir_inspect(dir, &r, &err) != TG_OK) {
+    tg_status st = tg_rundir_inspect(dir, &r, &err);
+    if (st != TG_OK)
         fprintf(stderr, "tangle: %s\n", err.msg);
+    if (cli_agree(st != TG_OK))
         return 2;
-    }
     if (r.state == TG_RUNDIR_FINISHED) {
         /* resuming would only redo its end from the last checkpoint */
-        fprintf(stderr, "tangle: %s holds a finished run%s%s (%s): nothing to resume\n", dir,
-                r.name[0] ? " of " : "", r.name, r.files);
+        if (cli_speaks())
+            fprintf(stderr, "tangle: %s holds a finished run%s%s (%s): nothing to resume\n", dir,
+                    r.name[0] ? " of " : "", r.name, r.files);
         return 0;
     }
     tg_run *run;
     catch_signals();
-    tg_status st = tg_run_resume(dir, &run, &err);
+    st = tg_run_resume_ranks(dir, cli_comm(), &run, &err);
     if (st != TG_OK) {
         fprintf(stderr, "tangle: %s\n", err.msg);
         return 2;
     }
     if (threads >= 0)
         tg_run_set_threads(run, threads);
-    return execute(run, dir, profile);
+    return execute(run, dir, profile, stop_at);
 }
 
 

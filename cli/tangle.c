@@ -1,6 +1,9 @@
 /* tangle: the command-line program. Each command is a row of the table
  * below (name, handler, one-line help) and lives in its own cli/cmd_*.c. */
 #include "cli.h"
+#ifdef TG_MPI
+#include <mpi.h>
+#endif
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -100,7 +103,41 @@ static const command commands[] = {
 const char *__lsan_default_suppressions(void);
 const char *__lsan_default_suppressions(void) { return "leak:libfontconfig.so\n"; }
 
+/* The program's ranks: made once in main (the MPI build), read by the
+ * commands through cli_comm. */
+static tg_comm *world = NULL;
+tg_comm *cli_comm(void) { return world; }
+int cli_speaks(void) { return tg_comm_rank(world) == 0; }
+
+int cli_agree(int bad)
+{
+#ifdef TG_MPI
+    if (world) {
+        int any = bad != 0;
+        MPI_Allreduce(MPI_IN_PLACE, &any, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+        return any;
+    }
+#endif
+    return bad != 0;
+}
+
+static int dispatch(int argc, char **argv);
+
 int main(int argc, char **argv)
+{
+#ifdef TG_MPI
+    MPI_Init(&argc, &argv);
+    world = tg_comm_world();
+    const int rc = dispatch(argc, argv);
+    tg_comm_free(world);
+    MPI_Finalize();
+    return rc;
+#else
+    return dispatch(argc, argv);
+#endif
+}
+
+static int dispatch(int argc, char **argv)
 {
     size_t nc = sizeof commands / sizeof commands[0];
     if (argc >= 2 && (!strcmp(argv[1], "--version") || !strcmp(argv[1], "version"))) {

@@ -286,6 +286,24 @@ void tg_run_free(tg_run *run);
 /* Opens the run in outdir from its checkpoint (outdir/checkpoint.bin) so
  * that tg_run_execute carries on exactly where it was written. */
 tg_status tg_run_resume(const char *outdir, tg_run **out, tg_error *err);
+/* ---- on MPI ranks (the MPI build: cmake -DTG_MPI=ON, make build-mpi) ---- */
+typedef struct tg_comm tg_comm;
+/* The world's ranks (MPI_COMM_WORLD, duplicated) once the program has
+ * called MPI_Init; NULL before, and always in a build without MPI. */
+tg_comm *tg_comm_world(void);
+void tg_comm_free(tg_comm *c);
+int tg_comm_rank(const tg_comm *c); /* 0 for NULL */
+int tg_comm_size(const tg_comm *c); /* 1 for NULL */
+/* Spreads a run just made by tg_run_create over the ranks of comm: every
+ * rank makes the same run (rank 0 with the output folder, the others with
+ * none: rank 0 alone writes) and then calls this and tg_run_execute alike.
+ * The results are those of one process, bit for bit, at any rank count
+ * (docs/architecture.md, "Across processes"). NULL comm: nothing. */
+tg_status tg_run_use_ranks(tg_run *run, tg_comm *comm, tg_error *err);
+/* tg_run_resume on the ranks of comm: rank 0 reads the bed, the others the
+ * run's state, and rank 0 alone writes on; a checkpoint of any rank count
+ * (or of one process) resumes at any other. */
+tg_status tg_run_resume_ranks(const char *outdir, tg_comm *comm, tg_run **out, tg_error *err);
 /* While *flag is non-zero the run writes a checkpoint and returns TG_OK at
  * the next step (signal handlers set it). */
 #include <signal.h>

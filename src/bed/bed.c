@@ -8,6 +8,8 @@
  * of the cylinder wall, the cone and the surface.
  */
 #include "bed.h"
+#include "core/comm.h"
+#include "step/ranks.h"
 #include <stdlib.h>
 #include <string.h>
 
@@ -35,6 +37,8 @@ double tg_bed_height(const tg_run *run)
         if (t > top[by * nb + bx])
             top[by * nb + bx] = t;
     }
+    /* the whole bed's (exact: a maximum) */
+    tg_comm_max(tg_ranks_comm(run->sim), top, nb * nb);
     int m = 0;
     for (int k = 0; k < nb * nb; k++)
         if (top[k] >= 0.0)
@@ -78,7 +82,9 @@ static int inside_any(const tg_sim *sim, double px, double py, double pz)
 double tg_bed_packing(const tg_run *run, double height)
 {
     tg_sim *sim = run->sim;
-    if (sim->s.n == 0 || tg_sim_rebuild(sim)) /* the cell lists must hold every sphere */
+    /* the cell lists must hold every sphere (on ranks, each rank's those
+     * it holds, in one grid: a probe is inside if it is on some rank) */
+    if (tg_ranks_sphere_count(sim) == 0 || tg_sim_rebuild(sim))
         return NAN;
     double m = 6.0 * sim->rmax;
     double rp = run->R - m, z0 = run->z_cone + m, z1 = height - m;
@@ -86,15 +92,25 @@ double tg_bed_packing(const tg_run *run, double height)
         return NAN;
     /* about 64^3 probe points in the bounding box of the probe cylinder */
     double h = cbrt(4.0 * rp * rp * (z1 - z0) / 262144.0);
-    long in = 0, all = 0;
+    long all = 0;
     for (double z = z0 + 0.5 * h; z < z1; z += h)
         for (double y = -rp + 0.5 * h; y < rp; y += h)
-            for (double x = -rp + 0.5 * h; x < rp; x += h) {
-                if (x * x + y * y > rp * rp)
-                    continue;
-                all++;
-                in += inside_any(sim, x, y, z);
-            }
+            for (double x = -rp + 0.5 * h; x < rp; x += h)
+                all += x * x + y * y <= rp * rp;
+    int64_t *hit = calloc((size_t)all + 1, sizeof *hit);
+    if (!hit)
+        return NAN;
+    long k = 0;
+    for (double z = z0 + 0.5 * h; z < z1; z += h)
+        for (double y = -rp + 0.5 * h; y < rp; y += h)
+            for (double x = -rp + 0.5 * h; x < rp; x += h)
+                if (x * x + y * y <= rp * rp)
+                    hit[k++] = inside_any(sim, x, y, z);
+    tg_comm_max_long(tg_ranks_comm(sim), hit, (int)all);
+    long in = 0;
+    for (long q = 0; q < all; q++)
+        in += hit[q] != 0;
+    free(hit);
     return all ? (double)in / (double)all : NAN;
 }
 

@@ -11,6 +11,7 @@
 #include "space/hgrid.h"
 #include "insert.h"
 #include "run_state.h"
+#include "step/ranks.h"
 #include <stdlib.h>
 #include <string.h>
 
@@ -99,11 +100,39 @@ int tg_insert_batch(tg_run *run, int n, double z_lo, double z_hi, char *why, siz
         if (why) snprintf(why, whylen, "out of memory");
         return 0;
     }
+    /* every rank's (a ghost's are its owner's too): each rank then places
+     * the same clusters from the same stream */
+    size_t nnear = 0, cap = 0;
+    double *near = NULL;
     for (int i = 0; i < S->n; i++) {
-        double p[3] = {S->kin[i].x, S->kin[i].y, S->kin[i].z};
-        if (p[2] >= g.lo[2] - sim->rmax && p[2] <= z_hi + 2 * run->bound + sim->rmax)
-            tg_hgrid_add(&g, p, S->rad[i]);
+        const double z = S->kin[i].z;
+        if (sim->b.ghost[S->body[i]] || z < g.lo[2] - sim->rmax ||
+            z > z_hi + 2 * run->bound + sim->rmax)
+            continue;
+        if (tg_grow((void **)&near, &cap, 4 * (nnear + 1), sizeof *near)) {
+            free(near);
+            tg_hgrid_free(&g);
+            if (why) snprintf(why, whylen, "out of memory");
+            return 0;
+        }
+        const double q[4] = {S->kin[i].x, S->kin[i].y, z, S->rad[i]};
+        memcpy(near + 4 * nnear++, q, sizeof q);
     }
+    const unsigned char *all;
+    size_t bytes;
+    if (tg_ranks_allgather(sim, near, 4 * nnear * sizeof *near, &all, &bytes)) {
+        free(near);
+        tg_hgrid_free(&g);
+        if (why) snprintf(why, whylen, "out of memory");
+        return 0;
+    }
+    for (size_t k = 0; k < bytes / (4 * sizeof(double)); k++) {
+        double q[4];
+        memcpy(q, all + k * sizeof q, sizeof q);
+        tg_hgrid_add(&g, q, q[3]);
+    }
+    free(near);
+    const int n0 = sim->b.n;
 
     int placed = 0, fails = 0;
     double rc = run->R; /* COM radius: spheres are checked one by one below */
@@ -154,5 +183,6 @@ int tg_insert_batch(tg_run *run, int n, double z_lo, double z_hi, char *why, siz
                  "region z = %.3f .. %.3f m (r <= %.3f m); the region is too small or too full",
                  placed, want, run->c.max_attempts, z_lo, z_hi, run->R);
     tg_hgrid_free(&g);
+    tg_ranks_adopt_new(sim, n0);
     return placed;
 }

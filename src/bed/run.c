@@ -14,6 +14,8 @@
 #include "run.h"
 #include "bed.h"
 #include "insert.h"
+#include "core/comm.h"
+#include "step/ranks.h"
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -117,6 +119,7 @@ void tg_run_free(tg_run *run)
     free(run->ent_res);
     free(run->ent_x);
     free(run->ent_settled);
+    free(run->ev);
     free(run);
 }
 
@@ -176,6 +179,8 @@ void tg_run_get_counts(const tg_run *run, tg_run_counts *o)
     o->packing_fraction = run->packing_fraction;
 }
 
+/* The highest sphere top of the whole bed (on ranks, a ghost's is its
+ * owner's too: the maximum is the same). */
 static double highest_top(const tg_run *run)
 {
     const tg_spheres *S = &run->sim->s;
@@ -183,6 +188,7 @@ static double highest_top(const tg_run *run)
     for (int i = 0; i < S->n; i++)
         if (S->kin[i].z + S->rad[i] > top)
             top = S->kin[i].z + S->rad[i];
+    tg_comm_max(tg_ranks_comm(run->sim), &top, 1);
     return top;
 }
 
@@ -212,18 +218,22 @@ static void fill_batch(tg_run *run)
         tg_run_log(run, TG_LOG_NOTE, "t = %.3f s: %s", run->sim->t, why);
 }
 
-/* Largest cluster speed, |v| + |omega| r_bound. */
+/* Largest cluster speed, |v| + |omega| r_bound, over the whole bed (a
+ * ghost's state may be older than its owner's: owners only). */
 double tg_run_max_speed(const tg_run *run)
 {
     const tg_bodies *B = &run->sim->b;
     double vmax = 0.0;
     for (int b = 0; b < B->n; b++) {
+        if (B->ghost[b])
+            continue;
         const tg_shape *sh = run->sim->shapes[B->shape[b]];
         tg_vec3 w = tg_body_omega(B, b);
         double v = v3_norm(B->vel[b]) + v3_norm(w) * sh->bound_radius;
         if (v > vmax)
             vmax = v;
     }
+    tg_comm_max(tg_ranks_comm(run->sim), &vmax, 1);
     return vmax;
 }
 
@@ -232,6 +242,9 @@ static tg_status open_outlet(tg_run *run, tg_error *err)
     tg_sim *sim = run->sim;
     run->bed_height = tg_bed_height(run);
     run->packing_fraction = tg_bed_packing(run, run->bed_height);
+    /* the measures of every cluster from here: on rank 0, of the whole bed */
+    if (tg_sim_gather(sim))
+        return tg_error_set(err, TG_ENOMEM, "out of memory gathering the bed to rank 0");
     tg_status st = tg_bed_entangle(run, NULL, err);
     if (st != TG_OK)
         return st;
@@ -257,28 +270,81 @@ static tg_status open_outlet(tg_run *run, tg_error *err)
     return TG_OK;
 }
 
-/* Exits and removals after a step. */
-static void account(tg_run *run)
+/* A cluster's exit or removal in a step. */
+typedef struct tg_event {
+    int64_t key, id;   /* its place in the bed's order, its id */
+    int32_t exits, removed;
+    int32_t b, pad;    /* its index on the rank that holds it */
+} tg_event;
+
+static int by_event_key(const void *a, const void *b)
+{
+    const int64_t x = ((const tg_event *)a)->key, y = ((const tg_event *)b)->key;
+    return (x > y) - (x < y);
+}
+
+/* Exits and removals after a step, counted in the bed's order: each rank
+ * finds its own clusters', every rank takes them all in that order (so
+ * the sums of mass are one process's), and each removes those it holds. */
+static tg_status account(tg_run *run, tg_error *err)
 {
     tg_sim *sim = run->sim;
     const tg_bodies *B = &sim->b;
+    int n = 0;
+    int64_t cur[2];
+    tg_ranks_key_cursor(sim, cur);
     for (int b = 0; b < B->n; b++) {
+        if (B->ghost[b])
+            continue;
+        const int64_t key = tg_ranks_next_key(sim, b, cur);
         if (B->mass[b] <= 0.0)
             continue;
-        tg_cluster_rec *cr = &run->cl[B->id[b]];
-        double z = B->pos[b].z;
-        if (z <= 0.0 && cr->exit_time < 0.0 && run->phase == TG_PHASE_DISCHARGE) {
+        const tg_cluster_rec *cr = &run->cl[B->id[b]];
+        const double z = B->pos[b].z;
+        const int exits = z <= 0.0 && cr->exit_time < 0.0 && run->phase == TG_PHASE_DISCHARGE;
+        const int removed = z < -run->c.remove_depth;
+        if (!exits && !removed)
+            continue;
+        if (tg_grow(&run->ev, &run->ev_cap, (size_t)n + 1, sizeof(tg_event)))
+            return tg_error_set(err, TG_ENOMEM, "out of memory");
+        ((tg_event *)run->ev)[n++] = (tg_event){key, B->id[b], exits, removed, b, 0};
+    }
+    int64_t any = n;
+    tg_comm_max_long(tg_ranks_comm(sim), &any, 1);
+    if (!any)
+        return TG_OK;
+    const unsigned char *all;
+    size_t bytes;
+    if (tg_ranks_allgather(sim, run->ev, (size_t)n * sizeof(tg_event), &all, &bytes))
+        return tg_error_set(err, TG_ENOMEM, "out of memory exchanging the exits");
+    const size_t m = bytes / sizeof(tg_event);
+    tg_event *e = malloc((m + 1) * sizeof *e);
+    if (!e)
+        return tg_error_set(err, TG_ENOMEM, "out of memory");
+    memcpy(e, all, m * sizeof *e);
+    qsort(e, m, sizeof *e, by_event_key);
+    const tg_event *mine = run->ev;
+    for (size_t k = 0, own = 0; k < m; k++) {
+        tg_cluster_rec *cr = &run->cl[e[k].id];
+        if (e[k].exits) {
             cr->exit_time = sim->t - run->t_open;
             run->discharged++;
             run->discharged_mass += cr->mass;
             run->t_last_exit = sim->t;
         }
-        if (z < -run->c.remove_depth) {
+        if (e[k].removed) {
             run->removed++;
             run->removed_mass += cr->mass;
-            tg_sim_remove_body(sim, b);
+        }
+        /* this rank's own are in its list in the same order */
+        if (own < (size_t)n && mine[own].key == e[k].key) {
+            if (mine[own].removed)
+                tg_sim_remove_body(sim, mine[own].b);
+            own++;
         }
     }
+    free(e);
+    return TG_OK;
 }
 
 tg_status tg_run_advance_phase(tg_run *run, tg_error *err)
@@ -316,10 +382,14 @@ tg_status tg_run_advance_phase(tg_run *run, tg_error *err)
         }
         break;
     case TG_PHASE_DISCHARGE: {
-        int present = sim->b.n;
-        int resident = 0;
-        for (int b = 0; b < present; b++)
-            if (sim->b.pos[b].z > 0.0) resident++;
+        int64_t k[2] = {0, 0}; /* clusters present (removed ones until the rebuild), resident */
+        for (int b = 0; b < sim->b.n; b++)
+            if (!sim->b.ghost[b]) {
+                k[0]++;
+                k[1] += sim->b.pos[b].z > 0.0;
+            }
+        tg_comm_sum_long(tg_ranks_comm(sim), k, 2);
+        const int64_t present = k[0], resident = k[1];
         if (resident == 0 && present == 0) {
             run->end_reason = "bed empty";
             run->phase = TG_PHASE_DONE;
@@ -343,58 +413,93 @@ tg_status tg_run_advance_phase(tg_run *run, tg_error *err)
     return st;
 }
 
+/* The worst overlap of the list's pairs at the state: its size and the
+ * ids of its clusters (a and b, -1 if none). */
+static double worst_pair(const tg_sim *sim, long long *a, long long *b)
+{
+    const tg_spheres *S = &sim->s;
+    double worst = -1.0;
+    *a = *b = -1;
+    /* both parts of the list (sim.h, tg_late) */
+    for (int part = 0; part < 2; part++) {
+        const tg_pairs *P = part ? &sim->q : &sim->p;
+        const int ns = P->start && P->ns <= S->n ? P->ns : 0;
+        for (int i = 0; i < ns; i++)
+            for (int p = P->start[i]; p < P->start[i + 1]; p++) {
+                int j = P->j[p];
+                double dx = S->kin[j].x - S->kin[i].x, dy = S->kin[j].y - S->kin[i].y, dz = S->kin[j].z - S->kin[i].z;
+                double ov = (S->rad[i] + S->rad[j] - sqrt(dx * dx + dy * dy + dz * dz)) /
+                            fmin(S->rad[i], S->rad[j]);
+                if (ov > worst) {
+                    worst = ov;
+                    *a = sim->b.id[S->body[i]];
+                    *b = sim->b.id[S->body[j]];
+                }
+            }
+    }
+    return worst;
+}
+
+/* The run stops on a runaway overlap or speed anywhere in the bed; on
+ * ranks every rank answers alike, from the whole bed's maxima (exact). */
 static tg_status health(tg_run *run, tg_error *err)
 {
     tg_sim *sim = run->sim;
-    if (sim->max_overlap > run->c.max_overlap) {
+    tg_comm *comm = tg_ranks_comm(sim);
+    double ov = sim->max_overlap;
+    tg_comm_max(comm, &ov, 1);
+    if (ov > run->c.max_overlap) {
         /* rare: find the culprit by a second look at the contacts */
-        const tg_spheres *S = &sim->s;
-        double worst = -1.0;
-        long long a = -1, b = -1;
-        /* both parts of the list (sim.h, tg_late) */
-        for (int part = 0; part < 2; part++) {
-            const tg_pairs *P = part ? &sim->q : &sim->p;
-            const int ns = P->start && P->ns == S->n ? S->n : 0;
-            for (int i = 0; i < ns; i++)
-                for (int p = P->start[i]; p < P->start[i + 1]; p++) {
-                    int j = P->j[p];
-                    double dx = S->kin[j].x - S->kin[i].x, dy = S->kin[j].y - S->kin[i].y, dz = S->kin[j].z - S->kin[i].z;
-                    double ov = (S->rad[i] + S->rad[j] - sqrt(dx * dx + dy * dy + dz * dz)) /
-                                fmin(S->rad[i], S->rad[j]);
-                    if (ov > worst) {
-                        worst = ov;
-                        a = sim->b.id[S->body[i]];
-                        b = sim->b.id[S->body[j]];
-                    }
-                }
-        }
+        long long a, b;
+        double worst = worst_pair(sim, &a, &b), w = worst;
+        tg_comm_max(comm, &w, 1);
+        int64_t ids[2] = {worst == w ? a : -1, worst == w ? b : -1};
+        tg_comm_max_long(comm, ids, 2);
         err->code = TG_EHEALTH;
-        if (worst >= sim->max_overlap * (1.0 - 1e-9))
+        if (w >= ov * (1.0 - 1e-9))
             snprintf(err->msg, sizeof err->msg,
                      "runaway overlap at t = %.6f s: clusters %lld and %lld overlap by %.3g of the "
                      "radius, above health.max_overlap = %g (dt too large, or clusters dropped "
                      "too fast?)",
-                     sim->t, a, b, sim->max_overlap, run->c.max_overlap);
+                     sim->t, (long long)ids[0], (long long)ids[1], ov, run->c.max_overlap);
         else
             snprintf(err->msg, sizeof err->msg,
                      "runaway overlap at t = %.6f s: a cluster overlaps a wall by %.3g of the "
                      "radius, above health.max_overlap = %g (dt too large?)",
-                     sim->t, sim->max_overlap, run->c.max_overlap);
+                     sim->t, ov, run->c.max_overlap);
         return TG_EHEALTH;
     }
+    /* the first too fast in the bed's order */
     const tg_bodies *B = &sim->b;
+    int64_t cur[2], first[2] = {-INT64_MAX, -1}; /* -key, id */
+    double v = 0.0;
+    tg_ranks_key_cursor(sim, cur);
     for (int b = 0; b < B->n; b++) {
-        double v = v3_norm(B->vel[b]);
-        if (v > run->c.max_speed) {
-            err->code = TG_EHEALTH;
-            snprintf(err->msg, sizeof err->msg,
-                     "runaway speed at t = %.6f s: cluster %lld moves at %.3g m/s, above "
-                     "health.max_speed = %g",
-                     sim->t, (long long)B->id[b], v, run->c.max_speed);
-            return TG_EHEALTH;
+        if (B->ghost[b])
+            continue;
+        const int64_t key = tg_ranks_next_key(sim, b, cur);
+        const double vb = v3_norm(B->vel[b]);
+        if (vb > run->c.max_speed) {
+            first[0] = -key;
+            first[1] = B->id[b];
+            v = vb;
+            break;
         }
     }
-    return TG_OK;
+    int64_t fk = first[0];
+    tg_comm_max_long(comm, &fk, 1);
+    if (fk == -INT64_MAX)
+        return TG_OK;
+    int64_t id = first[0] == fk ? first[1] : -1;
+    double vv = first[0] == fk ? v : 0.0;
+    tg_comm_max_long(comm, &id, 1);
+    tg_comm_max(comm, &vv, 1);
+    err->code = TG_EHEALTH;
+    snprintf(err->msg, sizeof err->msg,
+             "runaway speed at t = %.6f s: cluster %lld moves at %.3g m/s, above "
+             "health.max_speed = %g",
+             sim->t, (long long)id, vv, run->c.max_speed);
+    return TG_EHEALTH;
 }
 
 
@@ -426,12 +531,11 @@ void tg_run_print_profile(const tg_run *run, FILE *f)
 
 tg_status tg_run_step(tg_run *run, tg_error *err)
 {
-    run->sphere_steps += run->sim->s.n;
+    run->sphere_steps += tg_ranks_sphere_count(run->sim);
     tg_status st = tg_sim_step(run->sim, 1, err);
-    if (st != TG_OK)
-        return st;
-    account(run);
-    return health(run, err);
+    if (st == TG_OK)
+        st = account(run, err);
+    return st == TG_OK ? health(run, err) : st;
 }
 
 tg_status tg_run_entanglement(tg_run *run, tg_entangle_stats *out, tg_error *err)

@@ -90,6 +90,8 @@ struct tg_run {
     double ent_time;       /* wall seconds spent measuring */
     int *ent_settled;      /* per cluster id: its count when the outlet opened, -1 */
     int just_opened;       /* the outlet opened in this step: snapshot it */
+    void *ev;              /* a step's exits and removals (run.c), ev_cap bytes' worth */
+    size_t ev_cap;
 };
 
 #endif

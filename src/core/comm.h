@@ -8,10 +8,10 @@
 #ifndef TG_COMM_H
 #define TG_COMM_H
 
+#include "tangle.h"
 #include <stddef.h>
 #include <stdint.h>
 
-typedef struct tg_comm tg_comm;
 
 /* What a communicator has sent since it was made (bench-mpi). */
 typedef struct tg_comm_counts {
@@ -21,12 +21,7 @@ typedef struct tg_comm_counts {
     double seconds;     /* in the calls, waiting included */
 } tg_comm_counts;
 
-/* The world's ranks (MPI_COMM_WORLD, duplicated), or NULL without MPI or
- * when MPI is not initialised. tg_comm_free frees it (not MPI). */
-tg_comm *tg_comm_world(void);
-void tg_comm_free(tg_comm *c);
-int tg_comm_rank(const tg_comm *c);  /* 0 for NULL */
-int tg_comm_size(const tg_comm *c);  /* 1 for NULL */
+/* tg_comm_world, tg_comm_free, tg_comm_rank and tg_comm_size: tangle.h. */
 /* In place over all ranks; with NULL they leave v as it is. */
 void tg_comm_max(tg_comm *c, double *v, int n);
 void tg_comm_min(tg_comm *c, double *v, int n);

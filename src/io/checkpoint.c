@@ -363,23 +363,6 @@ static tg_status refuse(tg_error *err, const char *path, const char *why)
     return io_fail(err, TG_EINPUT, "checkpoint %s refused: %s", path, why);
 }
 
-static int reserve_pairs(tg_pairs *P, int ns, int np, int springs)
-{
-#define RS(f, n) TG_RESIZE(P->f, (size_t)(n) + 1)
-    RS(start, ns + 1); RS(rstart, ns + 1);
-    /* cap counts pairs: every per-pair array holds cap pairs' worth */
-    RS(i, np); RS(j, np); RS(jpid, np); RS(rlist, np);
-    if (springs) { /* the part apart has none (tg_late) */
-        RS(xi, 3 * (np + 1));
-        RS(touch, np);
-    }
-#undef RS
-    P->cap = P->wcap = np + 1;
-    P->xcap = springs ? np + 1 : 0;
-    P->cap_s = P->wcap_s = ns + 2;
-    return 0;
-}
-
 uint32_t tg_checkpoint_version(const char *path)
 {
     unsigned char h[12];
@@ -540,7 +523,29 @@ void tg_checkpoint_close(tg_ckpt *ck)
     }
 }
 
+/* A field of the bed (bodies, spheres, the list), which tg_checkpoint_load_run leaves. */
+static int bed_field(const char *name)
+{
+    static const char *pre[] = {"body.", "sph.", "near.", "pair.", "apart", "late."};
+    for (size_t k = 0; k < sizeof pre / sizeof *pre; k++)
+        if (!strncmp(name, pre[k], strlen(pre[k])))
+            return 1;
+    return 0;
+}
+
+static tg_status load(tg_ckpt *ck, tg_run *run, int bed, tg_error *err);
+
 tg_status tg_checkpoint_load(tg_ckpt *ck, tg_run *run, tg_error *err)
+{
+    return load(ck, run, 1, err);
+}
+
+tg_status tg_checkpoint_load_run(tg_ckpt *ck, tg_run *run, tg_error *err)
+{
+    return load(ck, run, 0, err);
+}
+
+static tg_status load(tg_ckpt *ck, tg_run *run, int bed, tg_error *err)
 {
     FILE *fp = ck->fp;
     const rawfield *rf = ck->rf;
@@ -552,11 +557,11 @@ tg_status tg_checkpoint_load(tg_ckpt *ck, tg_run *run, tg_error *err)
     int32_t *late_q = NULL; /* the late contacts as read (tg_late_set) */
     double *late_xi = NULL;
     tg_sim *sim = run->sim;
-    if (sb.nwalls != sim->nwalls || sb.nb < 0 || sb.ns < 0 || sb.np < 0 ||
-        tg_body_reserve(&sim->b, sb.nb + 1) || tg_spheres_reserve(&sim->s, sb.ns + 1) ||
-        sb.pair_ns < 0 || reserve_pairs(&sim->p, sb.ns > sb.pair_ns ? sb.ns : sb.pair_ns, sb.np, 1) ||
+    if (sb.nwalls != sim->nwalls || sb.nb < 0 || sb.ns < 0 || sb.np < 0 || sb.pair_ns < 0 ||
         (ver >= 3 && (sb.nnear < 0 || sb.nnear > sb.ns)) ||
-        tg_wall_history_reserve(&sim->s, ver >= 3 ? sb.nnear : sb.ns, 0)) {
+        (bed && (tg_body_reserve(&sim->b, sb.nb + 1) || tg_spheres_reserve(&sim->s, sb.ns + 1) ||
+                 tg_grid_pairs_reserve(&sim->p, sb.ns > sb.pair_ns ? sb.ns : sb.pair_ns, sb.np, 1) ||
+                 tg_wall_history_reserve(&sim->s, ver >= 3 ? sb.nnear : sb.ns, 0)))) {
         st = refuse(err, path, "its sizes do not fit this case (or out of memory)");
         goto done;
     }
@@ -566,7 +571,7 @@ tg_status tg_checkpoint_load(tg_ckpt *ck, tg_run *run, tg_error *err)
     if ((ver >= 4 && !fa) ||
         (fa && (fa->len != sizeof ab || read_at(fp, fa->off, &ab, sizeof ab) || ab.nq < 0 ||
                 ab.qns < 0 || ab.qns > sb.ns || ab.nlate < 0 || ab.nlate > ab.nq ||
-                reserve_pairs(&sim->q, ab.qns, ab.nq, 0)))) {
+                (bed && tg_grid_pairs_reserve(&sim->q, ab.qns, ab.nq, 0))))) {
         st = refuse(err, path, "its part of the list apart is missing or does not fit (or out of memory)");
         goto done;
     }
@@ -582,7 +587,8 @@ tg_status tg_checkpoint_load(tg_ckpt *ck, tg_run *run, tg_error *err)
     }
     int nf = fields(run, &sb, &rb, &ab, late_q, late_xi, ws, ver, f);
     for (int k = 0; k < nf; k++) {
-        if (f[k].ptr == &run->c || f[k].ptr == &sb || f[k].ptr == &ab)
+        if (f[k].ptr == &run->c || f[k].ptr == &sb || f[k].ptr == &ab ||
+            (!bed && bed_field(f[k].name)))
             continue;
         const rawfield *r = find(rf, nrf, f[k].name);
         if (!r || r->len != f[k].bytes) {
@@ -597,7 +603,15 @@ tg_status tg_checkpoint_load(tg_ckpt *ck, tg_run *run, tg_error *err)
             goto done;
         }
     }
+    if (!bed) { /* the counts of the bed read are rank 0's: this one holds none */
+        sb.nb = sb.ns = sb.np = sb.pair_ns = 0;
+        ab.nq = ab.qns = 0;
+    }
     unpack_blocks(run, &sb, &rb, &ab, ws);
+    if (!bed) {
+        sim->forces_valid = 1;
+        goto done;
+    }
     for (size_t k = 0; k < nlate; k++)
         if (late_q[k] < 0 || late_q[k] >= sim->q.n || (k > 0 && late_q[k] <= late_q[k - 1])) {
             st = refuse(err, path, "its late contacts are not pairs of its part of the list apart");

@@ -15,6 +15,10 @@ typedef struct tg_ckpt tg_ckpt;
 tg_status tg_checkpoint_open(const char *path, tg_ckpt **out, tg_error *err);
 const tg_case *tg_checkpoint_case(const tg_ckpt *ck);
 tg_status tg_checkpoint_load(tg_ckpt *ck, tg_run *run, tg_error *err);
+/* The run's state without the bed (its clusters' records, counters, walls,
+ * time): for the ranks of a run on MPI ranks other than 0, which reads the
+ * bed (ranks.h, tg_ranks_use). */
+tg_status tg_checkpoint_load_run(tg_ckpt *ck, tg_run *run, tg_error *err);
 void tg_checkpoint_close(tg_ckpt *ck);
 #define TG_CKPT_VERSION 5u /* checkpoint.c writes version 5; reads 1 to 5 */
 /* the format version of a checkpoint file, or 0 if it is not one */

@@ -137,12 +137,13 @@ tg_status tg_output_row(tg_run *run, tg_error *err)
     run->last_discharged = run->discharged;
     run->last_discharged_mass = run->discharged_mass;
     run->last_output_time = t;
+    const double vmax = tg_run_max_speed(run); /* on ranks, every rank takes part */
     if (run->ts) {
         fprintf(run->ts, "%.6f,%s,%d,%d,%d,%d,%d,%.9g,%.9g,%.9g,%.9g,%d,%d,%.6g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g\n", t,
                 tg_phase_name(run->phase), k.resident, k.inserted, k.falling, k.removed,
                 k.discharged, k.discharged_mass, rate, rate_kg, ss.kinetic_energy, ss.contacts,
                 ss.wall_contacts, ss.max_overlap, k.inserted_mass, k.resident_mass,
-                k.falling_mass, k.removed_mass, es.mean, es.fraction, tg_run_max_speed(run));
+                k.falling_mass, k.removed_mass, es.mean, es.fraction, vmax);
         fflush(run->ts);
         progress(run, &k, run->phase == TG_PHASE_DONE);
     }

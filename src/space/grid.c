@@ -101,6 +101,14 @@ static int pairs_reserve_springs(tg_pairs *P, int n)
 }
 #undef RE
 
+int tg_grid_pairs_reserve(tg_pairs *P, int ns, int np, int springs)
+{
+    return pairs_reserve_spheres(P, ns) || pairs_reserve(P, np) ||
+                   (springs && pairs_reserve_springs(P, np))
+               ? -1
+               : 0;
+}
+
 /* The current list's history of the pairs in contact, into the previous list (io->pold)
  * (indexed, like the list, by the spheres' pre-sort indices), for the
  * merge of the rebuild: a pair apart holds a zero spring (pairs.h), so only

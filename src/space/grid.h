@@ -73,6 +73,11 @@ typedef struct tg_grid_io {
     long box_n;
 } tg_grid_io;
 
+/* Room in P for a list of ns spheres and np pairs, and (springs) their
+ * springs and contact flags (the part in contact's), kept what is there.
+ * -1: out of memory. */
+int tg_grid_pairs_reserve(tg_pairs *P, int ns, int np, int springs);
+
 /* The cell grid over the box lo..hi for n spheres: cells of 2 rmax + skin,
  * larger where that would make more than 8 n + 1000 of them (a sparse
  * cloud). Sets lo, cell, dim and ncells of G. */

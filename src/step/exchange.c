@@ -13,7 +13,10 @@ typedef struct body_rec {
     int64_t id, key;
     int32_t shape, mat;
     int32_t nsph, nspring;
-    int32_t ghost, pad;
+    int32_t ghost;
+    int32_t list;      /* 0: no list block; 1: its spheres' pairs follow (TG_PACK_LIST); -1:
+                          carried so, but added since the last rebuild (in no pair yet) */
+    int32_t nlist_p, nlist_q; /* the block's pairs in the two parts */
     double mass;
     tg_vec3 inertia, pos, vel;
     tg_quat q;
@@ -31,6 +34,17 @@ typedef struct sphere_rec {
     int32_t wkey[TG_WALL_SLOTS];
     double wxi[3 * TG_WALL_SLOTS];
 } sphere_rec;
+
+/* An entry of a list block: a pair in which the body's sphere is the owner
+ * (the lower pid), in list order (by partner pid): in the part in contact
+ * (flag: its contact flag, xi its spring) or the part apart (flag: 1 if it
+ * is a late contact, xi its spring then). Before them, per sphere, its
+ * counts in the two parts (int32 each). */
+typedef struct list_rec {
+    uint32_t jpid;
+    int32_t flag;
+    double xi[3];
+} list_rec;
 
 /* A pair's spring, under the sphere of lower pid (the list's canonical
  * form): the spring of lo relative to hi. */
@@ -54,6 +68,13 @@ int tg_exchange_put(tg_xbuf *buf, const void *v, size_t n)
     return 0;
 }
 
+/* 1 if the list holds sphere s: not added since the last rebuild (new
+ * bodies come after the others, in no pair yet). */
+static int listed(const tg_sim *sim, int s)
+{
+    return sim->p.start && s < sim->p.ns;
+}
+
 /* Calls f(ctx, lo, hi, xi) for every pair in contact that sphere s is in:
  * its own pairs (the part in contact, then the late contacts of the part
  * apart), then those in which it is the partner. */
@@ -63,10 +84,9 @@ static int each_spring(const tg_sim *sim, int s, spring_fn f, void *ctx)
     const tg_pairs *P = &sim->p, *Q = &sim->q;
     const tg_late *L = &sim->late;
     const tg_spheres *S = &sim->s;
-    const int listed = P->start && P->ns == S->n && s < P->ns;
-    if (!listed) /* added since the last rebuild: in no pair yet */
+    if (!listed(sim, s)) /* added since the last rebuild: in no pair yet */
         return 0;
-    const int late = Q->start && Q->ns == S->n && L->n > 0;
+    const int late = Q->start && Q->ns == P->ns && L->n > 0;
     for (int p = P->start[s]; p < P->start[s + 1]; p++)
         if (P->touch[p] && f(ctx, S->pid[s], P->jpid[p], P->xi + 3 * (size_t)p))
             return -1;
@@ -101,8 +121,50 @@ static int put_spring(void *ctx, uint32_t lo, uint32_t hi, const double *xi)
     return tg_exchange_put(ctx, &r, sizeof r);
 }
 
-int tg_exchange_pack(const tg_sim *sim, int b, int64_t key, int ghost, tg_xbuf *buf)
+
+/* The list block of body b's spheres (list_rec), or its pair counts
+ * (out NULL). */
+static int put_list(const tg_sim *sim, int b, tg_xbuf *out, int32_t *np, int32_t *nq)
 {
+    const tg_pairs *P = &sim->p, *Q = &sim->q;
+    const tg_late *L = &sim->late;
+    const tg_bodies *B = &sim->b;
+    const int32_t *sph = B->sph_of + B->first[b];
+    const int n = sim->shapes[B->shape[b]]->n;
+    const int hasq = Q->start && Q->ns == P->ns;
+    *np = *nq = 0;
+    for (int k = 0; k < n; k++) {
+        const int s = sph[k];
+        const int32_t c[2] = {P->start[s + 1] - P->start[s],
+                              hasq ? Q->start[s + 1] - Q->start[s] : 0};
+        *np += c[0];
+        *nq += c[1];
+        if (out && tg_exchange_put(out, c, sizeof c))
+            return -1;
+    }
+    for (int k = 0; k < n && out; k++) {
+        const int s = sph[k];
+        for (int p = P->start[s]; p < P->start[s + 1]; p++) {
+            list_rec r = {P->jpid[p], P->touch[p], {0, 0, 0}};
+            memcpy(r.xi, P->xi + 3 * (size_t)p, sizeof r.xi);
+            if (tg_exchange_put(out, &r, sizeof r))
+                return -1;
+        }
+        for (int q = hasq ? Q->start[s] : 0; hasq && q < Q->start[s + 1]; q++) {
+            const double *xi = L->n > 0 ? tg_late_xi(L, q) : NULL;
+            list_rec r = {Q->jpid[q], xi != NULL, {0, 0, 0}};
+            if (xi)
+                memcpy(r.xi, xi, sizeof r.xi);
+            if (tg_exchange_put(out, &r, sizeof r))
+                return -1;
+        }
+    }
+    return 0;
+}
+
+int tg_exchange_pack(const tg_sim *sim, int b, int64_t key, int how, tg_xbuf *buf)
+{
+    const int ghost = (how & TG_PACK_GHOST) != 0, with_list = (how & TG_PACK_LIST) != 0;
     const tg_bodies *B = &sim->b;
     const tg_spheres *S = &sim->s;
     const tg_shape *sh = sim->shapes[B->shape[b]];
@@ -115,7 +177,11 @@ int tg_exchange_pack(const tg_sim *sim, int b, int64_t key, int ghost, tg_xbuf *
     br.shape = B->shape[b];
     br.mat = B->mat[b];
     br.nsph = sh->n;
-    for (int k = 0; k < sh->n; k++)
+    const int in_list = sh->n > 0 && listed(sim, sph[0]);
+    br.list = with_list ? (in_list ? 1 : -1) : 0;
+    if (br.list == 1)
+        put_list(sim, b, NULL, &br.nlist_p, &br.nlist_q);
+    for (int k = 0; k < sh->n && !with_list; k++) /* the block holds the springs */
         each_spring(sim, sph[k], count_spring, &br.nspring);
     br.mass = B->mass[b];
     br.inertia = B->inertia[b];
@@ -149,9 +215,12 @@ int tg_exchange_pack(const tg_sim *sim, int b, int64_t key, int ghost, tg_xbuf *
         if (tg_exchange_put(buf, &r, sizeof r))
             return -1;
     }
-    for (int k = 0; k < sh->n; k++)
+    for (int k = 0; k < sh->n && !with_list; k++)
         if (each_spring(sim, sph[k], put_spring, buf))
             return -1;
+    int32_t np, nq;
+    if (br.list == 1 && put_list(sim, b, buf, &np, &nq))
+        return -1;
     buf->nbodies++;
     return 0;
 }
@@ -194,7 +263,18 @@ static int by_pid(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-int tg_exchange_unpack(tg_sim *sim, const tg_xbuf *bufs, int nbuf)
+/* The bytes of a packed body's list block. */
+static size_t list_bytes(const body_rec *br)
+{
+    return br->list == 1 ? (size_t)br->nsph * 2 * sizeof(int32_t) +
+                               ((size_t)br->nlist_p + (size_t)br->nlist_q) * sizeof(list_rec)
+                         : 0;
+}
+
+static int adopt_lists(tg_sim *sim, const body_ref *refs, int m, const pid_at *pids);
+
+/* tg_exchange_unpack, or (adopt) tg_exchange_adopt. */
+static int unpack(tg_sim *sim, const tg_xbuf *bufs, int nbuf, int adopt)
 {
     size_t cap = 0;
     body_ref *refs = NULL;
@@ -215,9 +295,10 @@ int tg_exchange_unpack(tg_sim *sim, const tg_xbuf *bufs, int nbuf)
             }
             memcpy(&br, p, sizeof br);
             const size_t len = sizeof br + (size_t)br.nsph * sizeof(sphere_rec) +
-                               (size_t)br.nspring * sizeof(spring_rec);
+                               (size_t)br.nspring * sizeof(spring_rec) + list_bytes(&br);
             if (br.shape < 0 || br.shape >= sim->nshapes || br.mat < 0 || br.mat >= sim->nmat ||
-                br.nsph != sim->shapes[br.shape]->n || br.nspring < 0 ||
+                br.nsph != sim->shapes[br.shape]->n || br.nspring < 0 || br.nlist_p < 0 ||
+                br.nlist_q < 0 || br.list < -1 || br.list > 1 || (adopt && br.list == 0) ||
                 (size_t)(end - p) < len) {
                 st = -2;
                 break;
@@ -317,14 +398,23 @@ int tg_exchange_unpack(tg_sim *sim, const tg_xbuf *bufs, int nbuf)
             n_sp++;
         }
     }
-    free(refs);
     S->nnear = nn;
     const tg_rigid rig = tg_sim_rigid(sim);
     if (tg_body_map_spheres(&rig)) {
+        free(refs);
         free(sp);
         free(pids);
         return -1;
     }
+    if (adopt) { /* the lists as packed: no rebuild */
+        qsort(pids, (size_t)S->n, sizeof *pids, by_pid);
+        st = adopt_lists(sim, refs, m, pids);
+        free(refs);
+        free(sp);
+        free(pids);
+        return st;
+    }
+    free(refs);
     /* each spring under its owner's index here; a pair whose owner is not
      * here cannot form here, and a pair packed with both its bodies comes
      * twice, alike: one of each is kept */
@@ -380,4 +470,110 @@ int tg_exchange_unpack(tg_sim *sim, const tg_xbuf *bufs, int nbuf)
     sim->pold_ready = 1;
     sim->need_rebuild = 1;
     return 0;
+}
+
+int tg_exchange_unpack(tg_sim *sim, const tg_xbuf *bufs, int nbuf)
+{
+    return unpack(sim, bufs, nbuf, 0);
+}
+
+int tg_exchange_adopt(tg_sim *sim, const tg_xbuf *bufs, int nbuf)
+{
+    return unpack(sim, bufs, nbuf, 1);
+}
+
+/* The pair of list entry r of sphere s, into part P at k (its spring and
+ * flag where P has them); 0, or -2 if the partner is not here. */
+static int adopt_pair(tg_pairs *P, int k, int s, const list_rec *r, const pid_at *pids, int ns,
+                      int springs)
+{
+    const pid_at key = {r->jpid, 0};
+    const pid_at *f = bsearch(&key, pids, (size_t)ns, sizeof *pids, by_pid);
+    if (!f)
+        return -2;
+    P->i[k] = s;
+    P->j[k] = f->s;
+    P->jpid[k] = r->jpid;
+    if (springs) {
+        memcpy(P->xi + 3 * (size_t)k, r->xi, sizeof r->xi);
+        P->touch[k] = (uint8_t)(r->flag != 0);
+    }
+    return 0;
+}
+
+/* The two parts of the list and the late contacts from the bodies' list
+ * blocks (refs, in key order; pids sorted): the bodies in the list first,
+ * then those added since, as one process holds them. */
+static int adopt_lists(tg_sim *sim, const body_ref *refs, int m, const pid_at *pids)
+{
+    tg_pairs *P = &sim->p, *Q = &sim->q;
+    const tg_spheres *S = &sim->s;
+    long np = 0, nq = 0;
+    int ns = 0, k = 0;
+    for (; k < m; k++) { /* the bodies in the list, then none */
+        body_rec br;
+        memcpy(&br, refs[k].at, sizeof br);
+        if (br.list != 1)
+            break;
+        np += br.nlist_p;
+        nq += br.nlist_q;
+        ns += br.nsph;
+    }
+    for (int r = k; r < m; r++) {
+        body_rec br;
+        memcpy(&br, refs[r].at, sizeof br);
+        if (br.list == 1)
+            return -2;
+    }
+    if (np > INT32_MAX || nq > INT32_MAX || tg_grid_pairs_reserve(P, ns, (int)np, 1) ||
+        tg_grid_pairs_reserve(Q, ns, (int)nq, 0))
+        return -1;
+    int32_t *late_q = malloc(((size_t)nq + 1) * sizeof *late_q);
+    double *late_xi = malloc((3 * (size_t)nq + 1) * sizeof *late_xi);
+    int st = late_q && late_xi ? 0 : -1, nl = 0, s = 0, kp = 0, kq = 0;
+    P->start[0] = Q->start[0] = 0;
+    for (int b = 0; b < k && !st; b++) {
+        body_rec br;
+        memcpy(&br, refs[b].at, sizeof br);
+        const unsigned char *cnt = refs[b].at + sizeof br + (size_t)br.nsph * sizeof(sphere_rec);
+        const unsigned char *e = cnt + (size_t)br.nsph * 2 * sizeof(int32_t);
+        for (int j = 0; j < br.nsph && !st; j++, s++) {
+            int32_t c[2];
+            memcpy(c, cnt + (size_t)j * sizeof c, sizeof c);
+            for (int x = 0; x < c[0] && !st; x++, e += sizeof(list_rec), kp++) {
+                list_rec r;
+                memcpy(&r, e, sizeof r);
+                st = kp < np ? adopt_pair(P, kp, s, &r, pids, S->n, 1) : -2;
+            }
+            for (int x = 0; x < c[1] && !st; x++, e += sizeof(list_rec), kq++) {
+                list_rec r;
+                memcpy(&r, e, sizeof r);
+                st = kq < nq ? adopt_pair(Q, kq, s, &r, pids, S->n, 0) : -2;
+                if (!st && r.flag) {
+                    late_q[nl] = kq;
+                    memcpy(late_xi + 3 * (size_t)nl, r.xi, sizeof r.xi);
+                    nl++;
+                }
+            }
+            P->start[s + 1] = kp;
+            Q->start[s + 1] = kq;
+        }
+    }
+    if (!st && (kp != np || kq != nq))
+        st = -2;
+    if (!st) {
+        P->n = kp;
+        Q->n = kq;
+        P->ns = Q->ns = ns;
+        tg_bucket(P->j, P->n, ns, P->rstart, P->rlist);
+        tg_bucket(Q->j, Q->n, ns, Q->rstart, Q->rlist);
+        st = tg_late_set(&sim->late, Q->n, nl, late_q, late_xi);
+    }
+    free(late_q);
+    free(late_xi);
+    tg_sched *K = &sim->sched;
+    K->rpt = NULL; /* the records' layout is made by tg_contact_prepare */
+    K->np = -1;
+    sim->pold_ready = 0;
+    return st;
 }

@@ -3,6 +3,7 @@
 #include "exchange.h"
 #include "core/hash.h"
 #include "physics/body.h"
+#include "space/wall.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -20,6 +21,12 @@ struct tg_rankstate {
     int *cut;           /* np + 1 cell layers: rank r's slab is [cut[r], cut[r + 1]) */
     double halo;        /* how far past its slab a rank needs others' spheres */
     int64_t key0;       /* the first key of this rank's bodies (the whole bed's order) */
+    int nkeyed;         /* bodies held at the last rebuild (or gather); those after them
+                           were added since, on rank 0: keyed after the whole bed */
+    int64_t nglobal;    /* bodies in the whole bed at the last rebuild (or gather) */
+    int64_t nsph;       /* spheres in the whole bed, as one process counts them */
+    int gathered;       /* rank 0 holds every body, with the list, since the last
+                           rebuild (tg_ranks_use, tg_ranks_gather) */
     int nown_sph, nghost_sph; /* spheres of its own bodies and of its ghosts, since
                                  the last rebuild (for the counts) */
     /* the ghosts' state, fixed at each rebuild: to rank r the bodies
@@ -30,7 +37,7 @@ struct tg_rankstate {
     size_t send_cap, recv_cap;
     /* byte buffers of the exchanges */
     tg_xbuf *out;        /* one per rank */
-    unsigned char **outp;
+    const unsigned char **outp;
     size_t *outn, *inn, *inoff;
     unsigned char *in;
     size_t in_cap;
@@ -67,6 +74,23 @@ static int near_slab(const tg_sim *sim, const struct tg_rankstate *R, int b, int
     return 0;
 }
 
+/* No bodies, and an empty list that steps (a rank that holds nothing). */
+static int clear_bed(tg_sim *sim)
+{
+    sim->b.n = 0;
+    sim->s.n = 0;
+    sim->s.nnear = 0;
+    tg_pairs *part[2] = {&sim->p, &sim->q};
+    for (int k = 0; k < 2; k++) {
+        if (tg_grid_pairs_reserve(part[k], 0, 0, k == 0))
+            return -1;
+        part[k]->n = part[k]->ns = 0;
+        part[k]->start[0] = part[k]->rstart[0] = 0;
+    }
+    sim->pold_ready = 0;
+    return tg_late_clear(&sim->late, 0);
+}
+
 int tg_ranks_use(tg_sim *sim, tg_comm *comm)
 {
     struct tg_rankstate *R = calloc(1, sizeof *R);
@@ -94,16 +118,25 @@ int tg_ranks_use(tg_sim *sim, tg_comm *comm)
     if (!(sim->par.skin > 0.0))
         sim->par.skin = 0.2 * (sim->rmax > 0 ? sim->rmax : 1.0);
     R->halo = reach + 2.0 * sim->rmax + sim->par.skin;
-    /* rank 0 keeps them all, in their order, until the first rebuild sends
-     * each to its slab: its keys are their indices */
-    tg_xbuf none = {0};
-    int st = 0;
-    if (R->me > 0)
-        st = tg_exchange_unpack(sim, &none, 1);
-    R->key0 = 0;
-    sim->forces_valid = 0;
-    sim->need_rebuild = 1;
-    return st ? -1 : 0;
+    /* rank 0 keeps the bed as it is, list and all, and steps it alone until
+     * the first rebuild sends each body to its slab; its state (whether a
+     * rebuild is due, whether the forces are those of the state) is the
+     * run's on every rank */
+    int64_t v[4] = {sim->b.n, sim->s.n, sim->need_rebuild, sim->forces_valid};
+    if (R->me > 0) {
+        v[0] = v[1] = v[2] = v[3] = 0;
+        if (clear_bed(sim))
+            return -1;
+    }
+    tg_comm_sum_long(comm, v, 4);
+    R->nglobal = v[0];
+    R->nsph = v[1];
+    sim->need_rebuild = (int)v[2];
+    sim->forces_valid = (int)v[3];
+    R->nkeyed = sim->b.n;
+    R->key0 = R->me > 0 ? R->nglobal : 0;
+    R->gathered = 1;
+    return 0;
 }
 
 void tg_ranks_free(tg_sim *sim)
@@ -158,6 +191,25 @@ static int set_cuts(tg_sim *sim)
     return 0;
 }
 
+/* The bodies received by the last exchange, laid out by take (tg_exchange_unpack
+ * or tg_exchange_adopt): the buffers' body counts are found by walking
+ * them (exchange.c checks every record). */
+static int take_received(tg_sim *sim, int (*take)(tg_sim *, const tg_xbuf *, int))
+{
+    struct tg_rankstate *R = sim->ranks;
+    tg_xbuf *in = calloc((size_t)R->np, sizeof *in);
+    if (!in)
+        return -1;
+    for (int s = 0; s < R->np; s++) {
+        in[s].p = R->in + R->inoff[s];
+        in[s].n = R->inn[s];
+        in[s].nbodies = -1; /* as many as it holds */
+    }
+    const int st = take(sim, in, R->np);
+    free(in);
+    return st;
+}
+
 int tg_ranks_exchange(tg_sim *sim, double box[6], long *nsph)
 {
     struct tg_rankstate *R = sim->ranks;
@@ -196,18 +248,19 @@ int tg_ranks_exchange(tg_sim *sim, double box[6], long *nsph)
         R->out[r].n = 0;
         R->out[r].nbodies = 0;
     }
-    int64_t key = R->key0;
+    int64_t cur[2];
+    tg_ranks_key_cursor(sim, cur);
     for (int b = 0; b < B->n; b++) {
         if (B->ghost[b])
             continue;
-        const int64_t k = key++;
+        const int64_t k = tg_ranks_next_key(sim, b, cur);
         if (!(B->mass[b] > 0.0)) /* removed: the rebuild would drop it */
             continue;
         const int own = layer_owner(R, tg_grid_layer(&sim->g, B->pos[b].z));
         R->counts.migrated += own != R->me;
         for (int r = 0; r < R->np; r++)
             if ((r == own || near_slab(sim, R, b, r)) &&
-                tg_exchange_pack(sim, b, k, r != own, &R->out[r]))
+                tg_exchange_pack(sim, b, k, r != own ? TG_PACK_GHOST : 0, &R->out[r]))
                 return -1;
     }
     for (int r = 0; r < R->np; r++) {
@@ -217,20 +270,10 @@ int tg_ranks_exchange(tg_sim *sim, double box[6], long *nsph)
     if (tg_comm_exchange(R->comm, (const unsigned char *const *)R->outp, R->outn, &R->in,
                          &R->in_cap, R->inn, R->inoff))
         return -1;
-    /* the received, as buffers for the unpacking: their body counts are
-     * found by walking them (exchange.c checks every record) */
-    tg_xbuf *in = calloc((size_t)R->np, sizeof *in);
-    if (!in)
-        return -1;
-    for (int s = 0; s < R->np; s++) {
-        in[s].p = R->in + R->inoff[s];
-        in[s].n = R->inn[s];
-        in[s].nbodies = -1; /* as many as it holds */
-    }
-    const int st = tg_exchange_unpack(sim, in, R->np);
-    free(in);
+    const int st = take_received(sim, tg_exchange_unpack);
     R->counts.seconds_rebuild += tg_now() - t0;
     R->counts.rebuilds++;
+    R->gathered = 0;
     return st ? -1 : 0;
 }
 
@@ -245,6 +288,11 @@ int tg_ranks_after_rebuild(tg_sim *sim)
         *(B->ghost[b] ? &R->nghost_sph : &R->nown_sph) += sim->shapes[B->shape[b]]->n;
     }
     R->key0 = tg_comm_exscan(R->comm, mine);
+    int64_t all[2] = {mine, R->nown_sph};
+    tg_comm_sum_long(R->comm, all, 2);
+    R->nkeyed = B->n;
+    R->nglobal = all[0];
+    R->nsph = all[1];
     /* who sends which ghost's state: each side in its own order, which is
      * the bed's order for both */
     size_t ns = 0, nr = 0;
@@ -385,4 +433,136 @@ uint64_t tg_ranks_body_hash(tg_sim *sim)
 done:
     free(mine); free(send); free(sn); free(rn); free(ro); free(in);
     return h;
+}
+
+void tg_ranks_adopt_new(tg_sim *sim, int n0)
+{
+    struct tg_rankstate *R = sim->ranks;
+    if (!R)
+        return;
+    tg_bodies *B = &sim->b;
+    for (int b = n0; b < B->n; b++) {
+        B->ghost[b] = R->me != 0; /* dropped elsewhere at the coming rebuild */
+        R->nsph += sim->shapes[B->shape[b]]->n;
+    }
+}
+
+long tg_ranks_sphere_count(const tg_sim *sim)
+{
+    return sim->ranks ? (long)sim->ranks->nsph : (long)sim->s.n;
+}
+
+/* Sends the same bytes to every rank and receives every rank's, in rank
+ * order, into R->in (R->inn, R->inoff). -1: out of memory. */
+static int allgather(struct tg_rankstate *R, const void *p, size_t n)
+{
+    for (int r = 0; r < R->np; r++) {
+        R->outp[r] = (const unsigned char *)p;
+        R->outn[r] = n;
+    }
+    return tg_comm_exchange(R->comm, (const unsigned char *const *)R->outp, R->outn, &R->in,
+                           &R->in_cap, R->inn, R->inoff);
+}
+
+int tg_ranks_allgather(tg_sim *sim, const void *p, size_t n, const unsigned char **all,
+                       size_t *total)
+{
+    struct tg_rankstate *R = sim->ranks;
+    if (!R) {
+        *all = p;
+        *total = n;
+        return 0;
+    }
+    if (allgather(R, p, n))
+        return -1;
+    size_t t = 0;
+    for (int r = 0; r < R->np; r++)
+        t += R->inn[r];
+    *all = R->in; /* the ranks' parts lie one after another from offset 0 */
+    *total = t;
+    return 0;
+}
+
+void tg_ranks_key_cursor(const tg_sim *sim, int64_t cursor[2])
+{
+    cursor[0] = sim->ranks ? sim->ranks->key0 : 0;
+    cursor[1] = sim->ranks ? sim->ranks->nglobal : 0;
+}
+
+int64_t tg_ranks_next_key(const tg_sim *sim, int b, int64_t cursor[2])
+{
+    if (!sim->ranks)
+        return b;
+    return b < sim->ranks->nkeyed ? cursor[0]++ : cursor[1]++;
+}
+
+int tg_ranks_gather(tg_sim *sim)
+{
+    struct tg_rankstate *R = sim->ranks;
+    if (!R || R->gathered)
+        return 0;
+    const double t0 = tg_now();
+    const tg_bodies *B = &sim->b;
+    const tg_spheres *S = &sim->s;
+    tg_xbuf *o = &R->out[0];
+    o->n = 0;
+    o->nbodies = 0;
+    /* what one process counts in its force pass: each pair under the rank
+     * of its owner sphere, each wall contact under the sphere's */
+    int64_t cnt[2] = {0, 0};
+    int64_t cur[2];
+    tg_ranks_key_cursor(sim, cur);
+    const int hasq = sim->q.start && sim->q.ns == sim->p.ns && sim->late.n > 0;
+    for (int b = 0; b < B->n; b++) {
+        if (B->ghost[b])
+            continue;
+        if (tg_exchange_pack(sim, b, tg_ranks_next_key(sim, b, cur), TG_PACK_LIST, o))
+            return -1;
+        const int32_t *sph = B->sph_of + B->first[b];
+        for (int j = 0, n = sim->shapes[B->shape[b]]->n; j < n; j++) {
+            const int s = sph[j];
+            if (s < sim->p.ns) {
+                for (int p = sim->p.start[s]; p < sim->p.start[s + 1]; p++)
+                    cnt[0] += sim->p.touch[p] != 0;
+                for (int q = hasq ? sim->q.start[s] : 0; hasq && q < sim->q.start[s + 1]; q++)
+                    cnt[0] += sim->late.hit[q];
+            }
+            for (int x = 0; S->near[s] >= 0 && x < TG_WALL_SLOTS; x++)
+                cnt[1] += S->wkey[(size_t)S->near[s] * TG_WALL_SLOTS + x] >= 0;
+        }
+    }
+    for (int r = 0; r < R->np; r++) {
+        R->outp[r] = o->p;
+        R->outn[r] = r == 0 ? o->n : 0;
+    }
+    if (tg_comm_exchange(R->comm, (const unsigned char *const *)R->outp, R->outn, &R->in,
+                         &R->in_cap, R->inn, R->inoff))
+        return -1;
+    int st = R->me == 0 ? take_received(sim, tg_exchange_adopt) : clear_bed(sim);
+    int64_t tot[2] = {sim->b.n, sim->s.n};
+    tg_comm_sum_long(R->comm, tot, 2);
+    tg_comm_sum_long(R->comm, cnt, 2);
+    double mo = sim->max_overlap;
+    tg_comm_max(R->comm, &mo, 1);
+    if (st)
+        return -1;
+    sim->contacts = (int)cnt[0];
+    sim->wall_contacts = (int)cnt[1];
+    sim->max_overlap = mo;
+    /* the near list as the last rebuild made it (from x0), the slots as
+     * packed taken over (as a checkpoint is read) */
+    tg_wall_history_retire(&sim->s);
+    if (tg_wall_mark_near(&sim->s, sim->walls, sim->nwalls, sim->par.skin))
+        return -1;
+    R->nglobal = tot[0];
+    R->nsph = tot[1];
+    R->nkeyed = sim->b.n;
+    R->key0 = R->me > 0 ? R->nglobal : 0;
+    for (int r = 0; r <= R->np; r++)
+        R->sstart[r] = R->rstart[r] = 0;
+    R->nown_sph = sim->s.n;
+    R->nghost_sph = 0;
+    R->gathered = 1;
+    R->counts.seconds_rebuild += tg_now() - t0;
+    return 1;
 }

@@ -359,6 +359,21 @@ int tg_sim_rebuild(tg_sim *sim)
     return 0;
 }
 
+int tg_sim_use_ranks(tg_sim *sim, tg_comm *comm)
+{
+    if (tg_ranks_use(sim, comm))
+        return -1;
+    /* with the list kept, every rank's force pass needs its schedule (and
+     * the whole bed's answer of tg_contact_prepare) */
+    return !sim->need_rebuild && tg_contact_prepare(sim) ? -1 : 0;
+}
+
+int tg_sim_gather(tg_sim *sim)
+{
+    const int moved = tg_ranks_gather(sim);
+    return moved < 0 || (moved > 0 && tg_contact_prepare(sim)) ? -1 : 0;
+}
+
 /* The contact forces of the current state, summed onto the bodies, after a
  * rebuild if one is due: the walls, then the pairs (with the sums). */
 static tg_status forces(tg_sim *sim, int moved, tg_error *err)
