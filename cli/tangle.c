@@ -128,6 +128,10 @@ int main(int argc, char **argv)
 #ifdef TG_MPI
     MPI_Init(&argc, &argv);
     world = tg_comm_world();
+    if (tg_comm_size(world) == 1) { /* one rank is one process: the plain path */
+        tg_comm_free(world);
+        world = NULL;
+    }
     const int rc = dispatch(argc, argv);
     tg_comm_free(world);
     MPI_Finalize();
