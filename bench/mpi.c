@@ -105,7 +105,11 @@ int main(int argc, char **argv)
         MPI_Abort(MPI_COMM_WORLD, 1);
     }
     const int nsph = sim->s.n;
-    if (tg_ranks_use(sim, comm)) {
+    /* spread at once: the first step's rebuild sends each body to its slab
+     * (tg_ranks_use alone would keep the settled bed on rank 0 until a
+     * rebuild came due) */
+    tg_sim_request_rebuild(sim);
+    if (tg_sim_use_ranks(sim, comm)) {
         fprintf(stderr, "tangle_bench_mpi: out of memory\n");
         MPI_Abort(MPI_COMM_WORLD, 1);
     }
