@@ -150,8 +150,18 @@ static int dispatch(int argc, char **argv)
     }
     if (argc >= 2)
         for (size_t k = 0; k < nc; k++)
-            if (!strcmp(argv[1], commands[k].name))
+            if (!strcmp(argv[1], commands[k].name)) {
+                /* on ranks, only a run is spread over them: any other
+                 * command would run once per rank, over the same files */
+                if (world && commands[k].run != cmd_run && commands[k].run != cmd_resume) {
+                    if (cli_speaks())
+                        fprintf(stderr, "tangle %s: runs in one process, not on %d MPI ranks "
+                                        "(only tangle run and tangle resume use ranks)\n",
+                                argv[1], tg_comm_size(world));
+                    return 2;
+                }
                 return commands[k].run(argc - 2, argv + 2);
+            }
     int help = argc >= 2 && (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help"));
     if (argc >= 2 && !help)
         fprintf(stderr, "tangle: unknown command '%s'\n", argv[1]);
