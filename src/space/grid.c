@@ -485,11 +485,24 @@ static inline int test_candidates(const tg_grid_io *io, int i, const int32_t *re
     const int bi = BODY[i];
     const double xi = X[i], yi = Y[i], zi = Z[i], ri = R[i] + io->skin;
     int k = 0;
+    if (!io->r.b->ghost[bi]) {
+        for (int c = 0; c < n; c++) {
+            int j = list[c];
+            double dx = X[j] - xi, dy = Y[j] - yi, dz = Z[j] - zi, rc = ri + R[j];
+            out[k] = j;
+            k += (PID[j] > pi) & (BODY[j] != bi) & (dx * dx + dy * dy + dz * dz < rc * rc);
+        }
+        return k;
+    }
+    /* a ghost's sphere (on MPI ranks): only its pairs with this rank's own
+     * bodies; a pair of two ghosts is their owners' to compute */
+    const uint8_t *restrict GH = io->r.b->ghost;
     for (int c = 0; c < n; c++) {
         int j = list[c];
         double dx = X[j] - xi, dy = Y[j] - yi, dz = Z[j] - zi, rc = ri + R[j];
         out[k] = j;
-        k += (PID[j] > pi) & (BODY[j] != bi) & (dx * dx + dy * dy + dz * dz < rc * rc);
+        k += (PID[j] > pi) & (BODY[j] != bi) & !GH[BODY[j]] &
+             (dx * dx + dy * dy + dz * dz < rc * rc);
     }
     return k;
 }
