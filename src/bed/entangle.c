@@ -279,7 +279,8 @@ tg_status tg_ent_count(const tg_ent_shape *shapes, const tg_ent_bed *bed, int *c
                        tg_ent_work *w, tg_error *err)
 {
     const int nc = bed->nc;
-    memset(count, 0, (size_t)(nc > 0 ? nc : 0) * sizeof *count);
+    if (nc > 0) /* an empty bed (a rank that holds none) may have no array */
+        memset(count, 0, (size_t)nc * sizeof *count);
     if (nc < 2)
         return TG_OK;
     if (tg_grow((void **)&w->g, &w->cap_g, 3 * (size_t)nc, sizeof *w->g) ||
