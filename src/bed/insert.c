@@ -104,34 +104,32 @@ int tg_insert_batch(tg_run *run, int n, double z_lo, double z_hi, char *why, siz
      * the same clusters from the same stream */
     size_t nnear = 0, cap = 0;
     double *near = NULL;
+    int oom = 0;
     for (int i = 0; i < S->n; i++) {
         const double z = S->kin[i].z;
         if (sim->b.ghost[S->body[i]] || z < g.lo[2] - sim->rmax ||
             z > z_hi + 2 * run->bound + sim->rmax)
             continue;
-        if (tg_grow((void **)&near, &cap, 4 * (nnear + 1), sizeof *near)) {
-            free(near);
-            tg_hgrid_free(&g);
-            if (why) snprintf(why, whylen, "out of memory");
-            return 0;
-        }
+        if ((oom = tg_grow((void **)&near, &cap, 4 * (nnear + 1), sizeof *near)) != 0)
+            break;
         const double q[4] = {S->kin[i].x, S->kin[i].y, z, S->rad[i]};
         memcpy(near + 4 * nnear++, q, sizeof q);
     }
-    const unsigned char *all;
-    size_t bytes;
-    if (tg_ranks_allgather(sim, near, 4 * nnear * sizeof *near, &all, &bytes)) {
-        free(near);
-        tg_hgrid_free(&g);
-        if (why) snprintf(why, whylen, "out of memory");
-        return 0;
-    }
-    for (size_t k = 0; k < bytes / (4 * sizeof(double)); k++) {
+    const unsigned char *all = NULL;
+    size_t bytes = 0;
+    /* out of memory or not, this rank takes part in the exchange */
+    oom |= tg_ranks_allgather(sim, near, 4 * nnear * sizeof *near, &all, &bytes) != 0;
+    for (size_t k = 0; !oom && k < bytes / (4 * sizeof(double)); k++) {
         double q[4];
         memcpy(q, all + k * sizeof q, sizeof q);
         tg_hgrid_add(&g, q, q[3]);
     }
     free(near);
+    if (oom) {
+        tg_hgrid_free(&g);
+        if (why) snprintf(why, whylen, "out of memory");
+        return 0;
+    }
     const int n0 = sim->b.n;
 
     int placed = 0, fails = 0;
