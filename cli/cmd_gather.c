@@ -23,6 +23,7 @@ typedef struct {
     int clusters, discharged, arched;
     double height, packing, t_open, t_after, t50, t90, rate2080, rate10, mass_per;
     double f5, f10, f20, fend, m10, t_arch, ent_mean, ent_frac, wall, ssps;
+    double t_last;        /* the last exit, s after opening: a flow that stopped shows here */
     double w0, w1, wrate; /* the steady window and its rate, clusters/s */
     double d_v;           /* volume-equivalent diameter of the shape, m */
     double rho_b;         /* settled bulk density: packing x particle density, kg/m^3 */
@@ -228,6 +229,7 @@ static int read_row(const char *kd, const char *name, double window_start, row *
     if (r->arched && n > 0 && t[n - 1] < r->w1)
         r->w1 = t[n - 1];
     r->wrate = r->w1 > r->w0 ? (exits_by(t, n, r->w1) - exits_by(t, n, r->w0)) / (r->w1 - r->w0) : NAN;
+    r->t_last = n > 0 ? t[n - 1] : NAN;
     free(t);
     return 0;
 }
@@ -271,7 +273,7 @@ static const char *results_header =
     "window_start_s,window_end_s,rate_window_clusters_per_s,rate_window_kg_per_s,rate_20_80_clusters_per_s,"
     "rate_first_10s_clusters_per_s,t50_s,t90_s,discharged_fraction_5s,discharged_fraction_10s,"
     "discharged_fraction_20s,discharged_fraction_end,discharged_mass_10s_kg,time_after_opening_s,arched,"
-    "time_arched_s,end_reason,settled_entangled_mean,settled_entangled_fraction,wall_time_s,"
+    "time_arched_s,last_exit_s,end_reason,settled_entangled_mean,settled_entangled_fraction,wall_time_s,"
     "sphere_steps_per_s,commit,case_hash\n";
 
 static void row_csv(const row *r, char *out, size_t n)
@@ -304,6 +306,7 @@ static void row_csv(const row *r, char *out, size_t n)
     put_num(&p, &left, r->t_after, "%.6g");
     put_text(&p, &left, r->arched ? "yes" : "no");
     put_num(&p, &left, r->t_arch, "%.6g");
+    put_num(&p, &left, r->t_last, "%.6g");
     put_text(&p, &left, r->end_reason);
     put_num(&p, &left, r->ent_mean, "%.6g");
     put_num(&p, &left, r->ent_frac, "%.6g");

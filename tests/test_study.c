@@ -246,15 +246,20 @@ int main(void)
         char *cl = tg_read_file(sp, NULL);
         double w0 = num(line, csv, "window_start_s"), w1 = num(line, csv, "window_end_s");
         int ex = column(cl ? cl : "", "exit_time_s"), in = 0;
+        double last = -1.0;
         for (const char *q = cl ? strchr(cl, '\n') : NULL; q && *++q; q = strchr(q, '\n')) {
             char f[64];
             field(q, ex, f, sizeof f);
             in += f[0] && atof(f) > w0 && atof(f) <= w1;
+            if (f[0] && atof(f) > last)
+                last = atof(f);
         }
         snprintf(m, sizeof m, "(5) %s: the window [%g, %g] s holds exits (the test tests something)", names[r], w0, w1);
         CHECK(m, in > 5);
         snprintf(m, sizeof m, "(5) %s: rate_window = exits in the window / its length", names[r]);
         CHECK_REL(m, num(line, csv, "rate_window_clusters_per_s"), in / (w1 - w0), 1e-5);
+        snprintf(m, sizeof m, "(5) %s: last_exit_s = the latest exit of clusters.csv", names[r]);
+        CHECK_REL(m, num(line, csv, "last_exit_s"), last, 1e-5);
         snprintf(m, sizeof m, "(5) %s: the window ends at the run's end or at 80 %% out", names[r]);
         CHECK(m, w1 <= sval(sum, "time_after_opening_s") + 1e-9);
         free(cl);
