@@ -100,6 +100,22 @@ void tg_output_close(tg_run *run)
     run->ts = NULL;
 }
 
+/* The latest time the run can end, as far as its phase tells: the
+ * discharge's max_time bounds it once the outlet opens, and the settle's
+ * as well once the fill is over; a run that is done ends now. */
+static double latest_end(const tg_run *run)
+{
+    const tg_case *c = &run->c;
+    double end = c->end_time, after = -1.0;
+    if (run->phase == TG_PHASE_DONE)
+        return run->sim->t;
+    if (c->discharge_max_time > 0 && run->phase == TG_PHASE_DISCHARGE)
+        after = run->t_open + c->discharge_max_time;
+    else if (c->discharge_max_time > 0 && run->phase == TG_PHASE_SETTLE)
+        after = run->t_fill_end + c->settle_max_time + c->discharge_max_time;
+    return after >= 0 && after < end ? after : end;
+}
+
 static void progress(tg_run *run, const tg_run_counts *k, int final)
 {
     struct timespec ts;
@@ -110,7 +126,7 @@ static void progress(tg_run *run, const tg_run_counts *k, int final)
     run->next_progress = now + (run->log_every > 0 ? run->log_every : run->c.progress_interval);
     double wall = run->wall_time + (run->wall_start > 0 ? now - run->wall_start : 0.0);
     double rate = wall > 0 ? (double)run->sphere_steps / wall : 0.0;
-    double t = run->sim->t, left = run->c.end_time - t;
+    double t = run->sim->t, left = latest_end(run) - t;
     double eta = t > 0 && wall > 0 ? left * wall / t : 0.0;
     tg_run_log(run, final ? TG_LOG_LAST : TG_LOG_PROGRESS,
                "%-9s t = %7.3f s  clusters in bed %6d  %.3g sphere-steps/s  ~%.0f s left",
