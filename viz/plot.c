@@ -410,6 +410,7 @@ static void draw_panel(cairo_t *cr, const tg_plot_map *m, int p, double xstep, d
         snprintf(buf, sizeof buf, "%.6g", fabs(v) < 1e-9 * xstep ? 0.0 : v);
         text_at(cr, buf, px, y1 + 0.35 * fs, 0.5, 0.0);
     }
+    double wide = 0.0; /* the widest y tick label: the axis label goes left of it */
     for (int k = 0; k <= ny; k++) {
         double v = m->y0[p] + k * ystep, px, py;
         tg_plot_to_pixel(m, p, m->x0[p], v, &px, &py);
@@ -418,12 +419,17 @@ static void draw_panel(cairo_t *cr, const tg_plot_map *m, int p, double xstep, d
         cairo_stroke(cr);
         snprintf(buf, sizeof buf, "%.6g", fabs(v) < 1e-9 * ystep ? 0.0 : v);
         text_at(cr, buf, x0 - 0.4 * fs, py, 1.0, 0.5);
+        cairo_text_extents_t te;
+        cairo_text_extents(cr, buf, &te);
+        wide = fmax(wide, te.x_advance);
     }
     /* axis labels */
     cairo_set_font_size(cr, 1.1 * fs);
     text_at(cr, xlabel, 0.5 * (x0 + x1), y1 + 1.75 * fs, 0.5, 0.0);
+    cairo_font_extents_t fe;
+    cairo_font_extents(cr, &fe);
     cairo_save(cr);
-    cairo_translate(cr, x0 - 3.9 * fs, 0.5 * (y0 + y1));
+    cairo_translate(cr, fmax(x0 - 0.8 * fs - wide - fe.ascent, x0 - 4.9 * fs), 0.5 * (y0 + y1));
     cairo_rotate(cr, -M_PI / 2);
     text_at(cr, ylabel, 0.0, 0.0, 0.5, 0.0);
     cairo_restore(cr);
