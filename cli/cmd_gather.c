@@ -220,16 +220,16 @@ static int read_row(const char *kd, const char *name, double window_start, row *
     int n = exit_times(kd, &t);
     if (n < 0)
         return -1;
+    r->t_last = n > 0 ? t[n - 1] : NAN;
     /* the steady window */
     r->w0 = window_start;
     r->w1 = r->t_after;
     int i80 = (int)ceil(0.8 * r->clusters) - 1;
     if (i80 >= 0 && i80 < n && t[i80] < r->w1)
         r->w1 = t[i80];
-    if (r->arched && n > 0 && t[n - 1] < r->w1)
-        r->w1 = t[n - 1];
+    if (r->arched && n > 0 && r->t_last < r->w1)
+        r->w1 = r->t_last;
     r->wrate = r->w1 > r->w0 ? (exits_by(t, n, r->w1) - exits_by(t, n, r->w0)) / (r->w1 - r->w0) : NAN;
-    r->t_last = n > 0 ? t[n - 1] : NAN;
     free(t);
     return 0;
 }
