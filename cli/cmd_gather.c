@@ -4,11 +4,13 @@
 #include "cli.h"
 #include "study.h"
 #include "viz.h"
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 /* The steady window: from [study] window_start after the opening (1 s:
  * the stream below the outlet forms) to the earliest of the run's end, the
@@ -409,70 +411,6 @@ static int plot_family(const char *res, row *rows, int nr, const char *fam, cons
     return rc;
 }
 
-/* The rate against the angle, a line per aspect ratio and outlet, of one
- * kind (u or z); or, by_outlet, against the outlet, a line per shape. */
-static int plot_rates(const char *path, const char *title, const char *xlabel, group *g, int ng, char kind,
-                      int by_outlet)
-{
-    tg_xy_series s[16];
-    int n = 0;
-    double xs[16][64], ys[16][64], es[16][64];
-    for (int k = 0; k < ng; k++) {
-        const row *f = g[k].first;
-        if (!by_outlet && (f->family[0] != kind || isnan(f->angle)))
-            continue;
-        char label[256];
-        if (by_outlet)
-            snprintf(label, sizeof label, "%s%s%.0f", f->family, isnan(f->angle) ? "" : " ",
-                     isnan(f->angle) ? 0.0 : f->angle);
-        else
-            snprintf(label, sizeof label, "%s, outlet %g m", f->family, f->outlet);
-        if (by_outlet && isnan(f->angle))
-            snprintf(label, sizeof label, "%s", f->family);
-        int j = 0;
-        while (j < n && strcmp(s[j].label, label))
-            j++;
-        if (j == n) {
-            if (n == 16)
-                continue;
-            memset(&s[n], 0, sizeof s[n]);
-            snprintf(s[n].label, sizeof s[n].label, "%s", label);
-            s[n].x = xs[n];
-            s[n].y = ys[n];
-            s[n].err = es[n];
-            n++;
-        }
-        if (s[j].n < 64) {
-            s[j].x[s[j].n] = by_outlet ? f->outlet : f->angle;
-            s[j].y[s[j].n] = g[k].mean;
-            s[j].err[s[j].n] = g[k].sd;
-            s[j].n++;
-        }
-    }
-    int keep = 0; /* by outlet: only the shapes with two outlets or more */
-    for (int j = 0; j < n; j++)
-        if (!by_outlet || s[j].n >= 2)
-            s[keep++] = s[j];
-    n = keep;
-    for (int j = 0; j < n; j++) /* in x order */
-        for (int a = 1; a < s[j].n; a++)
-            for (int b = a; b > 0 && s[j].x[b - 1] > s[j].x[b]; b--) {
-                double t;
-                t = s[j].x[b]; s[j].x[b] = s[j].x[b - 1]; s[j].x[b - 1] = t;
-                t = s[j].y[b]; s[j].y[b] = s[j].y[b - 1]; s[j].y[b - 1] = t;
-                t = s[j].err[b]; s[j].err[b] = s[j].err[b - 1]; s[j].err[b - 1] = t;
-            }
-    if (n == 0)
-        return 0;
-    tg_error err = {0};
-    if (tg_plot_xy(s, n, title, xlabel, "steady-window rate (clusters/s)", 1000, 640, path,
-                   &err) != TG_OK) {
-        fprintf(stderr, "tangle gather: %s\n", err.msg);
-        return -1;
-    }
-    return 0;
-}
-
 /* Two-sided 95 % quantiles of Student's t for 1 .. 30 degrees of freedom. */
 static double t95(int dof)
 {
@@ -482,32 +420,48 @@ static double t95(int dof)
     return dof < 1 ? NAN : dof <= 30 ? t[dof - 1] : 1.96;
 }
 
-/* Beverloo, W = C rho_b sqrt(g) (D - k d)^(5/2), fitted for each shape
- * with three outlets or more that flowed (did not arch): W^(2/5) is a
- * straight line a D + b in D, with a = (C rho_b sqrt(g))^(2/5) and
- * b = -a k d, fitted by least squares over every run (seeds too), W in
- * kg/s over the steady window. 95 % intervals: a's from Student's t,
- * mapped to C; k's by the delta method from a's and b's covariance. d is
- * the volume-equivalent diameter, rho_b the mean settled bulk density.
- * Appends a CSV row per shape to out. */
-static void beverloo(const row *rows, int nr, char *out, size_t n)
+/* Beverloo's W = C rho_b sqrt(g) (D - k d)^(5/2), fitted for one shape. */
+typedef struct {
+    const row *first;     /* a run of the shape: its family and angle */
+    int runs, outlets;    /* the runs and outlets fitted (arched ones left out) */
+    double d, rho;        /* volume-equivalent diameter, m; mean settled bulk density, kg/m^3 */
+    double C, C_lo, C_hi; /* C and its 95 % interval */
+    double k, k_lo, k_hi; /* k and its 95 % interval */
+    double arch_min;      /* the smallest outlet that arched, m; NAN if none */
+    double mass_per;      /* kg a cluster, to draw the fit in clusters/s */
+} bev_fit;
+
+static const double gravity = 9.81;
+
+static int same_shape(const row *a, const row *b)
 {
-    const double g = 9.81;
-    for (int i = 0; i < nr; i++) {
+    return !strcmp(a->family, b->family) &&
+           ((isnan(a->angle) && isnan(b->angle)) || a->angle == b->angle);
+}
+
+/* The fit for each shape with three outlets or more that flowed (did not
+ * arch): W^(2/5) is a straight line a D + b in D, with a = (C rho_b
+ * sqrt(g))^(2/5) and b = -a k d, fitted by least squares over every run
+ * (seeds too), W in kg/s over the steady window. 95 % intervals: a's from
+ * Student's t, mapped to C; k's by the delta method from a's and b's
+ * covariance. d is the volume-equivalent diameter, rho_b the mean settled
+ * bulk density. Returns the number of fits written to fit (at most cap). */
+static int beverloo_fits(const row *rows, int nr, bev_fit *fit, int cap)
+{
+    int nf = 0;
+    for (int i = 0; i < nr && nf < cap; i++) {
         int first = 1;
         for (int j = 0; j < i; j++)
-            if (!strcmp(rows[j].family, rows[i].family) &&
-                ((isnan(rows[j].angle) && isnan(rows[i].angle)) || rows[j].angle == rows[i].angle))
+            if (same_shape(&rows[j], &rows[i]))
                 first = 0;
         if (!first)
             continue;
-        double sx = 0, sy = 0, sxx = 0, sxy = 0, rho = 0, d = NAN, arch_min = INFINITY;
+        double sx = 0, sy = 0, sxx = 0, sxy = 0, rho = 0, d = NAN, arch_min = INFINITY, mass = NAN;
         int m = 0, nrho = 0, outlets = 0;
         double seen[64];
         for (int j = 0; j < nr; j++) {
             const row *r = &rows[j];
-            if (strcmp(r->family, rows[i].family) ||
-                !((isnan(r->angle) && isnan(rows[i].angle)) || r->angle == rows[i].angle))
+            if (!same_shape(r, &rows[i]))
                 continue;
             if (r->arched && r->outlet < arch_min)
                 arch_min = r->outlet;
@@ -527,6 +481,7 @@ static void beverloo(const row *rows, int nr, char *out, size_t n)
                 nrho++;
             }
             d = r->d_v;
+            mass = r->mass_per;
         }
         if (outlets < 3 || nrho == 0)
             continue;
@@ -536,9 +491,7 @@ static void beverloo(const row *rows, int nr, char *out, size_t n)
         for (int j = 0; j < nr; j++) {
             const row *r = &rows[j];
             double w = r->wrate * r->mass_per;
-            if (strcmp(r->family, rows[i].family) ||
-                !((isnan(r->angle) && isnan(rows[i].angle)) || r->angle == rows[i].angle) || r->arched ||
-                !isfinite(w) || w <= 0.0)
+            if (!same_shape(r, &rows[i]) || r->arched || !isfinite(w) || w <= 0.0)
                 continue;
             double e = pow(w, 0.4) - (a * r->outlet + b);
             sse += e * e;
@@ -546,29 +499,180 @@ static void beverloo(const row *rows, int nr, char *out, size_t n)
         double s2 = m > 2 ? sse / (m - 2) : NAN, mx = sx / m;
         double var_a = s2 / (sxx - m * mx * mx), var_b = s2 * (1.0 / m + mx * mx / (sxx - m * mx * mx));
         double cov = -mx * var_a, tq = t95(m - 2);
-        double scale = rho * sqrt(g), C = pow(a, 2.5) / scale, k = -b / (a * d);
-        double C_lo = pow(fmax(0.0, a - tq * sqrt(var_a)), 2.5) / scale, C_hi = pow(a + tq * sqrt(var_a), 2.5) / scale;
+        double scale = rho * sqrt(gravity);
         /* k = -b / (a d): dk/da = b / (a^2 d), dk/db = -1 / (a d) */
         double ka = b / (a * a * d), kb = -1.0 / (a * d);
         double sk = sqrt(fmax(0.0, ka * ka * var_a + kb * kb * var_b + 2 * ka * kb * cov));
+        bev_fit *f = &fit[nf++];
+        f->first = &rows[i];
+        f->runs = m;
+        f->outlets = outlets;
+        f->d = d;
+        f->rho = rho;
+        f->C = pow(a, 2.5) / scale;
+        f->C_lo = pow(fmax(0.0, a - tq * sqrt(var_a)), 2.5) / scale;
+        f->C_hi = pow(a + tq * sqrt(var_a), 2.5) / scale;
+        f->k = -b / (a * d);
+        f->k_lo = f->k - tq * sk;
+        f->k_hi = f->k + tq * sk;
+        f->arch_min = isfinite(arch_min) ? arch_min : NAN;
+        f->mass_per = mass;
+    }
+    return nf;
+}
+
+/* beverloo.csv's rows, appended to out. */
+static void beverloo_csv(const bev_fit *fit, int nf, char *out, size_t n)
+{
+    for (int i = 0; i < nf; i++) {
+        const bev_fit *f = &fit[i];
         size_t l = strlen(out);
         char *p = out + l;
         size_t left = n - l;
-        put_text(&p, &left, rows[i].family);
-        put_num(&p, &left, rows[i].angle, "%.6g");
-        put_num(&p, &left, m, "%.0f");
-        put_num(&p, &left, outlets, "%.0f");
-        put_num(&p, &left, d, "%.6g");
-        put_num(&p, &left, rho, "%.6g");
-        put_num(&p, &left, C, "%.4g");
-        put_num(&p, &left, C_lo, "%.4g");
-        put_num(&p, &left, C_hi, "%.4g");
-        put_num(&p, &left, k, "%.4g");
-        put_num(&p, &left, k - tq * sk, "%.4g");
-        put_num(&p, &left, k + tq * sk, "%.4g");
-        put_num(&p, &left, isfinite(arch_min) ? arch_min : NAN, "%.6g");
+        put_text(&p, &left, f->first->family);
+        put_num(&p, &left, f->first->angle, "%.6g");
+        put_num(&p, &left, f->runs, "%.0f");
+        put_num(&p, &left, f->outlets, "%.0f");
+        put_num(&p, &left, f->d, "%.6g");
+        put_num(&p, &left, f->rho, "%.6g");
+        put_num(&p, &left, f->C, "%.4g");
+        put_num(&p, &left, f->C_lo, "%.4g");
+        put_num(&p, &left, f->C_hi, "%.4g");
+        put_num(&p, &left, f->k, "%.4g");
+        put_num(&p, &left, f->k_lo, "%.4g");
+        put_num(&p, &left, f->k_hi, "%.4g");
+        put_num(&p, &left, f->arch_min, "%.6g");
         p[-1] = '\n';
     }
+}
+
+/* The rate against the angle, a line per aspect ratio and outlet, of one
+ * kind (u or z); or, by_outlet, against the outlet, a line per shape run
+ * at three outlets or more, with its Beverloo fit (fit, nf) dashed and the
+ * outlets where every run arched as hollow points, which the fit leaves
+ * out. */
+static int plot_rates(const char *path, const char *title, const char *xlabel, group *g, int ng, char kind,
+                      int by_outlet, const bev_fit *fit, int nf)
+{
+    enum { NS = 16, NP = 64 };
+    tg_xy_series s[NS];
+    const row *shape[NS];
+    int n = 0, hn[NS];
+    double xs[NS][NP], ys[NS][NP], es[NS][NP], hx[NS][NP], hy[NS][NP];
+    for (int k = 0; k < ng; k++) {
+        const row *f = g[k].first;
+        if (!by_outlet && (f->family[0] != kind || isnan(f->angle)))
+            continue;
+        char label[256];
+        if (!by_outlet)
+            snprintf(label, sizeof label, "%s, outlet %g m", f->family, f->outlet);
+        else if (isnan(f->angle))
+            snprintf(label, sizeof label, "%s", f->family);
+        else
+            snprintf(label, sizeof label, "%s %.0f", f->family, f->angle);
+        int j = 0;
+        while (j < n && strcmp(s[j].label, label))
+            j++;
+        if (j == n) {
+            if (n == NS)
+                continue;
+            memset(&s[n], 0, sizeof s[n]);
+            snprintf(s[n].label, sizeof s[n].label, "%s", label);
+            shape[n] = f;
+            hn[n] = 0;
+            n++;
+        }
+        if (by_outlet && g[k].n > 0 && g[k].arched == g[k].n) {
+            if (hn[j] < NP) { /* every run arched: a hollow point, left out of the fit */
+                hx[j][hn[j]] = f->outlet;
+                hy[j][hn[j]] = g[k].mean;
+                hn[j]++;
+            }
+        } else if (s[j].n < NP) {
+            xs[j][s[j].n] = by_outlet ? f->outlet : f->angle;
+            ys[j][s[j].n] = g[k].mean;
+            es[j][s[j].n] = g[k].sd;
+            s[j].n++;
+        }
+    }
+    int keep = 0; /* by outlet: only the shapes swept over three outlets or more */
+    for (int j = 0; j < n; j++)
+        if (!by_outlet || s[j].n + hn[j] >= 3) {
+            s[keep] = s[j];
+            shape[keep] = shape[j];
+            hn[keep] = hn[j];
+            memmove(xs[keep], xs[j], sizeof xs[j]);
+            memmove(ys[keep], ys[j], sizeof ys[j]);
+            memmove(es[keep], es[j], sizeof es[j]);
+            memmove(hx[keep], hx[j], sizeof hx[j]);
+            memmove(hy[keep], hy[j], sizeof hy[j]);
+            keep++;
+        }
+    n = keep;
+    for (int j = 0; j < n; j++) {
+        s[j].x = xs[j];
+        s[j].y = ys[j];
+        s[j].err = es[j];
+        for (int a = 1; a < s[j].n; a++) /* in x order */
+            for (int b = a; b > 0 && xs[j][b - 1] > xs[j][b]; b--) {
+                double t;
+                t = xs[j][b]; xs[j][b] = xs[j][b - 1]; xs[j][b - 1] = t;
+                t = ys[j][b]; ys[j][b] = ys[j][b - 1]; ys[j][b - 1] = t;
+                t = es[j][b]; es[j][b] = es[j][b - 1]; es[j][b - 1] = t;
+            }
+    }
+    /* by outlet, after the lines: each one's arched outlets, and its fit
+     * in clusters/s from D = k d to its largest outlet */
+    double fx[NS][NP], fy[NS][NP];
+    int lines = n;
+    for (int j = 0; by_outlet && j < lines; j++) {
+        if (hn[j] > 0 && n < NS) {
+            memset(&s[n], 0, sizeof s[n]);
+            snprintf(s[n].label, sizeof s[n].label, "%s, arched (not fitted)", s[j].label);
+            s[n].x = hx[j];
+            s[n].y = hy[j];
+            s[n].n = hn[j];
+            s[n].style = TG_XY_HOLLOW;
+            s[n].colour = j + 1;
+            n++;
+        }
+        for (int i = 0; i < nf && n < NS; i++) {
+            const bev_fit *f = &fit[i];
+            if (!same_shape(f->first, shape[j]) || !(f->mass_per > 0) || !isfinite(f->C) ||
+                !isfinite(f->k) || s[j].n == 0)
+                continue;
+            double d0 = fmax(0.0, f->k * f->d), d1 = xs[j][s[j].n - 1];
+            if (!(d1 > d0))
+                continue;
+            memset(&s[n], 0, sizeof s[n]);
+            snprintf(s[n].label, sizeof s[n].label, "%s, Beverloo fit", s[j].label);
+            for (int q = 0; q < NP; q++) {
+                double D = d0 + (d1 - d0) * q / (NP - 1.0);
+                fx[j][q] = D;
+                fy[j][q] = f->C * f->rho * sqrt(gravity) * pow(fmax(0.0, D - f->k * f->d), 2.5) / f->mass_per;
+            }
+            s[n].x = fx[j];
+            s[n].y = fy[j];
+            s[n].n = NP;
+            s[n].style = TG_XY_CURVE;
+            s[n].colour = j + 1;
+            n++;
+        }
+    }
+    if (n == 0) { /* nothing to draw: no figure, nor one left from an earlier gather */
+        if (unlink(path) != 0 && errno != ENOENT) {
+            fprintf(stderr, "tangle gather: cannot remove %s: %s\n", path, strerror(errno));
+            return -1;
+        }
+        return 0;
+    }
+    tg_error err = {0};
+    if (tg_plot_xy(s, n, title, xlabel, "steady-window rate (clusters/s)", 1000, 640, path,
+                   &err) != TG_OK) {
+        fprintf(stderr, "tangle gather: %s\n", err.msg);
+        return -1;
+    }
+    return 0;
 }
 
 static int usage(void)
@@ -655,7 +759,9 @@ int cmd_gather(int argc, char **argv)
     }
     strcpy(csv, "family,angle_deg,runs,outlets,d_v_m,rho_b_kg_per_m3,C,C_lo95,C_hi95,k,k_lo95,k_hi95,"
                 "smallest_arched_outlet_m\n");
-    beverloo(rows, nr, csv, 600 + (size_t)cap * 1200);
+    bev_fit fit[64];
+    int nf = beverloo_fits(rows, nr, fit, 64);
+    beverloo_csv(fit, nf, csv, 600 + (size_t)cap * 1200);
     snprintf(path, sizeof path, "%s/beverloo.csv", s->results_dir);
     if (strchr(strchr(csv, '\n') + 1, '\n') && write_text(path, csv)) {
         rc = 1;
@@ -696,14 +802,14 @@ int cmd_gather(int argc, char **argv)
     }
     snprintf(path, sizeof path, "%s/rate-vs-angle-u.png", s->results_dir);
     if (plot_rates(path, "u-particles: rate against the included angle", "included angle (degrees)", g, ng,
-                   'u', 0))
+                   'u', 0, fit, nf))
         rc = 1;
     snprintf(path, sizeof path, "%s/rate-vs-angle-z.png", s->results_dir);
     if (plot_rates(path, "z-particles: rate against the entangle angle", "entangle angle (degrees)", g, ng,
-                   'z', 0))
+                   'z', 0, fit, nf))
         rc = 1;
     snprintf(path, sizeof path, "%s/rate-vs-outlet.png", s->results_dir);
-    if (plot_rates(path, "rate against the outlet diameter", "outlet diameter (m)", g, ng, 0, 1))
+    if (plot_rates(path, "rate against the outlet diameter", "outlet diameter (m)", g, ng, 0, 1, fit, nf))
         rc = 1;
     fprintf(stderr, "tangle gather: %d of %d runs in %s/results.csv%s\n", nr, cap, s->results_dir,
             missing ? " (the others are not finished)" : "");

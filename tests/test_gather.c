@@ -116,5 +116,11 @@ int main(void)
     if (csv)
         printf("     %s", row);
     free(csv);
+    /* the sweep's figure, with the fit and the arched outlet, is drawn */
+    snprintf(path, sizeof path, "%s/results/rate-vs-outlet.png", base);
+    size_t len = 0;
+    char *png = tg_read_file(path, &len);
+    CHECK("rate-vs-outlet.png written", png && len > 1000 && !memcmp(png, "\x89PNG", 4));
+    free(png);
     return tg_leave_workdir(base, check_done());
 }

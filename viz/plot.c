@@ -453,8 +453,10 @@ static void legend_size(cairo_t *cr, const char *labels, size_t stride, int n, d
 
 /* The legend drawn in its box at (bx, by): a line of each curve's colour
  * (width lw) and its label. */
+/* xy, where given, says each row's style and colour (tg_plot_xy); NULL: a
+ * plain line in the series' colour. */
 static void legend_draw(cairo_t *cr, const char *labels, size_t stride, int n, double lfs, double lw,
-                        double bx, double by, double bw, double bh)
+                        double bx, double by, double bw, double bh, const tg_xy_series *xy)
 {
     double row = 1.35 * lfs, sample = 2.2 * lfs, pad = 0.6 * lfs;
     cairo_rectangle(cr, bx, by, bw, bh);
@@ -465,12 +467,21 @@ static void legend_draw(cairo_t *cr, const char *labels, size_t stride, int n, d
     cairo_stroke(cr);
     for (int r = 0; r < n; r++) {
         double yc = by + pad + r * row + 0.5 * lfs, rgb[3];
-        tg_plot_colour(r, rgb);
+        tg_xy_style style = xy ? xy[r].style : TG_XY_LINE;
+        tg_plot_colour(xy && xy[r].colour > 0 ? xy[r].colour - 1 : r, rgb);
         cairo_set_source_rgb(cr, rgb[0], rgb[1], rgb[2]);
         cairo_set_line_width(cr, lw);
-        cairo_move_to(cr, bx + pad, yc);
-        cairo_line_to(cr, bx + pad + sample, yc);
+        cairo_new_path(cr); /* the label's text leaves a current point */
+        if (style == TG_XY_HOLLOW) {
+            cairo_arc(cr, bx + pad + 0.5 * sample, yc, 1.6 * lw, 0, 2 * M_PI);
+        } else {
+            double dash[2] = {3.0 * lw, 2.0 * lw};
+            cairo_set_dash(cr, dash, style == TG_XY_CURVE ? 2 : 0, 0.0);
+            cairo_move_to(cr, bx + pad, yc);
+            cairo_line_to(cr, bx + pad + sample, yc);
+        }
         cairo_stroke(cr);
+        cairo_set_dash(cr, NULL, 0, 0.0);
         cairo_set_source_rgb(cr, 0, 0, 0);
         text_at(cr, labels + (size_t)r * stride, bx + pad + sample + 0.5 * lfs, yc, 0.0, 0.5);
     }
@@ -612,7 +623,7 @@ tg_status tg_plot_draw(const tg_series *runs, int n, const char *title, int widt
     double bw, bh, bx = 0.0, by = 0.0;
     legend_size(cr, runs[0].label, sizeof runs[0], n, lfs, &bw, &bh);
     place_legend(runs, n, &m, bw, bh, 0.6 * fs, &bx, &by);
-    legend_draw(cr, runs[0].label, sizeof runs[0], n, lfs, lw, bx, by, bw, bh);
+    legend_draw(cr, runs[0].label, sizeof runs[0], n, lfs, lw, bx, by, bw, bh, NULL);
 
     if (title && title[0]) {
         cairo_set_source_rgb(cr, 0, 0, 0);
@@ -662,9 +673,23 @@ tg_status tg_plot_xy(const tg_xy_series *s, int n, const char *title, const char
     cairo_clip(cr);
     for (int r = 0; r < n; r++) {
         double rgb[3];
-        tg_plot_colour(r, rgb);
+        tg_plot_colour(s[r].colour > 0 ? s[r].colour - 1 : r, rgb);
         cairo_set_source_rgb(cr, rgb[0], rgb[1], rgb[2]);
         cairo_set_line_width(cr, lw);
+        if (s[r].style == TG_XY_HOLLOW) {
+            for (int i = 0; i < s[r].n; i++) {
+                if (!isfinite(s[r].x[i]) || !isfinite(s[r].y[i]))
+                    continue;
+                double px, py;
+                tg_plot_to_pixel(&m, 0, s[r].x[i], s[r].y[i], &px, &py);
+                cairo_new_sub_path(cr);
+                cairo_arc(cr, px, py, mk, 0, 2 * M_PI);
+            }
+            cairo_stroke(cr);
+            continue;
+        }
+        double dash[2] = {3.0 * lw, 2.0 * lw};
+        cairo_set_dash(cr, dash, s[r].style == TG_XY_CURVE ? 2 : 0, 0.0);
         int pen = 0;
         for (int i = 0; i < s[r].n; i++) {
             if (!isfinite(s[r].x[i]) || !isfinite(s[r].y[i])) {
@@ -678,6 +703,9 @@ tg_status tg_plot_xy(const tg_xy_series *s, int n, const char *title, const char
             pen = 1;
         }
         cairo_stroke(cr);
+        cairo_set_dash(cr, NULL, 0, 0.0);
+        if (s[r].style == TG_XY_CURVE)
+            continue;
         for (int i = 0; i < s[r].n; i++) {
             if (!isfinite(s[r].x[i]) || !isfinite(s[r].y[i]))
                 continue;
@@ -706,7 +734,8 @@ tg_status tg_plot_xy(const tg_xy_series *s, int n, const char *title, const char
     cairo_set_font_size(cr, lfs);
     double bw, bh;
     legend_size(cr, s[0].label, sizeof s[0], n, lfs, &bw, &bh);
-    legend_draw(cr, s[0].label, sizeof s[0], n, lfs, lw, m.px1[0] - bw - 0.6 * fs, m.py0[0] + 0.6 * fs, bw, bh);
+    legend_draw(cr, s[0].label, sizeof s[0], n, lfs, lw, m.px1[0] - bw - 0.6 * fs, m.py0[0] + 0.6 * fs, bw, bh,
+                s);
     if (title && title[0]) {
         cairo_set_source_rgb(cr, 0, 0, 0);
         cairo_set_font_size(cr, 1.1 * fs);

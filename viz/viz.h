@@ -98,12 +98,21 @@ tg_status tg_plot_draw(const tg_series *runs, int n, const char *title, int widt
 /* The colour of the k-th curve, components in [0, 1]. */
 void tg_plot_colour(int k, double rgb[3]);
 
-/* One line of points, with error bars where err[i] is finite and > 0
- * (err may be NULL); a NAN point is left out and breaks the line. */
+/* How a series is drawn: a line through filled points (with error bars),
+ * a dashed curve without points (a fit), or hollow points without a line
+ * (runs a fit left out). */
+typedef enum { TG_XY_LINE = 0, TG_XY_CURVE = 1, TG_XY_HOLLOW = 2 } tg_xy_style;
+
+/* One series, with error bars where err[i] is finite and > 0 (err may be
+ * NULL); a NAN point is left out and breaks the line. colour 0 takes the
+ * palette's entry for the series' index, k >= 1 entry k - 1, so that a fit
+ * can share its data's colour. */
 typedef struct tg_xy_series {
     char label[256];
     int n;
     double *x, *y, *err;
+    tg_xy_style style;
+    int colour;
 } tg_xy_series;
 /* The lines on one panel, axes from 0; PNG or SVG by the extension. */
 tg_status tg_plot_xy(const tg_xy_series *s, int n, const char *title, const char *xlabel,
