@@ -626,9 +626,12 @@ static int plot_rates(const char *path, const char *title, const char *xlabel, g
     double fx[NS][NP], fy[NS][NP];
     int lines = n;
     for (int j = 0; by_outlet && j < lines; j++) {
+        char name[sizeof s[j].label]; /* a copy: s[j] and s[n] are one array */
+        memcpy(name, s[j].label, sizeof name);
+        name[sizeof name - 1] = '\0';
         if (hn[j] > 0 && n < NS) {
             memset(&s[n], 0, sizeof s[n]);
-            snprintf(s[n].label, sizeof s[n].label, "%s, arched (not fitted)", s[j].label);
+            snprintf(s[n].label, sizeof s[n].label, "%.200s, arched (not fitted)", name);
             s[n].x = hx[j];
             s[n].y = hy[j];
             s[n].n = hn[j];
@@ -645,7 +648,7 @@ static int plot_rates(const char *path, const char *title, const char *xlabel, g
             if (!(d1 > d0))
                 continue;
             memset(&s[n], 0, sizeof s[n]);
-            snprintf(s[n].label, sizeof s[n].label, "%s, Beverloo fit", s[j].label);
+            snprintf(s[n].label, sizeof s[n].label, "%.200s, Beverloo fit", name);
             for (int q = 0; q < NP; q++) {
                 double D = d0 + (d1 - d0) * q / (NP - 1.0);
                 fx[j][q] = D;
