@@ -317,11 +317,17 @@ static void row_csv(const row *r, char *out, size_t n)
     snprintf(p, left, "%s,%s\n", r->commit, r->hash);
 }
 
-/* Runs of one case over seeds: family, angle and outlet alike. */
+/* Runs of one shape: family and angle alike. */
+static int same_shape(const row *a, const row *b)
+{
+    return !strcmp(a->family, b->family) &&
+           ((isnan(a->angle) && isnan(b->angle)) || a->angle == b->angle);
+}
+
+/* Runs of one case over seeds: the shape and the outlet alike. */
 static int same_group(const row *a, const row *b)
 {
-    int angle = (isnan(a->angle) && isnan(b->angle)) || a->angle == b->angle;
-    return !strcmp(a->family, b->family) && angle && a->outlet == b->outlet;
+    return same_shape(a, b) && a->outlet == b->outlet;
 }
 
 typedef struct {
@@ -432,12 +438,6 @@ typedef struct {
 } bev_fit;
 
 static const double gravity = 9.81;
-
-static int same_shape(const row *a, const row *b)
-{
-    return !strcmp(a->family, b->family) &&
-           ((isnan(a->angle) && isnan(b->angle)) || a->angle == b->angle);
-}
 
 /* The fit for each shape with three outlets or more that flowed (did not
  * arch): W^(2/5) is a straight line a D + b in D, with a = (C rho_b
@@ -557,7 +557,7 @@ static int plot_rates(const char *path, const char *title, const char *xlabel, g
     enum { NS = 16, NP = 64 };
     tg_xy_series s[NS];
     const row *shape[NS];
-    int n = 0, hn[NS];
+    int n = 0, hn[NS], src[NS]; /* src: the storage row of series j once compacted */
     double xs[NS][NP], ys[NS][NP], es[NS][NP], hx[NS][NP], hy[NS][NP];
     for (int k = 0; k < ng; k++) {
         const row *f = g[k].first;
@@ -578,6 +578,9 @@ static int plot_rates(const char *path, const char *title, const char *xlabel, g
                 continue;
             memset(&s[n], 0, sizeof s[n]);
             snprintf(s[n].label, sizeof s[n].label, "%s", label);
+            s[n].x = xs[n];
+            s[n].y = ys[n];
+            s[n].err = es[n];
             shape[n] = f;
             hn[n] = 0;
             n++;
@@ -600,27 +603,17 @@ static int plot_rates(const char *path, const char *title, const char *xlabel, g
         if (!by_outlet || s[j].n + hn[j] >= 3) {
             s[keep] = s[j];
             shape[keep] = shape[j];
-            hn[keep] = hn[j];
-            memmove(xs[keep], xs[j], sizeof xs[j]);
-            memmove(ys[keep], ys[j], sizeof ys[j]);
-            memmove(es[keep], es[j], sizeof es[j]);
-            memmove(hx[keep], hx[j], sizeof hx[j]);
-            memmove(hy[keep], hy[j], sizeof hy[j]);
-            keep++;
+            src[keep++] = j;
         }
     n = keep;
-    for (int j = 0; j < n; j++) {
-        s[j].x = xs[j];
-        s[j].y = ys[j];
-        s[j].err = es[j];
-        for (int a = 1; a < s[j].n; a++) /* in x order */
-            for (int b = a; b > 0 && xs[j][b - 1] > xs[j][b]; b--) {
+    for (int j = 0; j < n; j++) /* in x order */
+        for (int a = 1; a < s[j].n; a++)
+            for (int b = a; b > 0 && s[j].x[b - 1] > s[j].x[b]; b--) {
                 double t;
-                t = xs[j][b]; xs[j][b] = xs[j][b - 1]; xs[j][b - 1] = t;
-                t = ys[j][b]; ys[j][b] = ys[j][b - 1]; ys[j][b - 1] = t;
-                t = es[j][b]; es[j][b] = es[j][b - 1]; es[j][b - 1] = t;
+                t = s[j].x[b]; s[j].x[b] = s[j].x[b - 1]; s[j].x[b - 1] = t;
+                t = s[j].y[b]; s[j].y[b] = s[j].y[b - 1]; s[j].y[b - 1] = t;
+                t = s[j].err[b]; s[j].err[b] = s[j].err[b - 1]; s[j].err[b - 1] = t;
             }
-    }
     /* by outlet, after the lines: each one's arched outlets, and its fit
      * in clusters/s from D = k d to its largest outlet */
     double fx[NS][NP], fy[NS][NP];
@@ -629,12 +622,12 @@ static int plot_rates(const char *path, const char *title, const char *xlabel, g
         char name[sizeof s[j].label]; /* a copy: s[j] and s[n] are one array */
         memcpy(name, s[j].label, sizeof name);
         name[sizeof name - 1] = '\0';
-        if (hn[j] > 0 && n < NS) {
+        if (hn[src[j]] > 0 && n < NS) {
             memset(&s[n], 0, sizeof s[n]);
             snprintf(s[n].label, sizeof s[n].label, "%.200s, arched (not fitted)", name);
-            s[n].x = hx[j];
-            s[n].y = hy[j];
-            s[n].n = hn[j];
+            s[n].x = hx[src[j]];
+            s[n].y = hy[src[j]];
+            s[n].n = hn[src[j]];
             s[n].style = TG_XY_HOLLOW;
             s[n].colour = j + 1;
             n++;
@@ -644,7 +637,7 @@ static int plot_rates(const char *path, const char *title, const char *xlabel, g
             if (!same_shape(f->first, shape[j]) || !(f->mass_per > 0) || !isfinite(f->C) ||
                 !isfinite(f->k) || s[j].n == 0)
                 continue;
-            double d0 = fmax(0.0, f->k * f->d), d1 = xs[j][s[j].n - 1];
+            double d0 = fmax(0.0, f->k * f->d), d1 = s[j].x[s[j].n - 1];
             if (!(d1 > d0))
                 continue;
             memset(&s[n], 0, sizeof s[n]);
@@ -805,11 +798,11 @@ int cmd_gather(int argc, char **argv)
     }
     snprintf(path, sizeof path, "%s/rate-vs-angle-u.png", s->results_dir);
     if (plot_rates(path, "u-particles: rate against the included angle", "included angle (degrees)", g, ng,
-                   'u', 0, fit, nf))
+                   'u', 0, NULL, 0))
         rc = 1;
     snprintf(path, sizeof path, "%s/rate-vs-angle-z.png", s->results_dir);
     if (plot_rates(path, "z-particles: rate against the entangle angle", "entangle angle (degrees)", g, ng,
-                   'z', 0, fit, nf))
+                   'z', 0, NULL, 0))
         rc = 1;
     snprintf(path, sizeof path, "%s/rate-vs-outlet.png", s->results_dir);
     if (plot_rates(path, "rate against the outlet diameter", "outlet diameter (m)", g, ng, 0, 1, fit, nf))

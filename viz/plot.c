@@ -451,10 +451,9 @@ static void legend_size(cairo_t *cr, const char *labels, size_t stride, int n, d
     *bh = 2 * pad + n * row - (row - lfs);
 }
 
-/* The legend drawn in its box at (bx, by): a line of each curve's colour
- * (width lw) and its label. */
-/* xy, where given, says each row's style and colour (tg_plot_xy); NULL: a
- * plain line in the series' colour. */
+/* The legend drawn in its box at (bx, by): a sample of each curve (width
+ * lw) and its label. xy, where given, says each row's style and colour
+ * (tg_plot_xy); NULL: a plain line in the row's colour. */
 static void legend_draw(cairo_t *cr, const char *labels, size_t stride, int n, double lfs, double lw,
                         double bx, double by, double bw, double bh, const tg_xy_series *xy)
 {
